@@ -67,7 +67,7 @@ impl EnvelopeReconstructor {
     /// (the sensor's held value read again by the loop) are ignored, so the loop may call this
     /// every tick with the sensor's current output and time stamp.
     pub fn push(&mut self, time_s: f64, angle_rad: f64) {
-        if !(time_s > self.last_sample_time_s) || !angle_rad.is_finite() {
+        if time_s.is_nan() || time_s <= self.last_sample_time_s || !angle_rad.is_finite() {
             return;
         }
         self.last_sample_time_s = time_s;

@@ -1,1 +1,42 @@
-pub fn placeholder() {}
+//! Validation suites of flowtank. Each suite is a module with `cases(options)`, and each case
+//! compares a measured quantity with an independent reference (analytic solution, published
+//! benchmark value, high-precision computation) whose source it names.
+
+pub mod body;
+pub mod case;
+pub mod controller;
+
+pub use case::{Case, CaseBuilder, Comparison};
+
+/// Options common to all suites.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct SuiteOptions {
+    /// Run the quick subset (what CI runs) instead of the full suite.
+    pub quick: bool,
+}
+
+/// A runnable suite.
+pub struct Suite {
+    pub name: &'static str,
+    pub description: &'static str,
+    pub run: fn(SuiteOptions) -> Vec<Case>,
+}
+
+/// Every suite, in the order `flowtank validate` runs them.
+pub const SUITES: &[Suite] = &[
+    Suite {
+        name: "controller",
+        description: "Padé approximants, the modal LRLES realisation, gain mapping and closed-loop behaviour of PID and PID-LRLES",
+        run: controller::cases,
+    },
+    Suite {
+        name: "body",
+        description: "Cosserat rod statics, large deflection, modes, energy, Turek-Hron CSM; pneumatics and bend sensor",
+        run: body::cases,
+    },
+];
+
+/// Looks a suite up by name.
+pub fn suite(name: &str) -> Option<&'static Suite> {
+    SUITES.iter().find(|s| s.name == name)
+}

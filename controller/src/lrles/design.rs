@@ -4,8 +4,9 @@
 //! 1. Expand q_pi (eq. 8) in sigma = s T, then substitute sigma = rho z with rho the geometric
 //!    mean root magnitude so that the monic coefficients are O(1) (unscaled, they span ~1e-17..1).
 //! 2. Initial roots from the companion matrix's eigenvalues (faer's non-symmetric EVD).
-//! 3. Newton polish on g(s) = alpha s + 1 - beta P(s), evaluated from the Padé factors, which is
-//!    accurate where the expanded polynomial is not.
+//! 3. Aberth-Ehrlich simultaneous iteration on q_pi, with the Newton correction q_pi/q_pi'
+//!    evaluated from the Padé factors (accurate where the expanded polynomial is not); the
+//!    mutual repulsion term keeps every estimate on its own root, so no two collapse onto one.
 //! 4. Residues without q_pi': since q_pi = d_p g and g(p_i) = 0, q_pi'(p_i) = d_p(p_i) g'(p_i),
 //!    hence r_i = -mu b d_p(p_i) / q_pi'(p_i) = -mu b / g'(p_i).
 //! 5. Check the partial-fraction sum against the factor form of LC at test frequencies.
@@ -41,10 +42,11 @@ impl LrlesDesign {
         let sigma_poly = q_pi_in_sigma(params, &coefficients);
         let initial = scaled_companion_roots(&sigma_poly, degree)?;
         let response = LcResponse::new(params, &coefficients);
-        let mut poles = Vec::with_capacity(degree);
-        for sigma in initial {
-            poles.push(polish(&response, sigma / params.period_s, degree)?);
-        }
+        let initial: Vec<Complex64> = initial
+            .into_iter()
+            .map(|sigma| sigma / params.period_s)
+            .collect();
+        let mut poles = aberth(&response, initial, degree)?;
         check_distinct(&poles, degree)?;
         let max_real_root = poles.iter().map(|p| p.re).fold(f64::NEG_INFINITY, f64::max);
         if max_real_root >= 0.0 {
@@ -164,11 +166,8 @@ fn q_pi_in_sigma(params: &LrlesParams, coefficients: &[f64]) -> Vec<f64> {
         d_p = poly_mul(&d_p, d);
     }
     let mut n_p = vec![0.0];
-    for i in 0..p {
-        let mut term = nums[i]
-            .iter()
-            .map(|c| c * params.cycle_weights[i])
-            .collect::<Vec<_>>();
+    for (i, (num, weight)) in nums.iter().zip(&params.cycle_weights).enumerate() {
+        let mut term = num.iter().map(|c| c * weight).collect::<Vec<_>>();
         for (j, d) in dens.iter().enumerate() {
             if j != i {
                 term = poly_mul(&term, d);
@@ -253,36 +252,57 @@ fn scaled_companion_roots(
         .collect())
 }
 
-/// Newton's method on g(s) from a companion-matrix estimate.
-fn polish(
+/// Aberth-Ehrlich iteration: z_k -= N_k / (1 - N_k sum_{j != k} 1/(z_k - z_j)), N = q/q'.
+fn aberth(
     response: &LcResponse<'_>,
-    start: Complex64,
+    mut roots: Vec<Complex64>,
     degree: usize,
-) -> Result<Complex64, ControllerError> {
-    let mut s = start;
-    let mut last_step = f64::INFINITY;
-    for _ in 0..40 {
-        let (g, dg) = response.denominator(s);
-        let step = g / dg;
-        if !step.re.is_finite() || !step.im.is_finite() {
-            break;
+) -> Result<Vec<Complex64>, ControllerError> {
+    let n = roots.len();
+    let mut best = f64::INFINITY;
+    let mut since_best = 0usize;
+    for _ in 0..500 {
+        let mut largest: f64 = 0.0;
+        for k in 0..n {
+            let z = roots[k];
+            let newton = Complex64::new(1.0, 0.0) / response.q_pi_log_derivative(z);
+            let repulsion: Complex64 = (0..n)
+                .filter(|&j| j != k)
+                .map(|j| Complex64::new(1.0, 0.0) / (z - roots[j]))
+                .sum();
+            let mut step = newton / (Complex64::new(1.0, 0.0) - newton * repulsion);
+            if !step.re.is_finite() || !step.im.is_finite() {
+                // q_pi'/q_pi overflowed: z is a root to working precision.
+                step = Complex64::new(0.0, 0.0);
+            }
+            roots[k] = z - step;
+            largest = largest.max(step.norm() / roots[k].norm().max(f64::MIN_POSITIVE));
         }
-        s -= step;
-        last_step = step.norm();
-        if last_step <= 1e-15 * s.norm() {
-            break;
+        // Done at machine precision, or once the corrections have stalled at the round-off
+        // floor of the factor evaluation for 10 iterations (~1e-11 relative for p = 3, m = 15,
+        // ~1e-8 for m = 21); the partial-fraction check afterwards judges the result.
+        if largest < 0.5 * best {
+            best = largest;
+            since_best = 0;
+        } else {
+            since_best += 1;
+        }
+        let stalled = best <= 1e-6 && since_best >= 10;
+        if largest <= 1e-14 || stalled {
+            return roots
+                .iter()
+                .all(|z| z.re.is_finite() && z.im.is_finite())
+                .then_some(roots)
+                .ok_or(ControllerError::RootsUnresolved {
+                    degree,
+                    detail: "Aberth iteration produced a non-finite root",
+                });
         }
     }
-    // Near the Padé poles |P| is large and g carries its round-off, so judge convergence by
-    // the size of the last Newton step, not by |g|.
-    if last_step <= 1e-11 * s.norm() {
-        Ok(s)
-    } else {
-        Err(ControllerError::RootsUnresolved {
-            degree,
-            detail: "Newton polish of a pole did not converge",
-        })
-    }
+    Err(ControllerError::RootsUnresolved {
+        degree,
+        detail: "Aberth iteration did not converge",
+    })
 }
 
 fn check_distinct(poles: &[Complex64], degree: usize) -> Result<(), ControllerError> {
@@ -311,5 +331,63 @@ mod tests {
         // mpmath, 60 digits (shared/notes/ctl.md §3.3)
         assert!((d.max_real_root() + 1.5215791001195066e-4).abs() < 1e-15);
         assert_eq!(d.modes.len(), 12); // 3 real + 9 pairs
+    }
+
+    #[test]
+    fn larger_and_filtered_designs_resolve_all_their_poles() {
+        let paper = LrlesParams::paper(30.0);
+        let cases = [
+            (
+                LrlesParams {
+                    pade_order: 15,
+                    ..paper.clone()
+                },
+                45,
+            ),
+            (
+                LrlesParams {
+                    memory_cycles: 1,
+                    cycle_weights: vec![1.0],
+                    ..paper.clone()
+                },
+                7,
+            ),
+            (
+                LrlesParams {
+                    filter_alpha_s: 0.05,
+                    ..paper.clone()
+                },
+                22,
+            ),
+            (
+                LrlesParams {
+                    pade_order: 8,
+                    filter_alpha_s: 0.05,
+                    ..paper.clone()
+                },
+                25,
+            ),
+            (
+                LrlesParams {
+                    pade_order: 21,
+                    ..paper
+                },
+                63,
+            ),
+        ];
+        for (params, states) in cases {
+            let d = LrlesDesign::new(&params).unwrap();
+            assert_eq!(d.poles.len(), states);
+            // Every pole is a root of g: |g(p)| tiny against |g'(p) p|.
+            let r = d.response();
+            for p in &d.poles {
+                let (g, dg) = r.denominator(*p);
+                assert!(
+                    g.norm() <= 1e-7 * (dg * p).norm(),
+                    "m = {}: {p}",
+                    params.pade_order
+                );
+            }
+        }
     }
 }

@@ -84,7 +84,7 @@ impl ModalLc {
         let mut discrete = Vec::with_capacity(modes.len());
         for mode in modes {
             let p: Complex64 = mode.pole.into();
-            if !(p.re < 0.0) || !p.im.is_finite() {
+            if p.re.is_nan() || p.re >= 0.0 || !p.im.is_finite() {
                 return Err(ControllerError::UnstableLearningFilter {
                     max_real_root: p.re,
                 });

@@ -51,7 +51,7 @@ impl LrlesParams {
             });
         }
         for (index, &value) in self.cycle_weights.iter().enumerate() {
-            if !(value > 0.0) || !value.is_finite() {
+            if !value.is_finite() || value <= 0.0 {
                 return Err(ControllerError::NonPositiveWeight {
                     index,
                     number: index + 1,

@@ -50,6 +50,21 @@ impl<'a> LcResponse<'a> {
         )
     }
 
+    /// q_pi'(s) / q_pi(s), from the factors: q_pi = d_p g with d_p = prod_i P_m(i s T), so the
+    /// log-derivative is sum_i i T P_m'(i s T) / P_m(i s T) + g'(s) / g(s). This is the Newton
+    /// correction of the full degree-p m polynomial without ever expanding it.
+    pub fn q_pi_log_derivative(&self, s: Complex64) -> Complex64 {
+        let t = self.params.period_s;
+        let mut sum = Complex64::new(0.0, 0.0);
+        for i in 1..=self.params.memory_cycles {
+            let delay = i as f64 * t;
+            let (v, dv) = crate::pade::pade_polynomial(self.coefficients, s * delay);
+            sum += dv / v * delay;
+        }
+        let (g, dg) = self.denominator(s);
+        sum + dg / g
+    }
+
     /// LC(s) = -mu b / g(s) (eq. 8).
     pub fn transfer(&self, s: Complex64) -> Complex64 {
         let (g, _) = self.denominator(s);

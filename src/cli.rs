@@ -1,0 +1,91 @@
+//! Command-line interface: subcommands and their options.
+
+use clap::{Args, Parser, Subcommand};
+use std::path::PathBuf;
+
+/// Simulate the soft robotic fish of the flow-tank study: its body, its controllers and the
+/// flow, and check controller gains before a tank session.
+#[derive(Debug, Parser)]
+#[command(name = "flowtank", version, about, long_about = None, propagate_version = true)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Controller tools: gain pre-validation report and the list of presets.
+    #[command(subcommand)]
+    Controller(ControllerCommand),
+    /// Run validation cases against analytic solutions and published benchmarks.
+    ///
+    /// Each case prints its reference value, the measured value, the tolerance and the source
+    /// of the reference. Exits with status 1 if any case fails.
+    Validate(ValidateArgs),
+    /// Run a benchmark and report its figure (speed targets are checked here, not in tests).
+    Bench(BenchArgs),
+}
+
+#[derive(Debug, Subcommand)]
+pub enum ControllerCommand {
+    /// Pre-validate a PID-LRLES design before booking the tank.
+    ///
+    /// Reports the number of states, the largest real part of the q_pi roots, the discrete pole
+    /// radius, the DC gain of LC and |LC(j k w0)| with its phase for k = 0..5 against the ideal
+    /// repetitive-control gain mu b/(1-beta). Flags designs whose Padé approximants cannot hold
+    /// the remembered delays at the fundamental, and names (p, m) choices that can.
+    Report(ReportArgs),
+    /// List the named controller presets (the paper's Table 2 and learning variants).
+    Presets(JsonFlag),
+}
+
+#[derive(Debug, Args)]
+pub struct JsonFlag {
+    /// Print one JSON document on stdout instead of text.
+    #[arg(long)]
+    pub json: bool,
+}
+
+#[derive(Debug, Args)]
+pub struct ReportArgs {
+    /// Preset to analyse (see `flowtank controller presets`); default paper-pid-lrles.
+    #[arg(long, conflicts_with = "scenario")]
+    pub preset: Option<String>,
+    /// Scenario file whose controller to analyse.
+    #[arg(long)]
+    pub scenario: Option<PathBuf>,
+    /// With --scenario: the controller's name (default: the first PID-LRLES entry).
+    #[arg(long, requires = "scenario")]
+    pub controller: Option<String>,
+    /// Control step [s] when no scenario sets the rate (the paper's loop runs at 1 kHz).
+    #[arg(long, default_value_t = 1e-3)]
+    pub dt_s: f64,
+    /// Print one JSON document on stdout instead of text.
+    #[arg(long)]
+    pub json: bool,
+}
+
+#[derive(Debug, Args)]
+pub struct ValidateArgs {
+    /// Suite to run (default: all). Suites: controller, body.
+    #[arg(long)]
+    pub suite: Option<String>,
+    /// Run the quick subset (what CI runs).
+    #[arg(long)]
+    pub quick: bool,
+    /// Print one JSON document on stdout instead of text.
+    #[arg(long)]
+    pub json: bool,
+}
+
+#[derive(Debug, Args)]
+pub struct BenchArgs {
+    /// Benchmark: `controller` (ns per PID-LRLES step).
+    pub name: String,
+    /// Number of steps or repetitions (default chosen per benchmark).
+    #[arg(long)]
+    pub steps: Option<usize>,
+    /// Print one JSON document on stdout instead of text.
+    #[arg(long)]
+    pub json: bool,
+}

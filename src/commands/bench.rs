@@ -1,0 +1,103 @@
+//! `flowtank bench NAME`: measured speed figures, printed as `{"bench","metric","value","unit",...}`.
+
+use super::print_json;
+use crate::cli::BenchArgs;
+use anyhow::{Context, bail};
+use flowtank_controller::block::{EnvelopeController, SensorSample};
+use flowtank_controller::build::{LoopSettings, build_tracking};
+use flowtank_controller::presets::preset;
+use flowtank_controller::reference::EnvelopeReference;
+use flowtank_controller::valves::ValveRhythm;
+use std::hint::black_box;
+use std::process::ExitCode;
+use std::time::Instant;
+
+/// Runs a benchmark by name.
+pub fn run(args: &BenchArgs) -> anyhow::Result<ExitCode> {
+    match args.name.as_str() {
+        "controller" => controller(args),
+        other => bail!("unknown benchmark `{other}`; benchmarks: controller"),
+    }
+}
+
+/// ns per PID-LRLES step (the paper's design, 21 LC states), measured on the tracking law alone
+/// and on the whole controller block (envelope reconstructor + law + valve rhythm).
+fn controller(args: &BenchArgs) -> anyhow::Result<ExitCode> {
+    let steps = args.steps.unwrap_or(5_000_000).max(1000);
+    let gains = preset("paper-pid-lrles")
+        .context("preset paper-pid-lrles")?
+        .gains;
+    let reference = EnvelopeReference::paper_flow_study();
+    let settings = LoopSettings::default();
+    let mut law = build_tracking(&gains, reference, settings)?;
+    let lc_states = law.state_count() - 1;
+    let dt = settings.dt_s;
+    // A plausible envelope: the reference plus a small periodic error, so no branch is idle.
+    let envelope = |k: usize| {
+        let t = k as f64 * dt;
+        reference.value_rad(t) + 0.02 * (7.0 * t).sin()
+    };
+    let warm = steps / 10;
+    for k in 0..warm {
+        black_box(law.step(k as f64 * dt, envelope(k)));
+    }
+    let start = Instant::now();
+    for k in warm..warm + steps {
+        black_box(law.step(black_box(k as f64 * dt), black_box(envelope(k))));
+    }
+    let law_ns = start.elapsed().as_secs_f64() * 1e9 / steps as f64;
+
+    let mut block = EnvelopeController::new(
+        build_tracking(&gains, reference, settings)?,
+        ValveRhythm::paper(),
+    )?;
+    let start = Instant::now();
+    for k in 0..steps {
+        let t = k as f64 * dt;
+        // 100 Hz sensor under the 1 kHz loop.
+        let sample_k = k - k % 10;
+        let ts = sample_k as f64 * dt;
+        let angle = envelope(sample_k) * (std::f64::consts::TAU * 1.2 * ts).sin();
+        black_box(block.step_closed_loop(
+            t,
+            t,
+            black_box(SensorSample {
+                sample_time_s: ts,
+                angle_rad: angle,
+            }),
+        ));
+    }
+    let block_ns = start.elapsed().as_secs_f64() * 1e9 / steps as f64;
+    let budget_ns = dt * 1e9;
+    let out = serde_json::json!({
+        "bench": "controller",
+        "metric": "ns_per_step",
+        "value": law_ns,
+        "unit": "ns",
+        "preset": "paper-pid-lrles",
+        "lc_states": lc_states,
+        "steps": steps,
+        "block_ns_per_step": block_ns,
+        "realtime_budget_ns": budget_ns,
+        "headroom": budget_ns / law_ns,
+        "target_ns": 1000.0,
+        "meets_target": law_ns < 1000.0,
+    });
+    if args.json {
+        print_json(&out)?;
+    } else {
+        println!(
+            "controller bench: PID-LRLES (paper preset, {lc_states} LC states), {steps} steps"
+        );
+        println!(
+            "  tracking law:     {law_ns:.1} ns/step  ({:.0}x headroom on the {budget_ns:.0} ns budget)",
+            budget_ns / law_ns
+        );
+        println!("  controller block: {block_ns:.1} ns/step  (envelope + law + valves)");
+        println!(
+            "  target: < 1000 ns/step: {}",
+            if law_ns < 1000.0 { "met" } else { "NOT met" }
+        );
+    }
+    Ok(ExitCode::SUCCESS)
+}

@@ -1,0 +1,24 @@
+//! One module per subcommand. Each returns the process exit code.
+
+mod bench;
+mod controller;
+mod validate;
+
+use crate::cli::{Cli, Command, ControllerCommand};
+use std::process::ExitCode;
+
+/// Dispatches a parsed command line.
+pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
+    match cli.command {
+        Command::Controller(ControllerCommand::Report(args)) => controller::report(&args),
+        Command::Controller(ControllerCommand::Presets(args)) => controller::presets(args.json),
+        Command::Validate(args) => validate::run(&args),
+        Command::Bench(args) => bench::run(&args),
+    }
+}
+
+/// Prints a serialisable value as one pretty JSON document.
+pub fn print_json(value: &impl serde::Serialize) -> anyhow::Result<()> {
+    println!("{}", serde_json::to_string_pretty(value)?);
+    Ok(())
+}

@@ -1,0 +1,116 @@
+//! Scenario files (TOML): what a researcher writes to describe an experiment.
+//!
+//! Units at this edge follow the paper where they differ from SI (none yet for the controller
+//! section: angles in rad, times in s). Unknown keys are errors, and every error names the key
+//! with its line and column. `resolve` turns the parsed file into the blocks the simulation
+//! assembles.
+
+pub mod controller;
+pub mod locate;
+
+use serde::Deserialize;
+use std::path::Path;
+
+pub use controller::{ControlSpec, ControllerSpec, ReferenceSpec, ResolvedController, RhythmSpec};
+
+/// A scenario error: where, which key, what is wrong.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{origin}:{line}:{column}: {}{message}", key.as_ref().map(|k| format!("`{k}`: ")).unwrap_or_default())]
+pub struct ScenarioError {
+    /// File name (or "<embedded>").
+    pub origin: String,
+    /// Key path, when known.
+    pub key: Option<String>,
+    pub line: usize,
+    pub column: usize,
+    pub message: String,
+}
+
+/// A scenario file as written.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scenario {
+    /// Short name shown in reports.
+    #[serde(default)]
+    pub name: Option<String>,
+    /// Free text (kept for the report of later issues' runs).
+    #[serde(default)]
+    #[allow(dead_code)]
+    pub description: Option<String>,
+    /// Envelope reference q*(t) (eq. 1).
+    #[serde(default)]
+    pub reference: ReferenceSpec,
+    /// Valve rhythm.
+    #[serde(default)]
+    pub rhythm: RhythmSpec,
+    /// Control loop: rate, derivative filter, command limits.
+    #[serde(default)]
+    pub control: ControlSpec,
+    /// Controllers under test.
+    #[serde(default)]
+    pub controllers: Vec<ControllerSpec>,
+}
+
+/// A parsed scenario with its text, so later errors can point into it.
+#[derive(Debug, Clone)]
+pub struct LoadedScenario {
+    pub origin: String,
+    pub text: String,
+    pub scenario: Scenario,
+}
+
+impl LoadedScenario {
+    /// Reads and parses a scenario file.
+    pub fn from_file(path: &Path) -> Result<Self, ScenarioError> {
+        let origin = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|e| ScenarioError {
+            origin: origin.clone(),
+            key: None,
+            line: 0,
+            column: 0,
+            message: format!("cannot read the scenario file: {e}"),
+        })?;
+        Self::from_text(origin, text)
+    }
+
+    /// Parses scenario text.
+    pub fn from_text(origin: String, text: String) -> Result<Self, ScenarioError> {
+        match toml::from_str::<Scenario>(&text) {
+            Ok(scenario) => Ok(Self {
+                origin,
+                text,
+                scenario,
+            }),
+            Err(e) => {
+                let (line, column) = e
+                    .span()
+                    .map_or((0, 0), |s| locate::line_column(&text, s.start));
+                Err(ScenarioError {
+                    origin,
+                    key: None,
+                    line,
+                    column,
+                    message: e.message().trim().to_owned(),
+                })
+            }
+        }
+    }
+
+    /// An error about `key` (a path such as `controllers[0].learning.pade_order`).
+    pub fn error_at(&self, key: &str, message: impl Into<String>) -> ScenarioError {
+        let (line, column) = locate::span_of(&self.text, key)
+            .map_or((0, 0), |s| locate::line_column(&self.text, s.start));
+        ScenarioError {
+            origin: self.origin.clone(),
+            key: Some(key.to_owned()),
+            line,
+            column,
+            message: message.into(),
+        }
+    }
+
+    /// Builds every controller of the scenario, or the first error with its key and place.
+    pub fn resolve_controllers(&self) -> Result<Vec<ResolvedController>, ScenarioError> {
+        controller::resolve_all(self)
+    }
+}

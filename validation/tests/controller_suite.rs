@@ -1,0 +1,21 @@
+//! Every case of the controller suite (full, not quick) must pass.
+
+use flowtank_validation::{SuiteOptions, controller};
+
+#[test]
+fn controller_suite_passes_in_full() {
+    let cases = controller::cases(SuiteOptions { quick: false });
+    assert!(cases.len() >= 25, "only {} cases", cases.len());
+    let failed: Vec<_> = cases.iter().filter(|c| !c.pass).collect();
+    for c in &cases {
+        println!(
+            "{:<28} {:<48} ref {:>14.6e} measured {:>14.6e} {}",
+            c.case,
+            c.quantity,
+            c.reference,
+            c.measured,
+            if c.pass { "ok" } else { "FAIL" }
+        );
+    }
+    assert!(failed.is_empty(), "failed: {failed:#?}");
+}
