@@ -185,3 +185,51 @@ impl TrackingController {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::lrles::LrlesParams;
+    use crate::lrles::design::LrlesDesign;
+
+    /// Reference 0.8 rad for 5 s (unreachable: the command saturates at 0.5 and the plant is
+    /// q = u), then 0.3 rad. Without anti-windup the integrator would hold ~5 s x 0.3 rad of
+    /// error and keep the command pinned at its limit for seconds after the step down.
+    fn windup_trial(learning: bool) -> (f64, bool) {
+        let dt = 1e-3;
+        let reference = EnvelopeReference::new(0.55, 0.25, 20.0, core::f64::consts::FRAC_PI_2).unwrap();
+        let limits = CommandLimits::new(0.0, 0.0, 0.5).unwrap();
+        let gains = FFormGains::new(0.01, 0.3, 4.0).unwrap();
+        let mut c = if learning {
+            let filter = LrlesDesign::new(&LrlesParams::paper(20.0)).unwrap().realise(dt).unwrap();
+            TrackingController::pid_lrles(reference, gains, filter, LearningSign::Corrected, 0.01, limits, dt).unwrap()
+        } else {
+            TrackingController::pid(reference, gains.to_e_form(), 0.01, limits, dt).unwrap()
+        };
+        let mut q = 0.0;
+        let mut held_while_saturated = false;
+        let mut left_saturation_at = f64::INFINITY;
+        for k in 0..20_000 {
+            let t = k as f64 * dt;
+            let out = c.step(t, q);
+            if t < 5.0 && out.command >= 0.5 && !out.memory_advanced {
+                held_while_saturated = true;
+            }
+            // The reference falls below 0.5 rad (reachable again) at t = 20 / 3 s.
+            if t > 20.0 / 3.0 && out.command < 0.5 && left_saturation_at.is_infinite() {
+                left_saturation_at = t - 20.0 / 3.0;
+            }
+            q = out.command;
+        }
+        (left_saturation_at, held_while_saturated)
+    }
+
+    #[test]
+    fn anti_windup_holds_both_memories_and_releases_the_limit_promptly() {
+        for learning in [false, true] {
+            let (delay, held) = windup_trial(learning);
+            assert!(held, "memory was never held while saturated (learning = {learning})");
+            assert!(delay < 0.5, "command stayed saturated {delay} s after the reference became reachable (learning = {learning})");
+        }
+    }
+}
