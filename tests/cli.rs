@@ -12,7 +12,10 @@ fn flowtank(args: &[&str]) -> Output {
 
 fn json(out: &Output) -> serde_json::Value {
     serde_json::from_slice(&out.stdout).unwrap_or_else(|e| {
-        panic!("stdout is not one JSON document ({e}): {}", String::from_utf8_lossy(&out.stdout))
+        panic!(
+            "stdout is not one JSON document ({e}): {}",
+            String::from_utf8_lossy(&out.stdout)
+        )
     })
 }
 
@@ -33,7 +36,8 @@ mod tempfile_path {
     impl TempScenario {
         pub fn new(text: &str) -> Self {
             let n = COUNTER.fetch_add(1, Ordering::SeqCst);
-            let path = std::env::temp_dir().join(format!("flowtank-cli-test-{}-{n}.toml", std::process::id()));
+            let path = std::env::temp_dir()
+                .join(format!("flowtank-cli-test-{}-{n}.toml", std::process::id()));
             let mut f = std::fs::File::create(&path).expect("temp file");
             f.write_all(text.as_bytes()).expect("write");
             Self(path)
@@ -52,7 +56,13 @@ mod tempfile_path {
 
 #[test]
 fn report_json_has_the_pre_validation_keys_and_the_known_leaky_integrator_figures() {
-    let out = flowtank(&["controller", "report", "--preset", "paper-pid-lrles", "--json"]);
+    let out = flowtank(&[
+        "controller",
+        "report",
+        "--preset",
+        "paper-pid-lrles",
+        "--json",
+    ]);
     assert!(out.status.success());
     let v = json(&out);
     assert_eq!(v["lc_states"], 21);
@@ -67,18 +77,37 @@ fn report_json_has_the_pre_validation_keys_and_the_known_leaky_integrator_figure
     assert_eq!(v["learns_fundamental"], false);
     // The report names designs that restore the learning gain, among them p = 1, m = 7.
     let suggestions = v["suggestions"].as_array().unwrap();
-    assert!(suggestions.iter().any(|s| s["memory_cycles"] == 1 && s["pade_order"] == 7));
+    assert!(
+        suggestions
+            .iter()
+            .any(|s| s["memory_cycles"] == 1 && s["pade_order"] == 7)
+    );
 }
 
 #[test]
 fn report_of_the_shipped_scenario_analyses_its_pid_lrles_entry() {
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios/controller-gains.toml");
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/scenarios/controller-gains.toml"
+    );
     let out = flowtank(&["controller", "report", "--scenario", path, "--json"]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let v = json(&out);
     assert_eq!(v["name"], "PID-LRLES");
     assert_eq!(v["lc_states"], 21);
-    let pid = flowtank(&["controller", "report", "--scenario", path, "--controller", "PID", "--json"]);
+    let pid = flowtank(&[
+        "controller",
+        "report",
+        "--scenario",
+        path,
+        "--controller",
+        "PID",
+        "--json",
+    ]);
     let v = json(&pid);
     assert_eq!(v["kind"], "pid");
     assert_eq!(v["f_forms"].as_array().unwrap().len(), 2);
@@ -86,19 +115,62 @@ fn report_of_the_shipped_scenario_analyses_its_pid_lrles_entry() {
 
 /// (scenario text, expected fragments of the error message)
 const MALFORMED: &[(&str, &[&str])] = &[
-    ("[reference]\nperiod_s = 30.0\nperoid = 1\n", &[":3:1:", "unknown field `peroid`"]),
-    ("[[controllers]]\npreset = \"paper-pid\"\nkp_typo = 1.0\n", &[":3:1:", "kp_typo"]),
-    ("[[controllers]]\npreset = \"no-such\"\n", &[":2:10:", "controllers[0].preset", "unknown preset"]),
-    ("[[controllers]]\nkind = \"pid-lrles\"\n[controllers.learning]\ncycle_weights = [0.3, 0.2, 0.4]\n", &[":4:17:", "controllers[0].learning.cycle_weights", "sum to 0.9"]),
-    ("[[controllers]]\nkind = \"pid-lrles\"\n[controllers.learning]\npade_order = 8\n", &[":4:14:", "pade_order", "-108.9"]),
-    ("[[controllers]]\nkind = \"pid-lrles\"\n[controllers.learning]\nfilter_beta = 1.5\n", &[":4:15:", "filter_beta", "(0, 1]"]),
-    ("[[controllers]]\nkind = \"pid\"\nKi = -0.2\n", &[":3:6:", "controllers[0].Ki"]),
-    ("[reference]\nperiod_s = 0.0\n[[controllers]]\npreset = \"paper-pid\"\n", &[":2:12:", "reference.period_s", "> 0 s"]),
-    ("[rhythm]\nduty_cycle = 0.4\nco_contraction = 0.5\n[[controllers]]\npreset = \"paper-pid\"\n", &[":3:18:", "rhythm.co_contraction"]),
-    ("[control]\nrate_hz = -5.0\n[[controllers]]\npreset = \"paper-pid\"\n", &[":2:11:", "control.rate_hz"]),
-    ("[control]\ncommand = { min = 1.0, max = 0.5 }\n[[controllers]]\npreset = \"paper-pid\"\n", &["control.command.min"]),
-    ("[[controllers]]\nkind = \"pid\"\nKp = 1.0\nkp = 1.0\n", &["controllers[0]", "either in e-form"]),
-    ("[[controllers]]\nname = \"x\"\n", &["controllers[0]", "give a `preset` or a `kind`"]),
+    (
+        "[reference]\nperiod_s = 30.0\nperoid = 1\n",
+        &[":3:1:", "unknown field `peroid`"],
+    ),
+    (
+        "[[controllers]]\npreset = \"paper-pid\"\nkp_typo = 1.0\n",
+        &[":3:1:", "kp_typo"],
+    ),
+    (
+        "[[controllers]]\npreset = \"no-such\"\n",
+        &[":2:10:", "controllers[0].preset", "unknown preset"],
+    ),
+    (
+        "[[controllers]]\nkind = \"pid-lrles\"\n[controllers.learning]\ncycle_weights = [0.3, 0.2, 0.4]\n",
+        &[
+            ":4:17:",
+            "controllers[0].learning.cycle_weights",
+            "sum to 0.9",
+        ],
+    ),
+    (
+        "[[controllers]]\nkind = \"pid-lrles\"\n[controllers.learning]\npade_order = 8\n",
+        &[":4:14:", "pade_order", "-108.9"],
+    ),
+    (
+        "[[controllers]]\nkind = \"pid-lrles\"\n[controllers.learning]\nfilter_beta = 1.5\n",
+        &[":4:15:", "filter_beta", "(0, 1]"],
+    ),
+    (
+        "[[controllers]]\nkind = \"pid\"\nKi = -0.2\n",
+        &[":3:6:", "controllers[0].Ki"],
+    ),
+    (
+        "[reference]\nperiod_s = 0.0\n[[controllers]]\npreset = \"paper-pid\"\n",
+        &[":2:12:", "reference.period_s", "> 0 s"],
+    ),
+    (
+        "[rhythm]\nduty_cycle = 0.4\nco_contraction = 0.5\n[[controllers]]\npreset = \"paper-pid\"\n",
+        &[":3:18:", "rhythm.co_contraction"],
+    ),
+    (
+        "[control]\nrate_hz = -5.0\n[[controllers]]\npreset = \"paper-pid\"\n",
+        &[":2:11:", "control.rate_hz"],
+    ),
+    (
+        "[control]\ncommand = { min = 1.0, max = 0.5 }\n[[controllers]]\npreset = \"paper-pid\"\n",
+        &["control.command.min"],
+    ),
+    (
+        "[[controllers]]\nkind = \"pid\"\nKp = 1.0\nkp = 1.0\n",
+        &["controllers[0]", "either in e-form"],
+    ),
+    (
+        "[[controllers]]\nname = \"x\"\n",
+        &["controllers[0]", "give a `preset` or a `kind`"],
+    ),
     ("reference = 3\n", &[":1:13:", "invalid type"]),
 ];
 
@@ -110,7 +182,10 @@ fn each_malformed_scenario_gets_an_error_naming_the_key_line_and_column() {
         assert_eq!(out.status.code(), Some(2), "{text}");
         let stderr = String::from_utf8_lossy(&out.stderr);
         for fragment in *fragments {
-            assert!(stderr.contains(fragment), "for\n{text}\nexpected `{fragment}` in: {stderr}");
+            assert!(
+                stderr.contains(fragment),
+                "for\n{text}\nexpected `{fragment}` in: {stderr}"
+            );
         }
         assert!(!stderr.contains("panicked"), "{stderr}");
     }
@@ -119,12 +194,25 @@ fn each_malformed_scenario_gets_an_error_naming_the_key_line_and_column() {
 #[test]
 fn validate_controller_suite_passes_and_prints_the_case_schema() {
     let out = flowtank(&["validate", "--suite", "controller", "--quick", "--json"]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stdout));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stdout)
+    );
     let v = json(&out);
     let cases = v["cases"].as_array().unwrap();
     assert!(cases.len() > 20);
     for c in cases {
-        for key in ["suite", "case", "quantity", "reference", "measured", "tolerance", "unit", "pass"] {
+        for key in [
+            "suite",
+            "case",
+            "quantity",
+            "reference",
+            "measured",
+            "tolerance",
+            "unit",
+            "pass",
+        ] {
             assert!(c.get(key).is_some(), "case lacks `{key}`: {c}");
         }
         assert_eq!(c["pass"], true, "{c}");
@@ -149,6 +237,13 @@ fn controller_bench_reports_ns_per_step() {
 fn presets_list_the_paper_gains() {
     let out = flowtank(&["controller", "presets", "--json"]);
     let v = json(&out);
-    let names: Vec<_> = v["presets"].as_array().unwrap().iter().map(|p| p["name"].as_str().unwrap().to_owned()).collect();
-    assert!(names.contains(&"paper-pid".to_owned()) && names.contains(&"paper-pid-lrles".to_owned()));
+    let names: Vec<_> = v["presets"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| p["name"].as_str().unwrap().to_owned())
+        .collect();
+    assert!(
+        names.contains(&"paper-pid".to_owned()) && names.contains(&"paper-pid-lrles".to_owned())
+    );
 }

@@ -197,12 +197,25 @@ mod tests {
     /// error and keep the command pinned at its limit for seconds after the step down.
     fn windup_trial(learning: bool) -> (f64, bool) {
         let dt = 1e-3;
-        let reference = EnvelopeReference::new(0.55, 0.25, 20.0, core::f64::consts::FRAC_PI_2).unwrap();
+        let reference =
+            EnvelopeReference::new(0.55, 0.25, 20.0, core::f64::consts::FRAC_PI_2).unwrap();
         let limits = CommandLimits::new(0.0, 0.0, 0.5).unwrap();
         let gains = FFormGains::new(0.01, 0.3, 4.0).unwrap();
         let mut c = if learning {
-            let filter = LrlesDesign::new(&LrlesParams::paper(20.0)).unwrap().realise(dt).unwrap();
-            TrackingController::pid_lrles(reference, gains, filter, LearningSign::Corrected, 0.01, limits, dt).unwrap()
+            let filter = LrlesDesign::new(&LrlesParams::paper(20.0))
+                .unwrap()
+                .realise(dt)
+                .unwrap();
+            TrackingController::pid_lrles(
+                reference,
+                gains,
+                filter,
+                LearningSign::Corrected,
+                0.01,
+                limits,
+                dt,
+            )
+            .unwrap()
         } else {
             TrackingController::pid(reference, gains.to_e_form(), 0.01, limits, dt).unwrap()
         };
@@ -228,8 +241,14 @@ mod tests {
     fn anti_windup_holds_both_memories_and_releases_the_limit_promptly() {
         for learning in [false, true] {
             let (delay, held) = windup_trial(learning);
-            assert!(held, "memory was never held while saturated (learning = {learning})");
-            assert!(delay < 0.5, "command stayed saturated {delay} s after the reference became reachable (learning = {learning})");
+            assert!(
+                held,
+                "memory was never held while saturated (learning = {learning})"
+            );
+            assert!(
+                delay < 0.5,
+                "command stayed saturated {delay} s after the reference became reachable (learning = {learning})"
+            );
         }
     }
 }

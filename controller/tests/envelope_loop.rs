@@ -22,14 +22,20 @@ fn trial(preset_name: &str) -> (f64, f64, f64) {
     let (tau, gain) = (0.3, 0.9);
     let dt = settings.dt_s;
     let mut amplitude = 0.0;
-    let mut sample = SensorSample { sample_time_s: 0.0, angle_rad: 0.0 };
+    let mut sample = SensorSample {
+        sample_time_s: 0.0,
+        angle_rad: 0.0,
+    };
     let (mut sum_sq, mut n) = (0.0, 0usize);
     let (mut command_min, mut command_max) = (f64::INFINITY, f64::NEG_INFINITY);
     // 6 s open-loop warm-up at a fixed command, then 60 s of closed loop.
     for k in 0..66_000usize {
         let t = k as f64 * dt;
         if k % 10 == 0 {
-            sample = SensorSample { sample_time_s: t, angle_rad: amplitude * (TAU * 1.2 * t).sin() };
+            sample = SensorSample {
+                sample_time_s: t,
+                angle_rad: amplitude * (TAU * 1.2 * t).sin(),
+            };
         }
         let out = if t < 6.0 {
             block.step_open_loop(t, sample, 0.6)
@@ -60,6 +66,9 @@ fn both_laws_track_the_envelope_reference_through_the_sensor_chain() {
         // reference moves at most 0.15 * 2 pi / 30 = 0.031 rad/s, so a few 1e-2 rad is the
         // scale of the residual; an unstable or wrongly signed loop gives O(1).
         assert!(rmse < 0.05, "{name}: RMSE {rmse}");
-        assert!(lo >= 0.0 && hi <= 1.1, "{name}: command left [0, 1.1]: {lo}..{hi}");
+        assert!(
+            lo >= 0.0 && hi <= 1.1,
+            "{name}: command left [0, 1.1]: {lo}..{hi}"
+        );
     }
 }

@@ -27,7 +27,7 @@ const DT_S: f64 = 1e-3;
 const PERIOD_S: f64 = 30.0;
 
 /// All controller cases.
-pub fn cases(options: SuiteOptions) -> Vec<Case> {
+pub fn cases(_options: SuiteOptions) -> Vec<Case> {
     let mut out = Vec::new();
     out.extend(pade_cases());
     out.extend(gain_mapping_cases());
@@ -43,7 +43,7 @@ pub fn cases(options: SuiteOptions) -> Vec<Case> {
         )),
     }
     out.extend(rejection_cases());
-    out.extend(closed_loop_cases(options));
+    out.extend(closed_loop_cases());
     out
 }
 
@@ -365,8 +365,9 @@ fn preset_gains(name: &str) -> PresetGains {
         }))
 }
 
-fn closed_loop_cases(options: SuiteOptions) -> Vec<Case> {
-    let periods = if options.quick { 6 } else { 20 };
+/// The closed-loop runs take well under a second even in full, so quick mode runs them too.
+fn closed_loop_cases() -> Vec<Case> {
+    let periods = 20;
     let paper = preset_gains("paper-pid-lrles");
     let pi_only = match &paper {
         PresetGains::PidLrles { feedback, .. } => PresetGains::Pid(feedback.to_e_form()),
@@ -429,7 +430,7 @@ fn closed_loop_cases(options: SuiteOptions) -> Vec<Case> {
         case: "closed-loop-comparison",
         source: "ctl.md §5: PID-LRLES below the PID baseline; p = 3, m = 15 restores the learning gain at w0 and lowers the error several-fold over 10 periods",
     };
-    let learn_periods = if options.quick { 6 } else { 10 };
+    let learn_periods = 10;
     let pid = run(
         &preset_gains("paper-pid"),
         LearningSign::Corrected,
