@@ -148,6 +148,10 @@ const MALFORMED: &[(&str, &[&str])] = &[
         &[":3:6:", "controllers[0].Ki"],
     ),
     (
+        "[[controllers]]\nkind = \"pid-lrles\"\n[controllers.learning]\nfilter_beta = 1.0\n",
+        &[":3:1:", "controllers[0].learning", "s = 0"],
+    ),
+    (
         "[reference]\nperiod_s = 0.0\n[[controllers]]\npreset = \"paper-pid\"\n",
         &[":2:12:", "reference.period_s", "> 0 s"],
     ),

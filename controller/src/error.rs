@@ -39,7 +39,7 @@ pub enum ControllerError {
     EvenPadeOrderWithoutFilter { m: usize, feedthrough: f64 },
     /// q_pi has a root in the closed right half-plane: LC(s) would be unstable.
     #[error(
-        "q_pi(s) = (alpha s + 1) d_p(s) - beta n_p(s) has a root with real part {max_real_root:e} >= 0 (eq. 8): the learning filter LC(s) is unstable; reduce `filter_beta` (beta) below 1 or change the weights"
+        "q_pi(s) = (alpha s + 1) d_p(s) - beta n_p(s) has a root with real part {max_real_root:e} >= 0 (eq. 8): the learning filter LC(s) is unstable (beta = 1 puts a root at s = 0); choose `filter_beta` (beta) below 1"
     )]
     UnstableLearningFilter { max_real_root: f64 },
     /// The root finder did not resolve the poles of LC(s) to working accuracy.

@@ -37,6 +37,11 @@ impl LrlesDesign {
     /// Designs LC(s) for `params`, rejecting invalid parameters and unstable filters.
     pub fn new(params: &LrlesParams) -> Result<Self, ControllerError> {
         params.validate()?;
+        // g(0) = 1 - beta P(0) = 1 - beta: with beta = 1 the origin is a root of q_pi (a pure
+        // integrator), on the boundary of the closed right half-plane that eq. 8 excludes.
+        if params.filter_beta >= 1.0 {
+            return Err(ControllerError::UnstableLearningFilter { max_real_root: 0.0 });
+        }
         let coefficients = pade_coefficients(params.pade_order);
         let degree = params.lc_states();
         let sigma_poly = q_pi_in_sigma(params, &coefficients);
@@ -331,6 +336,17 @@ mod tests {
         // mpmath, 60 digits (shared/notes/ctl.md §3.3)
         assert!((d.max_real_root() + 1.5215791001195066e-4).abs() < 1e-15);
         assert_eq!(d.modes.len(), 12); // 3 real + 9 pairs
+    }
+
+    #[test]
+    fn beta_one_puts_a_root_of_q_pi_at_the_origin_and_is_rejected() {
+        let params = LrlesParams {
+            filter_beta: 1.0,
+            ..LrlesParams::paper(30.0)
+        };
+        let e = LrlesDesign::new(&params).unwrap_err();
+        assert!(matches!(e, ControllerError::UnstableLearningFilter { .. }));
+        assert!(e.to_string().contains("unstable"), "{e}");
     }
 
     #[test]

@@ -287,6 +287,10 @@ fn rejection_cases() -> Vec<Case> {
             filter_beta: 1.2,
             ..base.clone()
         },
+        LrlesParams {
+            filter_beta: 1.0,
+            ..base.clone()
+        },
     ];
     let rejected = designs
         .iter()
@@ -299,7 +303,8 @@ fn rejection_cases() -> Vec<Case> {
                     | ControllerError::OutOfRange {
                         name: "filter_beta",
                         ..
-                    })
+                    }
+                    | ControllerError::UnstableLearningFilter { .. })
             )
         })
         .count();
@@ -307,7 +312,7 @@ fn rejection_cases() -> Vec<Case> {
         CaseBuilder {
             suite: SUITE,
             case: "lrles-invalid-designs",
-            source: "eq. 7-8 admissibility: sum alpha_i = 1, alpha_i > 0, odd m when alpha = 0, beta in (0, 1]",
+            source: "eq. 7-8 admissibility: sum alpha_i = 1, alpha_i > 0, odd m when alpha = 0, beta in (0, 1], q_pi Hurwitz (beta = 1 puts a root at s = 0)",
         }
         .absolute("rejected_designs", designs.len() as f64, rejected as f64, 0.0, "1"),
     ]
