@@ -41,7 +41,6 @@ use flowtank_controller::ControllerError;
 use flowtank_controller::build::LoopSettings;
 use flowtank_controller::lrles::LrlesParams;
 use flowtank_controller::lrles::design::LrlesDesign;
-use flowtank_controller::lrles::design::LrlesDesign;
 use flowtank_controller::pid::{EFormGains, FFormGains};
 use flowtank_controller::presets::{PRESET_NAMES, PresetGains, preset};
 use flowtank_controller::reference::EnvelopeReference;
@@ -345,9 +344,6 @@ fn resolve_gains(
             );
             learning.period_s = scenario.scenario.reference.period_s;
             learning.validate().map_err(to_err)?;
-            // Resolving checks the design too (q_pi Hurwitz, poles resolved): a scenario that
-            // resolves can be built.
-            LrlesDesign::new(&learning).map_err(to_err)?;
             // Resolving checks the design too (q_pi Hurwitz, poles resolved): a scenario that
             // resolves can be built.
             LrlesDesign::new(&learning).map_err(to_err)?;
