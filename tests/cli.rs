@@ -1,5 +1,7 @@
 //! End-to-end: run the `flowtank` binary and read what it prints.
 
+#![allow(clippy::unwrap_used)] // tests may panic on what they check
+
 use std::io::Write;
 use std::process::{Command, Output};
 

@@ -5,6 +5,8 @@
 //! at 100 Hz and holds. The controller must reconstruct the envelope (sliding max over one
 //! flapping period) and track q* with both laws; the paper's Table 2 gains at 1 kHz.
 
+#![allow(clippy::unwrap_used)] // tests may panic on what they check
+
 use flowtank_controller::block::{EnvelopeController, SensorSample};
 use flowtank_controller::build::{LoopSettings, build_tracking};
 use flowtank_controller::presets::preset;

@@ -1,5 +1,7 @@
 //! Every case of the controller suite (full, not quick) must pass.
 
+#![allow(clippy::unwrap_used)] // tests may panic on what they check
+
 use flowtank_validation::{SuiteOptions, controller};
 
 #[test]
