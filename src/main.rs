@@ -6,7 +6,6 @@
 
 mod cli;
 mod commands;
-mod scenario;
 
 use clap::Parser;
 use std::process::ExitCode;

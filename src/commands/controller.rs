@@ -2,8 +2,8 @@
 
 use super::print_json;
 use crate::cli::ReportArgs;
-use crate::scenario::LoadedScenario;
 use anyhow::{Context, bail};
+use flowtank::scenario::LoadedScenario;
 use flowtank_controller::pid::{EFormGains, FFormGains};
 use flowtank_controller::presets::{PRESET_NAMES, PresetGains, preset};
 use flowtank_controller::report::DesignReport;

@@ -1,0 +1,24 @@
+//! Analysis of recorded trials: the paper's error metric and statistics.
+//!
+//! - [`rmse`]: RMSE of the tracking error over a window (eq. 10);
+//! - [`descriptive`]: mean, standard deviation and interquartile range of per-trial RMSE;
+//! - [`wilcoxon`]: the paired Wilcoxon signed-rank test (scipy.stats.wilcoxon's defaults).
+
+pub mod descriptive;
+pub mod rmse;
+pub mod wilcoxon;
+
+/// Why an analysis could not be computed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum AnalysisError {
+    #[error("{what}: the two samples have different lengths ({left} and {right})")]
+    LengthMismatch {
+        what: &'static str,
+        left: usize,
+        right: usize,
+    },
+    #[error("{what}: no samples{detail}")]
+    Empty { what: &'static str, detail: String },
+    #[error("{what}: a sample is not finite ({value})")]
+    NotFinite { what: &'static str, value: f64 },
+}

@@ -1,0 +1,5 @@
+//! flowtank as a library: scenario files, analysis of recorded signals and reports. The
+//! `flowtank` binary (`src/main.rs`, `src/commands/`) is a thin CLI over it.
+
+pub mod analysis;
+pub mod scenario;
