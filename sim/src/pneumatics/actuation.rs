@@ -1,0 +1,131 @@
+//! Chamber pressures to the active lateral bending moment on the actuated section.
+//!
+//! Each chamber is bonded to one face of the backbone foil; its pressure pushes on the cavity
+//! end walls and ribs and elongates that face, a couple about the foil's neutral axis. Lumped:
+//!
+//! ```text
+//! M_active = k_m (p_left - p_right) + k_2 (p_left - p_right) |p_left - p_right|
+//! k_m = A_cavity * d * eta
+//! ```
+//!
+//! (gauge pressures), with `A_cavity` the cavity cross-section, `d` the lever arm from the foil
+//! midplane to the cavity centroid (half the foil + the inner wall + half the cavity
+//! thickness), and `eta` an efficiency for the work the elastomer walls absorb. Default
+//! geometry: A = 16 mm x 6 mm = 9.6e-5 m^2, d = 0.26 + 1.0 + 3.0 mm = 4.26e-3 m, eta = 0.15,
+//! so k_m = 6.1e-8 N m/Pa: 1 bar of differential gives M = 6.1e-3 N m, a curvature
+//! M / EI = 6.2 1/m on the 9.9e-4 N m^2 foil and 0.62 rad over the 10 cm section, inside the
+//! 0.5-0.7 rad/bar the platform shows. `k_m`, `k_2` and the stiffening are what calibration fits.
+//!
+//! Sign: positive moment bends towards positive sensor angle; the left chamber pressurised
+//! gives a positive moment (the convention of `flowtank_controller::valves`).
+//!
+//! Co-contraction: with both chambers pressurised the moments cancel but the pressurised
+//! elastomer stiffens the section; optionally `Delta EI = k_s (p_left^+ + p_right^+)`.
+
+use serde::{Deserialize, Serialize};
+
+use crate::SimError;
+
+/// k_m = A d eta [N m/Pa] from the chamber geometry.
+pub fn moment_gain_from_geometry(cavity_area_m2: f64, lever_arm_m: f64, efficiency: f64) -> f64 {
+    cavity_area_m2 * lever_arm_m * efficiency
+}
+
+/// Default cavity cross-section [m^2] (16 mm x 6 mm).
+pub const DEFAULT_CAVITY_AREA_M2: f64 = 16.0e-3 * 6.0e-3;
+/// Default lever arm [m]: half the 0.52 mm foil + 1 mm wall + half the 6 mm cavity.
+pub const DEFAULT_LEVER_ARM_M: f64 = 0.26e-3 + 1.0e-3 + 3.0e-3;
+/// Default efficiency (fraction of the pressure couple not taken up by the walls).
+pub const DEFAULT_EFFICIENCY: f64 = 0.15;
+
+/// The pressure-to-moment map.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ActuationParams {
+    /// k_m [N m/Pa] (default from the geometry above, 6.13e-8).
+    pub moment_gain_n_m_per_pa: f64,
+    /// k_2 [N m/Pa^2] (quadratic term of the differential; default 0).
+    pub quadratic_moment_gain_n_m_per_pa2: f64,
+    /// k_s [N m^2/Pa]: added flexural stiffness per pascal of chamber gauge pressure (default
+    /// 0; ~1e-9 would stiffen the section by 10 % per bar).
+    pub stiffening_n_m2_per_pa: f64,
+}
+
+impl Default for ActuationParams {
+    fn default() -> Self {
+        Self {
+            moment_gain_n_m_per_pa: moment_gain_from_geometry(
+                DEFAULT_CAVITY_AREA_M2,
+                DEFAULT_LEVER_ARM_M,
+                DEFAULT_EFFICIENCY,
+            ),
+            quadratic_moment_gain_n_m_per_pa2: 0.0,
+            stiffening_n_m2_per_pa: 0.0,
+        }
+    }
+}
+
+impl ActuationParams {
+    /// Checks finite gains, k_s >= 0.
+    pub fn validate(&self, prefix: &str) -> Result<(), SimError> {
+        let name = |field: &str| format!("{prefix}.{field}");
+        if !self.moment_gain_n_m_per_pa.is_finite() {
+            return Err(SimError::invalid(
+                &name("moment_gain_n_m_per_pa"),
+                self.moment_gain_n_m_per_pa,
+                "finite",
+            ));
+        }
+        if !self.quadratic_moment_gain_n_m_per_pa2.is_finite() {
+            return Err(SimError::invalid(
+                &name("quadratic_moment_gain_n_m_per_pa2"),
+                self.quadratic_moment_gain_n_m_per_pa2,
+                "finite",
+            ));
+        }
+        if !(self.stiffening_n_m2_per_pa.is_finite() && self.stiffening_n_m2_per_pa >= 0.0) {
+            return Err(SimError::invalid(
+                &name("stiffening_n_m2_per_pa"),
+                self.stiffening_n_m2_per_pa,
+                ">= 0 N m^2/Pa",
+            ));
+        }
+        Ok(())
+    }
+
+    /// M_active [N m] from the two gauge pressures [Pa].
+    pub fn moment_n_m(&self, left_gauge_pa: f64, right_gauge_pa: f64) -> f64 {
+        let dp = left_gauge_pa - right_gauge_pa;
+        self.moment_gain_n_m_per_pa * dp + self.quadratic_moment_gain_n_m_per_pa2 * dp * dp.abs()
+    }
+
+    /// Added flexural stiffness [N m^2] from the two gauge pressures [Pa].
+    pub fn stiffening_n_m2(&self, left_gauge_pa: f64, right_gauge_pa: f64) -> f64 {
+        self.stiffening_n_m2_per_pa * (left_gauge_pa.max(0.0) + right_gauge_pa.max(0.0))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn one_bar_differential_bends_the_10_cm_section_by_about_06_rad() {
+        let a = ActuationParams::default();
+        let moment = a.moment_n_m(1.0e5, 0.0);
+        let angle = moment / 9.9e-4 * 0.1; // kappa = M / EI, angle = kappa L
+        assert!((0.5..=0.7).contains(&angle), "{angle}");
+    }
+
+    #[test]
+    fn co_contraction_cancels_the_moment_and_adds_stiffness() {
+        let a = ActuationParams {
+            stiffening_n_m2_per_pa: 1e-9,
+            ..ActuationParams::default()
+        };
+        assert_eq!(a.moment_n_m(1.5e5, 1.5e5), 0.0);
+        assert!((a.stiffening_n_m2(1.5e5, 1.5e5) - 3e-4).abs() < 1e-15);
+        assert!(a.moment_n_m(1.0e5, 0.0) > 0.0);
+        assert!(a.moment_n_m(0.0, 1.0e5) < 0.0);
+    }
+}
