@@ -1,0 +1,14 @@
+//! Flow models of flowtank. Every model implements [`flow::FlowModel`]: the body's midline
+//! (node positions, velocities and local heights) goes in, a hydrodynamic force per node comes
+//! out, so the body never knows which model is plugged in.
+//!
+//! - [`rom`]: the reduced-order model (Lighthill's large-amplitude elongated-body theory,
+//!   resistive drag and friction, free stream, seeded inflow turbulence): the fast default for
+//!   sweeps, gain checks and CI.
+
+pub mod flow;
+pub mod fluid;
+pub mod rom;
+
+pub use flow::{BodyView, FlowError, FlowModel, Vec3};
+pub use fluid::Water;
