@@ -2,4 +2,5 @@
 //! `flowtank` binary (`src/main.rs`, `src/commands/`) is a thin CLI over it.
 
 pub mod analysis;
+pub mod record;
 pub mod scenario;

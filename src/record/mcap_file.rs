@@ -1,0 +1,355 @@
+//! An MCAP recorder with simulation-time stamps, one channel per signal group, each written at
+//! its own rate (crate `mcap` for the container, `foxglove`'s well-known protobuf messages for
+//! the 3D scene).
+//!
+//! Scalar groups are JSON messages `{"t": seconds, "<field>": value, ...}` with a `jsonschema`
+//! schema, so Foxglove's Plot panel reads `/topic.field` directly and the Python `mcap` package
+//! decodes them without protobuf support.
+
+use foxglove::Encode;
+use foxglove::messages::{
+    Color, LinePrimitive, Point3, Pose, Quaternion, SceneEntity, SceneUpdate, Vector3,
+};
+use std::collections::BTreeMap;
+use std::fs::File;
+use std::io::BufWriter;
+use std::path::{Path, PathBuf};
+
+/// A channel of a recorder.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ChannelId {
+    id: u16,
+    fields: usize,
+}
+
+/// Why a recording could not be written.
+#[derive(Debug, thiserror::Error)]
+pub enum RecordError {
+    #[error("cannot write the recording {path}: {source}")]
+    Io {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+    #[error("MCAP error in {path}: {source}")]
+    Mcap {
+        path: PathBuf,
+        source: mcap::McapError,
+    },
+    #[error("recording {path}: {detail}")]
+    Content { path: PathBuf, detail: String },
+}
+
+/// Writes one MCAP file.
+pub struct McapRecorder {
+    path: PathBuf,
+    writer: mcap::Writer<BufWriter<File>>,
+    sequences: BTreeMap<u16, u32>,
+    scene_schema: Option<u16>,
+    field_names: BTreeMap<u16, Vec<String>>,
+}
+
+fn nanos(time_s: f64) -> u64 {
+    (time_s.max(0.0) * 1e9).round() as u64
+}
+
+impl McapRecorder {
+    /// Creates (or overwrites) `path`.
+    pub fn create(path: &Path) -> Result<Self, RecordError> {
+        let file = File::create(path).map_err(|source| RecordError::Io {
+            path: path.to_owned(),
+            source,
+        })?;
+        let writer = mcap::WriteOptions::new()
+            .compression(Some(mcap::Compression::Zstd))
+            .profile("")
+            .create(BufWriter::new(file))
+            .map_err(|source| RecordError::Mcap {
+                path: path.to_owned(),
+                source,
+            })?;
+        Ok(Self {
+            path: path.to_owned(),
+            writer,
+            sequences: BTreeMap::new(),
+            scene_schema: None,
+            field_names: BTreeMap::new(),
+        })
+    }
+
+    fn mcap_err(&self) -> impl Fn(mcap::McapError) -> RecordError + '_ {
+        move |source| RecordError::Mcap {
+            path: self.path.clone(),
+            source,
+        }
+    }
+
+    /// A channel of scalar `fields` on `topic` (e.g. "/controller", ["envelope_rad", ...]).
+    pub fn add_signal_channel(
+        &mut self,
+        topic: &str,
+        fields: &[&str],
+    ) -> Result<ChannelId, RecordError> {
+        let mut properties = serde_json::Map::new();
+        properties.insert(
+            "t".into(),
+            serde_json::json!({"type": "number", "description": "simulation time [s]"}),
+        );
+        for f in fields {
+            properties.insert((*f).into(), serde_json::json!({"type": "number"}));
+        }
+        let schema = serde_json::json!({"type": "object", "properties": properties});
+        let name = format!("flowtank{}", topic.replace('/', "."));
+        let schema_id = self
+            .writer
+            .add_schema(&name, "jsonschema", schema.to_string().as_bytes())
+            .map_err(self.mcap_err())?;
+        let id = self
+            .writer
+            .add_channel(schema_id, topic, "json", &BTreeMap::new())
+            .map_err(self.mcap_err())?;
+        self.field_names
+            .insert(id, fields.iter().map(|f| (*f).to_owned()).collect());
+        Ok(ChannelId {
+            id,
+            fields: fields.len(),
+        })
+    }
+
+    fn write_raw(&mut self, channel: u16, time_s: f64, data: &[u8]) -> Result<(), RecordError> {
+        let sequence = self.sequences.entry(channel).or_insert(0);
+        *sequence += 1;
+        let header = mcap::records::MessageHeader {
+            channel_id: channel,
+            sequence: *sequence,
+            log_time: nanos(time_s),
+            publish_time: nanos(time_s),
+        };
+        self.writer
+            .write_to_known_channel(&header, data)
+            .map_err(self.mcap_err())
+    }
+
+    /// One sample of a signal channel; `values` in the order of its fields. Non-finite values
+    /// are written as null (JSON has no NaN).
+    pub fn write_signals(
+        &mut self,
+        channel: ChannelId,
+        time_s: f64,
+        values: &[f64],
+    ) -> Result<(), RecordError> {
+        if values.len() != channel.fields {
+            return Err(RecordError::Content {
+                path: self.path.clone(),
+                detail: format!(
+                    "{} values for a channel of {} fields",
+                    values.len(),
+                    channel.fields
+                ),
+            });
+        }
+        let mut object = serde_json::Map::new();
+        object.insert("t".into(), serde_json::json!(time_s));
+        if let Some(names) = self.field_names.get(&channel.id) {
+            for (name, v) in names.iter().zip(values) {
+                object.insert(
+                    name.clone(),
+                    if v.is_finite() {
+                        serde_json::json!(v)
+                    } else {
+                        serde_json::Value::Null
+                    },
+                );
+            }
+        }
+        let bytes = serde_json::to_vec(&serde_json::Value::Object(object)).map_err(|e| {
+            RecordError::Content {
+                path: self.path.clone(),
+                detail: e.to_string(),
+            }
+        })?;
+        self.write_raw(channel.id, time_s, &bytes)
+    }
+
+    /// A `foxglove.SceneUpdate` channel on `topic`.
+    pub fn add_scene_channel(&mut self, topic: &str) -> Result<ChannelId, RecordError> {
+        let schema_id = match self.scene_schema {
+            Some(id) => id,
+            None => {
+                let schema = SceneUpdate::get_schema().ok_or_else(|| RecordError::Content {
+                    path: self.path.clone(),
+                    detail: "foxglove.SceneUpdate schema unavailable".into(),
+                })?;
+                let id = self
+                    .writer
+                    .add_schema(&schema.name, &schema.encoding, &schema.data)
+                    .map_err(self.mcap_err())?;
+                self.scene_schema = Some(id);
+                id
+            }
+        };
+        let id = self
+            .writer
+            .add_channel(
+                schema_id,
+                topic,
+                &SceneUpdate::get_message_encoding(),
+                &BTreeMap::new(),
+            )
+            .map_err(self.mcap_err())?;
+        Ok(ChannelId { id, fields: 0 })
+    }
+
+    /// The body midline as a line strip (entity `id` in frame `frame`).
+    pub fn write_polyline(
+        &mut self,
+        channel: ChannelId,
+        time_s: f64,
+        frame: &str,
+        id: &str,
+        points_m: &[[f64; 3]],
+        thickness_m: f64,
+        rgba: [f64; 4],
+    ) -> Result<(), RecordError> {
+        let ns = nanos(time_s);
+        let timestamp = foxglove::messages::Timestamp::new(
+            (ns / 1_000_000_000) as u32,
+            (ns % 1_000_000_000) as u32,
+        );
+        let line = LinePrimitive {
+            r#type: foxglove::messages::line_primitive::Type::LineStrip as i32,
+            pose: Some(Pose {
+                position: Some(Vector3 {
+                    x: 0.0,
+                    y: 0.0,
+                    z: 0.0,
+                }),
+                orientation: Some(Quaternion {
+                    x: 0.0,
+                    y: 0.0,
+                    z: 0.0,
+                    w: 1.0,
+                }),
+            }),
+            thickness: thickness_m,
+            scale_invariant: false,
+            points: points_m
+                .iter()
+                .map(|p| Point3 {
+                    x: p[0],
+                    y: p[1],
+                    z: p[2],
+                })
+                .collect(),
+            color: Some(Color {
+                r: rgba[0],
+                g: rgba[1],
+                b: rgba[2],
+                a: rgba[3],
+            }),
+            colors: Vec::new(),
+            indices: Vec::new(),
+        };
+        let update = SceneUpdate {
+            deletions: Vec::new(),
+            entities: vec![SceneEntity {
+                timestamp: Some(timestamp),
+                frame_id: frame.to_owned(),
+                id: id.to_owned(),
+                lifetime: None,
+                frame_locked: false,
+                metadata: Vec::new(),
+                arrows: Vec::new(),
+                cubes: Vec::new(),
+                spheres: Vec::new(),
+                cylinders: Vec::new(),
+                lines: vec![line],
+                triangles: Vec::new(),
+                texts: Vec::new(),
+                models: Vec::new(),
+            }],
+        };
+        let mut buf = Vec::new();
+        update.encode(&mut buf).map_err(|e| RecordError::Content {
+            path: self.path.clone(),
+            detail: format!("encoding SceneUpdate: {e}"),
+        })?;
+        self.write_raw(channel.id, time_s, &buf)
+    }
+
+    /// A metadata record (scenario, seeds, versions).
+    pub fn write_metadata(
+        &mut self,
+        name: &str,
+        entries: BTreeMap<String, String>,
+    ) -> Result<(), RecordError> {
+        self.writer
+            .write_metadata(&mcap::records::Metadata {
+                name: name.to_owned(),
+                metadata: entries,
+            })
+            .map_err(self.mcap_err())
+    }
+
+    /// Writes the summary and closes the file.
+    pub fn finish(mut self) -> Result<(), RecordError> {
+        self.writer.finish().map_err(|source| RecordError::Mcap {
+            path: self.path.clone(),
+            source,
+        })?;
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_recording_reads_back_with_its_channels_and_messages() {
+        let path =
+            std::env::temp_dir().join(format!("flowtank-record-test-{}.mcap", std::process::id()));
+        let mut r = McapRecorder::create(&path).unwrap();
+        let signals = r
+            .add_signal_channel("/controller", &["envelope_rad", "command"])
+            .unwrap();
+        let scene = r.add_scene_channel("/body/scene").unwrap();
+        for k in 0..100 {
+            let t = k as f64 * 1e-3;
+            r.write_signals(signals, t, &[0.6 + t, f64::NAN]).unwrap();
+            if k % 10 == 0 {
+                r.write_polyline(
+                    scene,
+                    t,
+                    "tank",
+                    "midline",
+                    &[[0.0, 0.0, 0.0], [0.1, 0.01 * t, 0.0]],
+                    0.004,
+                    [1.0, 0.5, 0.0, 1.0],
+                )
+                .unwrap();
+            }
+        }
+        r.write_metadata("scenario", BTreeMap::from([("name".into(), "test".into())]))
+            .unwrap();
+        r.finish().unwrap();
+        let bytes = std::fs::read(&path).unwrap();
+        let _ = std::fs::remove_file(&path);
+        let mut counts = BTreeMap::new();
+        let mut last_envelope = 0.0;
+        for message in mcap::MessageStream::new(&bytes).unwrap() {
+            let m = message.unwrap();
+            *counts.entry(m.channel.topic.clone()).or_insert(0) += 1;
+            if m.channel.topic == "/controller" {
+                let v: serde_json::Value = serde_json::from_slice(&m.data).unwrap();
+                last_envelope = v["envelope_rad"].as_f64().unwrap();
+                assert!(v["command"].is_null());
+            } else {
+                let u = <SceneUpdate as prost::Message>::decode(m.data.as_ref()).unwrap();
+                assert_eq!(u.entities[0].lines[0].points.len(), 2);
+            }
+        }
+        assert_eq!(counts["/controller"], 100);
+        assert_eq!(counts["/body/scene"], 10);
+        assert!((last_envelope - 0.699).abs() < 1e-12);
+    }
+}

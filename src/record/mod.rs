@@ -1,0 +1,7 @@
+//! Recordings of simulated trials: MCAP files that Foxglove opens (scalar signals as JSON with
+//! a JSON schema, the body midline as `foxglove.SceneUpdate`), plus CSV and .npy helpers.
+//! Only the CLI and this module write files; the simulation hands signals over.
+
+pub mod mcap_file;
+
+pub use mcap_file::{ChannelId, McapRecorder, RecordError};
