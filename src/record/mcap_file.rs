@@ -39,6 +39,18 @@ pub enum RecordError {
     Content { path: PathBuf, detail: String },
 }
 
+/// A line strip to draw in Foxglove's 3D panel.
+#[derive(Debug, Clone, Copy)]
+pub struct Polyline<'a> {
+    /// Frame id the points are expressed in.
+    pub frame: &'a str,
+    /// Entity id (the same id replaces the previous drawing).
+    pub id: &'a str,
+    pub points_m: &'a [[f64; 3]],
+    pub thickness_m: f64,
+    pub rgba: [f64; 4],
+}
+
 /// Writes one MCAP file.
 pub struct McapRecorder {
     path: PathBuf,
@@ -199,17 +211,20 @@ impl McapRecorder {
         Ok(ChannelId { id, fields: 0 })
     }
 
-    /// The body midline as a line strip (entity `id` in frame `frame`).
+    /// A line strip (e.g. the body midline) as one scene entity.
     pub fn write_polyline(
         &mut self,
         channel: ChannelId,
         time_s: f64,
-        frame: &str,
-        id: &str,
-        points_m: &[[f64; 3]],
-        thickness_m: f64,
-        rgba: [f64; 4],
+        line: &Polyline<'_>,
     ) -> Result<(), RecordError> {
+        let Polyline {
+            frame,
+            id,
+            points_m,
+            thickness_m,
+            rgba,
+        } = *line;
         let ns = nanos(time_s);
         let timestamp = foxglove::messages::Timestamp::new(
             (ns / 1_000_000_000) as u32,
@@ -320,11 +335,13 @@ mod tests {
                 r.write_polyline(
                     scene,
                     t,
-                    "tank",
-                    "midline",
-                    &[[0.0, 0.0, 0.0], [0.1, 0.01 * t, 0.0]],
-                    0.004,
-                    [1.0, 0.5, 0.0, 1.0],
+                    &Polyline {
+                        frame: "tank",
+                        id: "midline",
+                        points_m: &[[0.0, 0.0, 0.0], [0.1, 0.01 * t, 0.0]],
+                        thickness_m: 0.004,
+                        rgba: [1.0, 0.5, 0.0, 1.0],
+                    },
                 )
                 .unwrap();
             }

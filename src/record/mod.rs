@@ -4,4 +4,4 @@
 
 pub mod mcap_file;
 
-pub use mcap_file::{ChannelId, McapRecorder, RecordError};
+pub use mcap_file::{ChannelId, McapRecorder, Polyline, RecordError};
