@@ -80,7 +80,7 @@ pub struct ValidateArgs {
 
 #[derive(Debug, Args)]
 pub struct BenchArgs {
-    /// Benchmark: `controller` (ns per PID-LRLES step).
+    /// Benchmark: `controller` (ns per PID-LRLES step) or `body` (realtime factor of the fish).
     pub name: String,
     /// Number of steps or repetitions (default chosen per benchmark).
     #[arg(long)]

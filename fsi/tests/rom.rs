@@ -132,6 +132,7 @@ fn a_travelling_wave_gives_lighthills_small_amplitude_mean_thrust() {
             body_thickness_m: 0.0,
         },
         turbulence: None,
+        added_mass_in_body: false,
     };
     let mut rom = ReducedOrderFlow::new(params, water, u, 1).unwrap();
     let base = straight_nodes();
@@ -171,4 +172,31 @@ fn a_travelling_wave_gives_lighthills_small_amplitude_mean_thrust() {
         (thrust - expected).abs() < 0.03 * expected,
         "thrust {thrust} vs Lighthill {expected}"
     );
+}
+
+#[test]
+fn with_the_added_mass_in_the_body_an_accelerating_plate_feels_only_its_drag() {
+    // The same plate as above, but the body carries m_a: the model must leave -m_a a out.
+    let water = Water::default();
+    let h = 0.03;
+    let accel = 0.8;
+    let params = RomParams { added_mass_in_body: true, ..RomParams::default() };
+    let cd = params.resistive.normal_drag_coefficient;
+    let mut rom = ReducedOrderFlow::new(params, water, 0.0, 1).unwrap();
+    let dt = 1e-3;
+    let heights = vec![h; NODES];
+    let mut f = vec![[0.0; 3]; NODES];
+    let mut last = [0.0; 3];
+    let mut speed = 0.0;
+    for k in 0..200 {
+        let t = k as f64 * dt;
+        speed = accel * t;
+        let x: Vec<Vec3> = straight_nodes().into_iter().map(|p| [p[0], 0.5 * accel * t * t, 0.0]).collect();
+        let v = vec![[0.0, speed, 0.0]; NODES];
+        let body = BodyView { time_s: t, positions_m: &x, velocities_m_s: &v, heights_m: &heights };
+        rom.compute_forces(&body, &mut f).unwrap();
+        last = total(&f);
+    }
+    let drag = 0.5 * water.density_kg_m3 * cd * h * LENGTH_M * speed * speed;
+    assert!((last[1] + drag).abs() < 1e-9 * drag, "{} vs {}", last[1], -drag);
 }

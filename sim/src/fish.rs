@@ -108,6 +108,12 @@ pub struct FishBodyParams {
     /// Newton tolerance: corrections below 1e-7 × body length (23 nm) and 1e-7 rad, far below
     /// anything the bend sensor or a flow model resolves.
     pub newton_tolerance: f64,
+    /// Carry the strip added mass of the surrounding water (rho pi h^2 / 4 per unit length,
+    /// Lighthill's m_a for local height h) as body inertia, so that a reduced-order flow model
+    /// couples it implicitly. The co-simulation sets this when the flow model asks for it; the
+    /// added mass of a body 36 times heavier in water than in air cannot be coupled explicitly.
+    /// The entrained water has no weight (its buoyancy is added with it) and no stiffness.
+    pub hydrodynamic_added_mass: bool,
 }
 
 impl Default for FishBodyParams {
@@ -145,6 +151,7 @@ impl Default for FishBodyParams {
             time_step_s: 1e-3,
             implicitness: 0.55,
             newton_tolerance: 1e-7,
+            hydrodynamic_added_mass: false,
         }
     }
 }
@@ -283,7 +290,36 @@ impl FishBodyParams {
         let front = SectionProperties::rectangle(&abs, self.front_cuff_thickness_m, w, 0.0);
         let tail = SectionProperties::rectangle(&tpu, self.tail_cuff_thickness_m, w, 0.0);
         let fin = SectionProperties::rectangle(&tpu, self.fin_thickness_m, self.fin_height_m, 0.0);
-        [front, active, tail, fin]
+        if self.hydrodynamic_added_mass {
+            let water = |height: f64| self.entrained_water_section(height);
+            [
+                front.plus(&water(w)),
+                active.plus(&water(w)),
+                tail.plus(&water(w)),
+                fin.plus(&water(self.fin_height_m)),
+            ]
+        } else {
+            [front, active, tail, fin]
+        }
+    }
+
+    /// The water a flat strip of height `height_m` entrains when it moves broadside: mass
+    /// m_a = rho pi h^2 / 4 per unit length (the added mass of a flat plate, Lighthill 1960),
+    /// rotary inertia rho pi h^4 / 128 about the tangent (the plate's added moment of inertia in
+    /// roll, Newman 1977 Table 4.2), none about the other axes, no stiffness, and a displaced
+    /// volume m_a / rho so that its weight and buoyancy cancel. The rod's mass is isotropic, so
+    /// this inertia also acts along the tangent and the vertical, where the clamped,
+    /// inextensible, vertically stiff body barely moves.
+    pub fn entrained_water_section(&self, height_m: f64) -> SectionProperties {
+        let rho = self.water_density_kg_m3;
+        let mass = rho * std::f64::consts::PI * height_m * height_m / 4.0;
+        SectionProperties {
+            mass_per_length_kg_m: mass,
+            displaced_area_m2: mass / rho,
+            mass_moment_per_length_kg_m: [0.0, 0.0, rho * std::f64::consts::PI * height_m.powi(4) / 128.0],
+            bending_stiffness_n_m2: [0.0; 3],
+            shear_stiffness_n: [0.0; 3],
+        }
     }
 
     /// The rod layout of the body, clamped at the front cuff (the mast).

@@ -3,8 +3,11 @@
 //! Hydrodynamic loads arrive through [`loads`], filled each step by whichever flow model is
 //! plugged in.
 
+pub mod bench;
+pub mod cosim;
 pub mod error;
 pub mod fish;
+pub mod plant;
 pub mod loads;
 pub mod pneumatics;
 pub mod rigid;

@@ -16,7 +16,8 @@ use std::time::Instant;
 pub fn run(args: &BenchArgs) -> anyhow::Result<ExitCode> {
     match args.name.as_str() {
         "controller" => controller(args),
-        other => bail!("unknown benchmark `{other}`; benchmarks: controller"),
+        "body" => body(args),
+        other => bail!("unknown benchmark `{other}`; benchmarks: controller, body"),
     }
 }
 
@@ -97,6 +98,52 @@ fn controller(args: &BenchArgs) -> anyhow::Result<ExitCode> {
         println!(
             "  target: < 1000 ns/step: {}",
             if law_ns < 1000.0 { "met" } else { "NOT met" }
+        );
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// Realtime factor of the fish plant (rod, both chambers cycling at 1.2 Hz, sensors, mount) on
+/// one thread; `--steps` sets the simulated milliseconds (default 10 s).
+fn body(args: &BenchArgs) -> anyhow::Result<ExitCode> {
+    let sim_seconds = args.steps.map_or(10.0, |s| s.max(100) as f64 * 1e-3);
+    let r = flowtank_sim::bench::bench_body(sim_seconds)?;
+    let out = serde_json::json!({
+        "bench": "body",
+        "metric": "realtime_factor",
+        "value": r.realtime_factor,
+        "unit": "simulated s per wall s",
+        "realtime_factor": r.realtime_factor,
+        "steps_per_s": r.steps_per_s,
+        "dt_s": r.dt_s,
+        "elements": r.elements,
+        "newton_iterations_per_step": r.newton_iterations_per_step,
+        "peak_bending_angle_rad": r.peak_bending_angle_rad,
+        "peak_chamber_gauge_pa": r.peak_chamber_gauge_pa,
+        "sim_seconds": r.sim_seconds,
+        "wall_seconds": r.wall_seconds,
+        "threads": 1,
+        "target": 50.0,
+        "meets_target": r.realtime_factor >= 50.0,
+    });
+    if args.json {
+        print_json(&out)?;
+    } else {
+        println!(
+            "body bench: {} elements, dt = {} s, {} s simulated, both chambers cycling at 1.2 Hz",
+            r.elements, r.dt_s, r.sim_seconds
+        );
+        println!(
+            "  realtime factor {:.1} ({:.0} steps/s, {:.2} Newton iterations per step), target >= 50: {}",
+            r.realtime_factor,
+            r.steps_per_s,
+            r.newton_iterations_per_step,
+            if r.realtime_factor >= 50.0 { "met" } else { "NOT met" }
+        );
+        println!(
+            "  peak bending angle {:.3} rad, peak chamber pressure {:.2} bar gauge",
+            r.peak_bending_angle_rad,
+            r.peak_chamber_gauge_pa / 1e5
         );
     }
     Ok(ExitCode::SUCCESS)

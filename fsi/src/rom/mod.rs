@@ -36,6 +36,11 @@ pub struct RomParams {
     pub resistive: ResistiveParams,
     /// Inflow turbulence (None: a clean free stream).
     pub turbulence: Option<TurbulenceParams>,
+    /// The body carries the strip added mass rho pi h^2 / 4 per length as inertia (set by the
+    /// co-simulation together with the body's `hydrodynamic_added_mass`); the model then leaves
+    /// the -m_a (a . n) n part of the reactive force to the body's implicit step. Off for
+    /// prescribed kinematics.
+    pub added_mass_in_body: bool,
 }
 
 impl Default for RomParams {
@@ -44,6 +49,7 @@ impl Default for RomParams {
             reactive: true,
             resistive: ResistiveParams::default(),
             turbulence: None,
+            added_mass_in_body: false,
         }
     }
 }
@@ -212,8 +218,8 @@ impl FlowModel for ReducedOrderFlow {
         forces_n.iter_mut().for_each(|f| *f = [0.0; 3]);
         let density = self.water.density_kg_m3;
         if self.params.reactive {
-            self.reactive
-                .add_forces(body, &self.frames, density, forces_n);
+            let in_body = self.params.added_mass_in_body;
+            self.reactive.add_forces(body, &self.frames, density, in_body, forces_n);
         }
         let reynolds_length = self.body_length_m;
         self.params.resistive.add_forces(

@@ -2,6 +2,7 @@
 //! references.
 
 pub mod actuation;
+pub mod plant;
 pub mod rod;
 
 use crate::{Case, SuiteOptions};
@@ -10,5 +11,6 @@ use crate::{Case, SuiteOptions};
 pub fn cases(options: SuiteOptions) -> Vec<Case> {
     let mut cases = rod::cases(options);
     cases.extend(actuation::cases(options));
+    cases.extend(plant::cases(options));
     cases
 }

@@ -1,0 +1,269 @@
+//! The co-simulation loop: one scheduler steps the controller, the plant and the flow model at
+//! their own rates (Drake-style blocks with explicit ports), deterministically.
+//!
+//! Rates: the controller ticks every `dt_c` (1 ms); the bend sensor holds samples at its own
+//! rate inside the plant; the body and pneumatics step every `dt_b` with `dt_c = n dt_b`; the
+//! flow model is evaluated before every body step.
+//!
+//! Order of one controller tick at time t_k = k dt_c (written down as Drake documents its
+//! simulator's update order):
+//! 1. the controller reads the bend sensor's held sample (its output port at t_k);
+//! 2. the controller computes the regulator command and the valve pattern, held over
+//!    [t_k, t_k + dt_c) (zero-order hold, as the real DAC and digital outputs);
+//! 3. n times: the flow model reads the body's midline and writes the hydrodynamic force per
+//!    node into the rod's loads (explicit in the flow; the added mass, when the model asks for
+//!    it, is carried by the body and therefore implicit); the plant steps by dt_b;
+//! 4. observers see the tick (recording, progress, cancellation).
+//!
+//! A trial: open-loop warm-up ([`warmup`]) at a fixed command until the envelope is steady,
+//! then the closed loop for `closed_loop_s` on the reference clock (trial time 0 at the switch,
+//! with a bumpless preload of the integrator). A solver that fails (NaN, no Newton convergence,
+//! a body speed beyond any physical value) ends the trial with [`TrialError`] naming the time
+//! and the cause.
+
+pub mod warmup;
+
+use flowtank_controller::block::{ControllerOutput, EnvelopeController, SensorSample};
+use flowtank_fsi::flow::{BodyView, FlowModel, Vec3};
+
+use crate::plant::{FishPlant, PlantOutputs};
+pub use warmup::{WarmupMonitor, WarmupParams};
+
+/// Node speed beyond which the body is considered to have blown up [m/s] (the tail moves at
+/// well under 1 m/s; 50 m/s is not a physical state of the fish).
+pub const BLOW_UP_SPEED_M_S: f64 = 50.0;
+
+/// Why a trial stopped early.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum TrialError {
+    /// The plant or the flow failed at `time_s`.
+    #[error("the trial diverged at t = {time_s:.4} s ({stage}): {cause}")]
+    Diverged {
+        time_s: f64,
+        stage: &'static str,
+        cause: String,
+    },
+    /// The blocks do not fit together.
+    #[error("the trial cannot be assembled: {0}")]
+    Setup(String),
+}
+
+/// Which stage a tick belongs to.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Stage {
+    WarmUp,
+    ClosedLoop,
+}
+
+impl Stage {
+    fn name(self) -> &'static str {
+        match self {
+            Stage::WarmUp => "open-loop warm-up",
+            Stage::ClosedLoop => "closed loop",
+        }
+    }
+}
+
+/// What an observer sees each controller tick.
+#[derive(Debug, Clone, Copy)]
+pub struct Tick<'a> {
+    pub stage: Stage,
+    /// Simulation time at the start of the tick [s].
+    pub time_s: f64,
+    /// Time on the reference clock (closed loop only; negative during warm-up) [s].
+    pub trial_time_s: f64,
+    /// The sample the controller read.
+    pub sensor: SensorSample,
+    /// What the controller emitted.
+    pub controller: &'a ControllerOutput,
+    /// The plant after the tick's body steps.
+    pub plant: &'a PlantOutputs,
+    /// The rod's node positions after the tick [m].
+    pub midline_m: &'a [Vec3],
+}
+
+/// Recording, progress and cancellation hooks. All methods have defaults.
+pub trait Observer {
+    /// Called once per controller tick.
+    fn tick(&mut self, _tick: &Tick<'_>) {}
+    /// Polled once per tick; true stops the trial cleanly (the outcome says it is incomplete).
+    fn cancelled(&self) -> bool {
+        false
+    }
+}
+
+/// An observer that does nothing.
+pub struct NoObserver;
+
+impl Observer for NoObserver {}
+
+/// Closed-loop signals at the controller rate: what the analysis needs.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct ClosedLoopRecord {
+    /// Trial time (0 at the start of the closed loop) [s].
+    pub time_s: Vec<f64>,
+    /// The bend sensor's held angle [rad].
+    pub bending_angle_rad: Vec<f64>,
+    pub envelope_rad: Vec<f64>,
+    pub reference_rad: Vec<f64>,
+    /// e = q - q* [rad].
+    pub error_rad: Vec<f64>,
+    pub command: Vec<f64>,
+}
+
+/// Result of a trial.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TrialOutcome {
+    /// Length of the open-loop warm-up [s].
+    pub warmup_s: f64,
+    /// Whether the warm-up ended on the steadiness criterion (false: on its time cap).
+    pub warmup_steady: bool,
+    pub record: ClosedLoopRecord,
+    /// False when an observer cancelled the trial before its end.
+    pub completed: bool,
+}
+
+/// The blocks of one trial.
+pub struct Trial {
+    pub controller: EnvelopeController,
+    pub plant: FishPlant,
+    pub flow: Box<dyn FlowModel + Send>,
+    pub warmup: WarmupParams,
+    /// Length of the closed-loop stage [s] (30 s in the paper).
+    pub closed_loop_s: f64,
+}
+
+impl Trial {
+    /// Runs the trial to its end (or cancellation, or failure).
+    pub fn run(&mut self, observer: &mut dyn Observer) -> Result<TrialOutcome, TrialError> {
+        let dt_c = self.controller.tracking().dt_s();
+        let dt_b = self.plant.time_step_s();
+        let ratio = dt_c / dt_b;
+        let substeps = ratio.round() as usize;
+        if substeps == 0 || (ratio - substeps as f64).abs() > 1e-9 * ratio {
+            return Err(TrialError::Setup(format!(
+                "the body step body.time_step_s = {dt_b} s must divide the control period {dt_c} s"
+            )));
+        }
+        if !(self.closed_loop_s.is_finite() && self.closed_loop_s > 0.0) {
+            return Err(TrialError::Setup(format!(
+                "protocol.closed_loop_s = {} must be > 0 s",
+                self.closed_loop_s
+            )));
+        }
+        self.warmup.validate().map_err(|e| TrialError::Setup(e.to_string()))?;
+        self.flow.reset();
+        let mut monitor = WarmupMonitor::new(self.warmup, self.controller.rhythm().period_s());
+        let mut stage = Stage::WarmUp;
+        let mut closed_loop_start = f64::INFINITY;
+        let mut record = ClosedLoopRecord::default();
+        let nodes = self.plant.body().rod().element_count() + 1;
+        let mut forces: Vec<Vec3> = vec![[0.0; 3]; nodes];
+        let mut outcome_warmup = (0.0, false);
+        let mut k: u64 = 0;
+        loop {
+            let time_s = k as f64 * dt_c;
+            let sensor = self.plant.outputs().bend_sample;
+            let out = match stage {
+                Stage::WarmUp => self.controller.step_open_loop(time_s, sensor, self.warmup.command),
+                Stage::ClosedLoop => self.controller.step_closed_loop(time_s, time_s - closed_loop_start, sensor),
+            };
+            for j in 0..substeps {
+                let t_body = time_s + j as f64 * dt_b;
+                self.apply_flow(t_body, &mut forces, stage)?;
+                self.plant.step(out.command, out.valves).map_err(|e| TrialError::Diverged {
+                    time_s: t_body,
+                    stage: stage.name(),
+                    cause: e.to_string(),
+                })?;
+            }
+            self.check_blow_up(time_s + dt_c, stage)?;
+            let plant_out = self.plant.outputs();
+            let trial_time_s = time_s - closed_loop_start;
+            observer.tick(&Tick {
+                stage,
+                time_s,
+                trial_time_s,
+                sensor,
+                controller: &out,
+                plant: &plant_out,
+                midline_m: &self.plant.body().rod().state().positions_m,
+            });
+            match stage {
+                Stage::WarmUp => {
+                    if monitor.update(time_s, out.envelope_rad) {
+                        stage = Stage::ClosedLoop;
+                        closed_loop_start = time_s + dt_c;
+                        outcome_warmup = (closed_loop_start, monitor.steady());
+                        // Bumpless: the first closed-loop command equals the warm-up command.
+                        let reference = self.controller.tracking().reference().value_rad(0.0);
+                        let warm = self.warmup.command;
+                        self.controller
+                            .tracking_mut()
+                            .preload_for_command(warm, out.envelope_rad - reference);
+                    }
+                }
+                Stage::ClosedLoop => {
+                    // The closed loop covers [0, closed_loop_s): one sample per tick.
+                    if trial_time_s + 0.5 * dt_c >= self.closed_loop_s {
+                        return Ok(TrialOutcome {
+                            warmup_s: outcome_warmup.0,
+                            warmup_steady: outcome_warmup.1,
+                            record,
+                            completed: true,
+                        });
+                    }
+                    record.time_s.push(trial_time_s);
+                    record.bending_angle_rad.push(sensor.angle_rad);
+                    record.envelope_rad.push(out.envelope_rad);
+                    record.reference_rad.push(out.tracking.signals.reference_rad);
+                    record.error_rad.push(out.tracking.signals.error_rad);
+                    record.command.push(out.command);
+                }
+            }
+            if observer.cancelled() {
+                return Ok(TrialOutcome {
+                    warmup_s: outcome_warmup.0,
+                    warmup_steady: outcome_warmup.1,
+                    record,
+                    completed: false,
+                });
+            }
+            k += 1;
+        }
+    }
+
+    fn apply_flow(&mut self, time_s: f64, forces: &mut [Vec3], stage: Stage) -> Result<(), TrialError> {
+        let plant = &self.plant;
+        let state = plant.body().rod().state();
+        let view = BodyView {
+            time_s,
+            positions_m: &state.positions_m,
+            velocities_m_s: &state.velocities_m_s,
+            heights_m: plant.node_heights_m(),
+        };
+        self.flow.compute_forces(&view, forces).map_err(|e| TrialError::Diverged {
+            time_s,
+            stage: stage.name(),
+            cause: e.to_string(),
+        })?;
+        let loads = self.plant.body_mut().rod_mut().loads_mut();
+        loads.force_n.copy_from_slice(forces);
+        Ok(())
+    }
+
+    fn check_blow_up(&self, time_s: f64, stage: Stage) -> Result<(), TrialError> {
+        let state = self.plant.body().rod().state();
+        for (i, v) in state.velocities_m_s.iter().enumerate() {
+            let speed = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+            if !(speed < BLOW_UP_SPEED_M_S) {
+                return Err(TrialError::Diverged {
+                    time_s,
+                    stage: stage.name(),
+                    cause: format!("node {i} moves at {speed:.3e} m/s: the body solution blew up"),
+                });
+            }
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,47 @@
+//! A whole trial: PID-LRLES on the fish in the reduced-order flow.
+
+#![allow(clippy::unwrap_used)] // tests may panic on what they check
+
+use flowtank_controller::block::EnvelopeController;
+use flowtank_controller::build::{LoopSettings, build_tracking};
+use flowtank_controller::presets::preset;
+use flowtank_controller::reference::EnvelopeReference;
+use flowtank_controller::valves::ValveRhythm;
+use flowtank_fsi::Water;
+use flowtank_fsi::rom::{ReducedOrderFlow, RomParams};
+use flowtank_sim::cosim::{NoObserver, Trial, WarmupParams};
+use flowtank_sim::plant::{FishPlant, FishPlantParams};
+use std::time::Instant;
+
+fn trial(speed_m_s: f64, closed_loop_s: f64) -> Trial {
+    let gains = preset("paper-pid-lrles").unwrap().gains;
+    let tracking = build_tracking(&gains, EnvelopeReference::paper_flow_study(), LoopSettings::default()).unwrap();
+    let controller = EnvelopeController::new(tracking, ValveRhythm::paper()).unwrap();
+    let mut params = FishPlantParams::default();
+    params.body.hydrodynamic_added_mass = true;
+    let plant = FishPlant::new(&params).unwrap();
+    let rom = RomParams { added_mass_in_body: true, ..RomParams::default() };
+    let flow = ReducedOrderFlow::new(rom, Water::default(), speed_m_s, 1).unwrap();
+    Trial {
+        controller,
+        plant,
+        flow: Box::new(flow),
+        warmup: WarmupParams { max_s: 6.0, ..WarmupParams::default() },
+        closed_loop_s,
+    }
+}
+
+#[test]
+fn a_trial_in_the_reduced_order_flow_runs_and_tracks() {
+    let mut t = trial(0.136, 10.0);
+    let start = Instant::now();
+    let out = t.run(&mut NoObserver).unwrap();
+    let wall = start.elapsed().as_secs_f64();
+    let n = out.record.error_rad.len();
+    let rms = (out.record.error_rad.iter().map(|e| e * e).sum::<f64>() / n as f64).sqrt();
+    let peak = out.record.bending_angle_rad.iter().fold(0.0f64, |a, b| a.max(b.abs()));
+    println!("warm-up {:.2} s (steady: {}), closed loop {} samples, RMS error {rms:.4} rad, peak angle {peak:.3} rad, wall {wall:.2} s", out.warmup_s, out.warmup_steady, n);
+    assert!(out.completed);
+    assert_eq!(n, 10_000);
+    assert!(rms.is_finite());
+}
