@@ -180,7 +180,10 @@ fn with_the_added_mass_in_the_body_an_accelerating_plate_feels_only_its_drag() {
     let water = Water::default();
     let h = 0.03;
     let accel = 0.8;
-    let params = RomParams { added_mass_in_body: true, ..RomParams::default() };
+    let params = RomParams {
+        added_mass_in_body: true,
+        ..RomParams::default()
+    };
     let cd = params.resistive.normal_drag_coefficient;
     let mut rom = ReducedOrderFlow::new(params, water, 0.0, 1).unwrap();
     let dt = 1e-3;
@@ -191,12 +194,25 @@ fn with_the_added_mass_in_the_body_an_accelerating_plate_feels_only_its_drag() {
     for k in 0..200 {
         let t = k as f64 * dt;
         speed = accel * t;
-        let x: Vec<Vec3> = straight_nodes().into_iter().map(|p| [p[0], 0.5 * accel * t * t, 0.0]).collect();
+        let x: Vec<Vec3> = straight_nodes()
+            .into_iter()
+            .map(|p| [p[0], 0.5 * accel * t * t, 0.0])
+            .collect();
         let v = vec![[0.0, speed, 0.0]; NODES];
-        let body = BodyView { time_s: t, positions_m: &x, velocities_m_s: &v, heights_m: &heights };
+        let body = BodyView {
+            time_s: t,
+            positions_m: &x,
+            velocities_m_s: &v,
+            heights_m: &heights,
+        };
         rom.compute_forces(&body, &mut f).unwrap();
         last = total(&f);
     }
     let drag = 0.5 * water.density_kg_m3 * cd * h * LENGTH_M * speed * speed;
-    assert!((last[1] + drag).abs() < 1e-9 * drag, "{} vs {}", last[1], -drag);
+    assert!(
+        (last[1] + drag).abs() < 1e-9 * drag,
+        "{} vs {}",
+        last[1],
+        -drag
+    );
 }

@@ -47,7 +47,9 @@ pub fn bench_body(sim_seconds: f64) -> Result<BodyBenchResult, SimError> {
         let out = plant.step(BENCH_COMMAND, rhythm.pattern_at(k as f64 * dt))?;
         iterations += out.newton_iterations;
         peak_angle = peak_angle.max(out.true_bending_angle_rad.abs());
-        peak_pressure = peak_pressure.max(out.chamber_gauge_pa[0]).max(out.chamber_gauge_pa[1]);
+        peak_pressure = peak_pressure
+            .max(out.chamber_gauge_pa[0])
+            .max(out.chamber_gauge_pa[1]);
     }
     let wall = start.elapsed().as_secs_f64().max(1e-9);
     let simulated = steps as f64 * dt;

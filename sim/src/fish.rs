@@ -316,7 +316,11 @@ impl FishBodyParams {
         SectionProperties {
             mass_per_length_kg_m: mass,
             displaced_area_m2: mass / rho,
-            mass_moment_per_length_kg_m: [0.0, 0.0, rho * std::f64::consts::PI * height_m.powi(4) / 128.0],
+            mass_moment_per_length_kg_m: [
+                0.0,
+                0.0,
+                rho * std::f64::consts::PI * height_m.powi(4) / 128.0,
+            ],
             bending_stiffness_n_m2: [0.0; 3],
             shear_stiffness_n: [0.0; 3],
         }

@@ -18,7 +18,9 @@ use crate::SimError;
 use crate::fish::{FIN, FishBody, FishBodyParams};
 use crate::pneumatics::{PneumaticParams, PneumaticSystem, Side};
 use crate::rigid::{RigidMount, RigidMountParams};
-use crate::sensor::{BendSensor, BendSensorParams, ForceTorqueSensor, ForceTorqueSensorParams, WrenchSample};
+use crate::sensor::{
+    BendSensor, BendSensorParams, ForceTorqueSensor, ForceTorqueSensorParams, WrenchSample,
+};
 
 /// Everything that defines the plant (a scenario's `[body]`, `[pneumatics]`, `[sensors]` and
 /// `[mount]` tables).
@@ -73,7 +75,10 @@ impl FishPlant {
         let mut bend_sensor = BendSensor::new(params.bend_sensor)?;
         let mut force_torque = ForceTorqueSensor::new(params.force_torque_sensor)?;
         let mount = RigidMount::new(params.mount)?;
-        let fin_start = body.rod().segment_span_m(FIN).map_or(f64::INFINITY, |(s0, _)| s0);
+        let fin_start = body
+            .rod()
+            .segment_span_m(FIN)
+            .map_or(f64::INFINITY, |(s0, _)| s0);
         let width = params.body.foil_width_m();
         let node_heights_m = (0..=body.rod().element_count())
             .map(|i| {
@@ -85,7 +90,11 @@ impl FishPlant {
             })
             .collect();
         let bend_sample = bend_sensor.update(0.0, body.bend_sensor_angle_rad()?)?;
-        let wrench = force_torque.update(0.0, mount.mast_wrench().force_n, mount.mast_wrench().torque_n_m)?;
+        let wrench = force_torque.update(
+            0.0,
+            mount.mast_wrench().force_n,
+            mount.mast_wrench().torque_n_m,
+        )?;
         let outputs = PlantOutputs {
             time_s: 0.0,
             bend_sample,
@@ -142,14 +151,18 @@ impl FishPlant {
     pub fn step(&mut self, command: f64, valves: ValvePattern) -> Result<PlantOutputs, SimError> {
         let dt = self.time_step_s();
         self.pneumatics.step(dt, command, valves)?;
-        self.body.set_active_moment(self.pneumatics.active_moment_n_m())?;
+        self.body
+            .set_active_moment(self.pneumatics.active_moment_n_m())?;
         self.body.step()?;
         let time_s = self.body.rod().time_s();
         let load = self.body.rod().mast_load();
-        self.mount.apply_body_wrench(load.force_n, load.moment_n_m)?;
+        self.mount
+            .apply_body_wrench(load.force_n, load.moment_n_m)?;
         self.mount.step(dt)?;
         let mast = self.mount.mast_wrench();
-        let wrench = self.force_torque.update(time_s, mast.force_n, mast.torque_n_m)?;
+        let wrench = self
+            .force_torque
+            .update(time_s, mast.force_n, mast.torque_n_m)?;
         let angle = self.body.bend_sensor_angle_rad()?;
         let bend_sample = self.bend_sensor.update(time_s, angle)?;
         self.outputs = PlantOutputs {

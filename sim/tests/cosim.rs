@@ -15,18 +15,29 @@ use std::time::Instant;
 
 fn trial(speed_m_s: f64, closed_loop_s: f64) -> Trial {
     let gains = preset("paper-pid-lrles").unwrap().gains;
-    let tracking = build_tracking(&gains, EnvelopeReference::paper_flow_study(), LoopSettings::default()).unwrap();
+    let tracking = build_tracking(
+        &gains,
+        EnvelopeReference::paper_flow_study(),
+        LoopSettings::default(),
+    )
+    .unwrap();
     let controller = EnvelopeController::new(tracking, ValveRhythm::paper()).unwrap();
     let mut params = FishPlantParams::default();
     params.body.hydrodynamic_added_mass = true;
     let plant = FishPlant::new(&params).unwrap();
-    let rom = RomParams { added_mass_in_body: true, ..RomParams::default() };
+    let rom = RomParams {
+        added_mass_in_body: true,
+        ..RomParams::default()
+    };
     let flow = ReducedOrderFlow::new(rom, Water::default(), speed_m_s, 1).unwrap();
     Trial {
         controller,
         plant,
         flow: Box::new(flow),
-        warmup: WarmupParams { max_s: 6.0, ..WarmupParams::default() },
+        warmup: WarmupParams {
+            max_s: 6.0,
+            ..WarmupParams::default()
+        },
         closed_loop_s,
     }
 }
@@ -39,8 +50,15 @@ fn a_trial_in_the_reduced_order_flow_runs_and_tracks() {
     let wall = start.elapsed().as_secs_f64();
     let n = out.record.error_rad.len();
     let rms = (out.record.error_rad.iter().map(|e| e * e).sum::<f64>() / n as f64).sqrt();
-    let peak = out.record.bending_angle_rad.iter().fold(0.0f64, |a, b| a.max(b.abs()));
-    println!("warm-up {:.2} s (steady: {}), closed loop {} samples, RMS error {rms:.4} rad, peak angle {peak:.3} rad, wall {wall:.2} s", out.warmup_s, out.warmup_steady, n);
+    let peak = out
+        .record
+        .bending_angle_rad
+        .iter()
+        .fold(0.0f64, |a, b| a.max(b.abs()));
+    println!(
+        "warm-up {:.2} s (steady: {}), closed loop {} samples, RMS error {rms:.4} rad, peak angle {peak:.3} rad, wall {wall:.2} s",
+        out.warmup_s, out.warmup_steady, n
+    );
     assert!(out.completed);
     assert_eq!(n, 10_000);
     assert!(rms.is_finite());

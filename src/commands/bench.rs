@@ -138,7 +138,11 @@ fn body(args: &BenchArgs) -> anyhow::Result<ExitCode> {
             r.realtime_factor,
             r.steps_per_s,
             r.newton_iterations_per_step,
-            if r.realtime_factor >= 50.0 { "met" } else { "NOT met" }
+            if r.realtime_factor >= 50.0 {
+                "met"
+            } else {
+                "NOT met"
+            }
         );
         println!(
             "  peak bending angle {:.3} rad, peak chamber pressure {:.2} bar gauge",

@@ -219,7 +219,8 @@ impl FlowModel for ReducedOrderFlow {
         let density = self.water.density_kg_m3;
         if self.params.reactive {
             let in_body = self.params.added_mass_in_body;
-            self.reactive.add_forces(body, &self.frames, density, in_body, forces_n);
+            self.reactive
+                .add_forces(body, &self.frames, density, in_body, forces_n);
         }
         let reynolds_length = self.body_length_m;
         self.params.resistive.add_forces(

@@ -54,7 +54,11 @@ impl ReactiveState {
         forces: &mut [Vec3],
     ) {
         let n = frames.len();
-        let added: Vec<f64> = body.heights_m.iter().map(|&h| added_mass_per_length(density, h)).collect();
+        let added: Vec<f64> = body
+            .heights_m
+            .iter()
+            .map(|&h| added_mass_per_length(density, h))
+            .collect();
         let momenta: Vec<Vec3> = frames
             .iter()
             .zip(&added)
@@ -86,7 +90,14 @@ impl ReactiveState {
             } else if i == n {
                 flux[n - 1]
             } else {
-                scale([flux[i - 1][0] + flux[i][0], flux[i - 1][1] + flux[i][1], flux[i - 1][2] + flux[i][2]], 0.5)
+                scale(
+                    [
+                        flux[i - 1][0] + flux[i][0],
+                        flux[i - 1][1] + flux[i][1],
+                        flux[i - 1][2] + flux[i][2],
+                    ],
+                    0.5,
+                )
             }
         };
         for (i, force) in forces.iter_mut().enumerate().take(n) {
@@ -101,8 +112,14 @@ impl ReactiveState {
                         let normal_rate = scale(diff(frames[i].normal, prev.normals[i]), 1.0 / dt);
                         let v = body.velocities_m_s[i];
                         let mut r = scale(diff(fluid_momenta[i], prev.fluid_momenta[i]), 1.0 / dt);
-                        add_to(&mut r, scale(frames[i].normal, added[i] * dot(v, normal_rate)));
-                        add_to(&mut r, scale(normal_rate, added[i] * dot(v, frames[i].normal)));
+                        add_to(
+                            &mut r,
+                            scale(frames[i].normal, added[i] * dot(v, normal_rate)),
+                        );
+                        add_to(
+                            &mut r,
+                            scale(normal_rate, added[i] * dot(v, frames[i].normal)),
+                        );
                         r
                     } else {
                         scale(diff(momenta[i], prev.momenta[i]), 1.0 / dt)

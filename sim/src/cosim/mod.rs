@@ -151,7 +151,9 @@ impl Trial {
                 self.closed_loop_s
             )));
         }
-        self.warmup.validate().map_err(|e| TrialError::Setup(e.to_string()))?;
+        self.warmup
+            .validate()
+            .map_err(|e| TrialError::Setup(e.to_string()))?;
         self.flow.reset();
         let mut monitor = WarmupMonitor::new(self.warmup, self.controller.rhythm().period_s());
         let mut stage = Stage::WarmUp;
@@ -165,17 +167,25 @@ impl Trial {
             let time_s = k as f64 * dt_c;
             let sensor = self.plant.outputs().bend_sample;
             let out = match stage {
-                Stage::WarmUp => self.controller.step_open_loop(time_s, sensor, self.warmup.command),
-                Stage::ClosedLoop => self.controller.step_closed_loop(time_s, time_s - closed_loop_start, sensor),
+                Stage::WarmUp => {
+                    self.controller
+                        .step_open_loop(time_s, sensor, self.warmup.command)
+                }
+                Stage::ClosedLoop => {
+                    self.controller
+                        .step_closed_loop(time_s, time_s - closed_loop_start, sensor)
+                }
             };
             for j in 0..substeps {
                 let t_body = time_s + j as f64 * dt_b;
                 self.apply_flow(t_body, &mut forces, stage)?;
-                self.plant.step(out.command, out.valves).map_err(|e| TrialError::Diverged {
-                    time_s: t_body,
-                    stage: stage.name(),
-                    cause: e.to_string(),
-                })?;
+                self.plant
+                    .step(out.command, out.valves)
+                    .map_err(|e| TrialError::Diverged {
+                        time_s: t_body,
+                        stage: stage.name(),
+                        cause: e.to_string(),
+                    })?;
             }
             self.check_blow_up(time_s + dt_c, stage)?;
             let plant_out = self.plant.outputs();
@@ -216,7 +226,9 @@ impl Trial {
                     record.time_s.push(trial_time_s);
                     record.bending_angle_rad.push(sensor.angle_rad);
                     record.envelope_rad.push(out.envelope_rad);
-                    record.reference_rad.push(out.tracking.signals.reference_rad);
+                    record
+                        .reference_rad
+                        .push(out.tracking.signals.reference_rad);
                     record.error_rad.push(out.tracking.signals.error_rad);
                     record.command.push(out.command);
                 }
@@ -233,7 +245,12 @@ impl Trial {
         }
     }
 
-    fn apply_flow(&mut self, time_s: f64, forces: &mut [Vec3], stage: Stage) -> Result<(), TrialError> {
+    fn apply_flow(
+        &mut self,
+        time_s: f64,
+        forces: &mut [Vec3],
+        stage: Stage,
+    ) -> Result<(), TrialError> {
         let plant = &self.plant;
         let state = plant.body().rod().state();
         let view = BodyView {
@@ -242,11 +259,13 @@ impl Trial {
             velocities_m_s: &state.velocities_m_s,
             heights_m: plant.node_heights_m(),
         };
-        self.flow.compute_forces(&view, forces).map_err(|e| TrialError::Diverged {
-            time_s,
-            stage: stage.name(),
-            cause: e.to_string(),
-        })?;
+        self.flow
+            .compute_forces(&view, forces)
+            .map_err(|e| TrialError::Diverged {
+                time_s,
+                stage: stage.name(),
+                cause: e.to_string(),
+            })?;
         let loads = self.plant.body_mut().rod_mut().loads_mut();
         loads.force_n.copy_from_slice(forces);
         Ok(())

@@ -42,14 +42,37 @@ impl WarmupParams {
     /// Checks the ranges (`protocol.warmup.<field>`).
     pub fn validate(&self) -> Result<(), SimError> {
         let finite = |name: &str, v: f64, ok: bool, expected: &str| {
-            if v.is_finite() && ok { Ok(()) } else { Err(SimError::invalid(name, v, expected)) }
+            if v.is_finite() && ok {
+                Ok(())
+            } else {
+                Err(SimError::invalid(name, v, expected))
+            }
         };
         finite("protocol.warmup.command", self.command, true, "finite")?;
-        finite("protocol.warmup.min_s", self.min_s, self.min_s >= 0.0, ">= 0 s")?;
-        finite("protocol.warmup.max_s", self.max_s, self.max_s >= self.min_s, ">= min_s")?;
-        finite("protocol.warmup.tolerance_rad", self.tolerance_rad, self.tolerance_rad > 0.0, "> 0 rad")?;
+        finite(
+            "protocol.warmup.min_s",
+            self.min_s,
+            self.min_s >= 0.0,
+            ">= 0 s",
+        )?;
+        finite(
+            "protocol.warmup.max_s",
+            self.max_s,
+            self.max_s >= self.min_s,
+            ">= min_s",
+        )?;
+        finite(
+            "protocol.warmup.tolerance_rad",
+            self.tolerance_rad,
+            self.tolerance_rad > 0.0,
+            "> 0 rad",
+        )?;
         if self.steady_periods == 0 {
-            return Err(SimError::invalid("protocol.warmup.steady_periods", 0.0, ">= 1"));
+            return Err(SimError::invalid(
+                "protocol.warmup.steady_periods",
+                0.0,
+                ">= 1",
+            ));
         }
         Ok(())
     }
@@ -90,7 +113,8 @@ impl WarmupMonitor {
             }
             self.previous = Some(envelope_rad);
         }
-        (time_s >= self.params.min_s && self.steady >= self.params.steady_periods) || time_s >= self.params.max_s
+        (time_s >= self.params.min_s && self.steady >= self.params.steady_periods)
+            || time_s >= self.params.max_s
     }
 
     /// Whether the steadiness criterion (not the cap) was met.
@@ -117,7 +141,10 @@ mod tests {
         }
         // |d env / d period| = 0.6/1.5 e^{-t/1.5} (1/1.2) < 0.005 after t ~ 5.5 s, plus 3 periods.
         let end = end.unwrap();
-        assert!(settling.steady() && end > 5.0 && end < 9.0, "ended at {end}");
+        assert!(
+            settling.steady() && end > 5.0 && end < 9.0,
+            "ended at {end}"
+        );
         let mut drifting = WarmupMonitor::new(p, 1.0 / 1.2);
         let mut capped = None;
         for k in 0..30_000 {

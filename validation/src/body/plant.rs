@@ -13,11 +13,25 @@ pub fn cases(_options: SuiteOptions) -> Vec<Case> {
     let mut out = Vec::new();
     match sensor_case() {
         Ok(c) => out.extend(c),
-        Err(e) => out.push(Case::failed(SUITE, "bend-sensor-reads-rod-curvature", "angle_rad", 0.3, "rad", &e)),
+        Err(e) => out.push(Case::failed(
+            SUITE,
+            "bend-sensor-reads-rod-curvature",
+            "angle_rad",
+            0.3,
+            "rad",
+            &e,
+        )),
     }
     match weight_case() {
         Ok(c) => out.extend(c),
-        Err(e) => out.push(Case::failed(SUITE, "ft-reads-body-weight", "force_z_n", 0.0, "N", &e)),
+        Err(e) => out.push(Case::failed(
+            SUITE,
+            "ft-reads-body-weight",
+            "force_z_n",
+            0.0,
+            "N",
+            &e,
+        )),
     }
     out
 }
@@ -39,8 +53,14 @@ fn sensor_case() -> Result<Vec<Case>, String> {
     let reference = moment * params.active_length_m / body.active_lateral_stiffness_n_m2();
     let tangent_angle = body.bend_sensor_angle_rad().map_err(|e| e.to_string())?;
     let (s0, s1) = body.bend_sensor_span_m();
-    let curvature = body.rod().integrated_curvature(s0, s1).map_err(|e| e.to_string())?;
-    let span = body.rod().segment_span_m(ACTIVE).ok_or("no active segment")?;
+    let curvature = body
+        .rod()
+        .integrated_curvature(s0, s1)
+        .map_err(|e| e.to_string())?;
+    let span = body
+        .rod()
+        .segment_span_m(ACTIVE)
+        .ok_or("no active segment")?;
     let b = CaseBuilder {
         suite: SUITE,
         case: "bend-sensor-reads-rod-curvature",
@@ -48,8 +68,20 @@ fn sensor_case() -> Result<Vec<Case>, String> {
     };
     Ok(vec![
         b.relative("tangent_angle_rad", reference, tangent_angle, 1e-2, "rad"),
-        b.relative("curvature_integral_rad", reference, curvature[1], 1e-2, "rad"),
-        b.absolute("active_span_m", params.active_length_m, span.1 - span.0, 1e-12, "m"),
+        b.relative(
+            "curvature_integral_rad",
+            reference,
+            curvature[1],
+            1e-2,
+            "rad",
+        ),
+        b.absolute(
+            "active_span_m",
+            params.active_length_m,
+            span.1 - span.0,
+            1e-12,
+            "m",
+        ),
     ])
 }
 
@@ -58,7 +90,11 @@ fn sensor_case() -> Result<Vec<Case>, String> {
 fn weight_case() -> Result<Vec<Case>, String> {
     let params = FishPlantParams::default();
     let mut plant = FishPlant::new(&params).map_err(|e| e.to_string())?;
-    plant.body_mut().rod_mut().solve_static(2).map_err(|e| e.to_string())?;
+    plant
+        .body_mut()
+        .rod_mut()
+        .solve_static(2)
+        .map_err(|e| e.to_string())?;
     // Let the held F/T sample refresh with the static state (valves closed, no command).
     let closed = ValvePattern {
         left_supply_open: false,
@@ -73,16 +109,25 @@ fn weight_case() -> Result<Vec<Case>, String> {
     let rod = plant.body().rod();
     let (mut mass, mut volume) = (0.0, 0.0);
     for k in 0..rod.element_count() {
-        let (m, v) = rod.element_mass_and_volume(k).ok_or("element out of range")?;
+        let (m, v) = rod
+            .element_mass_and_volume(k)
+            .ok_or("element out of range")?;
         mass += m;
         volume += v;
     }
     let g = params.body.gravity_m_s2;
-    let reference = -(mass - params.body.water_density_kg_m3 * volume) * g - params.mount.cuff_mass_kg * g;
+    let reference =
+        -(mass - params.body.water_density_kg_m3 * volume) * g - params.mount.cuff_mass_kg * g;
     let b = CaseBuilder {
         suite: SUITE,
         case: "ft-reads-body-weight",
         source: "static equilibrium: net weight of the rod (element masses minus displaced water) plus the cuff's weight",
     };
-    Ok(vec![b.relative("force_z_n", reference, out.wrench.force_n[2], 2e-2, "N")])
+    Ok(vec![b.relative(
+        "force_z_n",
+        reference,
+        out.wrench.force_n[2],
+        2e-2,
+        "N",
+    )])
 }
