@@ -275,7 +275,7 @@ impl Trial {
         let state = self.plant.body().rod().state();
         for (i, v) in state.velocities_m_s.iter().enumerate() {
             let speed = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
-            if !(speed < BLOW_UP_SPEED_M_S) {
+            if speed.is_nan() || speed >= BLOW_UP_SPEED_M_S {
                 return Err(TrialError::Diverged {
                     time_s,
                     stage: stage.name(),
