@@ -139,10 +139,11 @@ mod tests {
                 break;
             }
         }
-        // |d env / d period| = 0.6/1.5 e^{-t/1.5} (1/1.2) < 0.005 after t ~ 5.5 s, plus 3 periods.
+        // The change over one period, 0.6/1.5 e^{-t/1.5} / 1.2, falls below 0.005 rad at
+        // t = 6.3 s; three steady periods (2.5 s) later the warm-up ends, near 8.8-9.2 s.
         let end = end.unwrap();
         assert!(
-            settling.steady() && end > 5.0 && end < 9.0,
+            settling.steady() && end > 8.0 && end < 10.0,
             "ended at {end}"
         );
         let mut drifting = WarmupMonitor::new(p, 1.0 / 1.2);
