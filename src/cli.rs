@@ -14,6 +14,14 @@ pub struct Cli {
 
 #[derive(Debug, Subcommand)]
 pub enum Command {
+    /// Run a scenario: the paper's flow-tank campaign by default.
+    ///
+    /// Without a scenario file, runs the embedded `scenarios/paper-flow-sweep.toml` (5 flow
+    /// speeds x 5 trials x PID and PID-LRLES in the reduced-order flow). Writes summary.json,
+    /// trials.csv, report.md, the tracking and error-statistics figures (PNG, SVG) and one MCAP
+    /// recording per trial (open it in Foxglove). Ctrl-C finishes the running trials' records,
+    /// keeps every finished trial and marks the report incomplete (exit status 130).
+    Run(RunArgs),
     /// Controller tools: gain pre-validation report and the list of presets.
     #[command(subcommand)]
     Controller(ControllerCommand),
@@ -61,6 +69,21 @@ pub struct ReportArgs {
     #[arg(long, default_value_t = 1e-3)]
     pub dt_s: f64,
     /// Print one JSON document on stdout instead of text.
+    #[arg(long)]
+    pub json: bool,
+}
+
+#[derive(Debug, Args)]
+pub struct RunArgs {
+    /// Scenario file (TOML); default: the embedded paper-flow-sweep.toml.
+    pub scenario: Option<PathBuf>,
+    /// Output folder (default: out/<scenario name>).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Worker threads (default: all cores); results do not depend on it.
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Print the summary as one JSON document on stdout.
     #[arg(long)]
     pub json: bool,
 }

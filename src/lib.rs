@@ -2,5 +2,7 @@
 //! `flowtank` binary (`src/main.rs`, `src/commands/`) is a thin CLI over it.
 
 pub mod analysis;
+pub mod campaign;
 pub mod record;
+pub mod report;
 pub mod scenario;

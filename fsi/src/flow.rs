@@ -71,3 +71,29 @@ pub(crate) fn check_body(body: &BodyView<'_>, forces_n: &[Vec3]) -> Result<(), F
     }
     Ok(())
 }
+
+/// No fluid loads: the body in air (gravity and buoyancy are the body's own).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct NoFlow;
+
+impl FlowModel for NoFlow {
+    fn name(&self) -> &'static str {
+        "none"
+    }
+
+    fn free_stream_m_s(&self) -> f64 {
+        0.0
+    }
+
+    fn compute_forces(
+        &mut self,
+        body: &BodyView<'_>,
+        forces_n: &mut [Vec3],
+    ) -> Result<(), FlowError> {
+        check_body(body, forces_n)?;
+        forces_n.iter_mut().for_each(|f| *f = [0.0; 3]);
+        Ok(())
+    }
+
+    fn reset(&mut self) {}
+}

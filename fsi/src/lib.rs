@@ -10,5 +10,5 @@ pub mod flow;
 pub mod fluid;
 pub mod rom;
 
-pub use flow::{BodyView, FlowError, FlowModel, Vec3};
+pub use flow::{BodyView, FlowError, FlowModel, NoFlow, Vec3};
 pub use fluid::Water;

@@ -2,6 +2,7 @@
 
 mod bench;
 mod controller;
+mod run;
 mod validate;
 
 use crate::cli::{Cli, Command, ControllerCommand};
@@ -12,6 +13,7 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
     match cli.command {
         Command::Controller(ControllerCommand::Report(args)) => controller::report(&args),
         Command::Controller(ControllerCommand::Presets(args)) => controller::presets(args.json),
+        Command::Run(args) => run::run(&args),
         Command::Validate(args) => validate::run(&args),
         Command::Bench(args) => bench::run(&args),
     }

@@ -3,5 +3,7 @@
 //! Only the CLI and this module write files; the simulation hands signals over.
 
 pub mod mcap_file;
+pub mod trial;
 
 pub use mcap_file::{ChannelId, McapRecorder, Polyline, RecordError};
+pub use trial::TrialRecorder;

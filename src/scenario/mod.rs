@@ -7,11 +7,19 @@
 
 pub mod controller;
 pub mod locate;
+pub mod plant;
+pub mod protocol;
 
 use serde::Deserialize;
 use std::path::Path;
 
 pub use controller::{ControlSpec, ControllerSpec, ReferenceSpec, ResolvedController, RhythmSpec};
+pub use plant::{FlowModelKind, FlowSpec, SensorSpec};
+pub use protocol::{OutputSpec, ProtocolSpec, SeedSpec, TrialOrder};
+
+use flowtank_sim::fish::FishBodyParams;
+use flowtank_sim::pneumatics::PneumaticParams;
+use flowtank_sim::rigid::RigidMountParams;
 
 /// A scenario error: where, which key, what is wrong.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -49,6 +57,30 @@ pub struct Scenario {
     /// Controllers under test.
     #[serde(default)]
     pub controllers: Vec<ControllerSpec>,
+    /// The fish body (Cosserat rod sections, materials, damping, time step).
+    #[serde(default)]
+    pub body: FishBodyParams,
+    /// Regulator, supply tank, valves, chambers, pressure-to-moment map.
+    #[serde(default)]
+    pub pneumatics: PneumaticParams,
+    /// Bend and force/torque sensors.
+    #[serde(default)]
+    pub sensor: SensorSpec,
+    /// Head cuff, mast attachment, optional carriage.
+    #[serde(default)]
+    pub rigid: RigidMountParams,
+    /// Flow model and the campaign's flow speeds.
+    #[serde(default)]
+    pub flow: FlowSpec,
+    /// Warm-up, closed loop, repetitions, RMSE window.
+    #[serde(default)]
+    pub protocol: ProtocolSpec,
+    /// Seeds.
+    #[serde(default)]
+    pub seeds: SeedSpec,
+    /// What to write.
+    #[serde(default)]
+    pub outputs: OutputSpec,
 }
 
 /// A parsed scenario with its text, so later errors can point into it.

@@ -1,0 +1,219 @@
+//! What a campaign produces: per-trial RMSE (eq. 10) and errors, per-condition statistics, the
+//! paired Wilcoxon test, and the paper's values beside the simulated ones.
+
+use super::TrialSpec;
+use crate::analysis::descriptive::{Summary, summarize};
+use crate::analysis::rmse::rmse_over_window;
+use crate::analysis::wilcoxon::{WilcoxonResult, wilcoxon_signed_rank};
+use flowtank_sim::cosim::{ClosedLoopRecord, TrialError, TrialOutcome};
+use serde::Serialize;
+
+/// Rate at which closed-loop series are kept for the figures [Hz].
+pub const FIGURE_RATE_HZ: f64 = 100.0;
+
+/// The closed-loop signals kept for the figures (decimated).
+#[derive(Debug, Clone, Serialize, Default)]
+pub struct FigureSeries {
+    pub time_s: Vec<f64>,
+    pub bending_angle_rad: Vec<f64>,
+    pub envelope_rad: Vec<f64>,
+    pub reference_rad: Vec<f64>,
+}
+
+/// One finished (or failed) trial.
+#[derive(Debug, Clone, Serialize)]
+pub struct TrialResult {
+    pub spec: TrialSpec,
+    /// "completed", "cancelled" or "failed".
+    pub status: &'static str,
+    /// Why it failed (solver divergence with time and cause).
+    pub failure: Option<String>,
+    pub warmup_s: f64,
+    pub warmup_steady: bool,
+    /// RMSE over the protocol's window (eq. 10) [rad].
+    pub rmse_rad: Option<f64>,
+    /// Per-sample errors in the window [rad] (for the distributions), not serialised.
+    #[serde(skip)]
+    pub window_errors_rad: Vec<f64>,
+    #[serde(skip)]
+    pub series: FigureSeries,
+}
+
+impl TrialResult {
+    /// Analyses a trial's outcome.
+    pub fn from_outcome(
+        spec: TrialSpec,
+        outcome: Result<TrialOutcome, TrialError>,
+        window_s: [f64; 2],
+    ) -> Self {
+        match outcome {
+            Ok(o) => {
+                let status = if o.completed {
+                    "completed"
+                } else {
+                    "cancelled"
+                };
+                let rmse = if o.completed {
+                    rmse_over_window(
+                        &o.record.time_s,
+                        &o.record.error_rad,
+                        window_s[0],
+                        window_s[1],
+                    )
+                    .ok()
+                } else {
+                    None
+                };
+                let window_errors_rad = o
+                    .record
+                    .time_s
+                    .iter()
+                    .zip(&o.record.error_rad)
+                    .filter(|(t, _)| **t >= window_s[0] && **t <= window_s[1])
+                    .map(|(_, e)| *e)
+                    .collect();
+                Self {
+                    spec,
+                    status,
+                    failure: None,
+                    warmup_s: o.warmup_s,
+                    warmup_steady: o.warmup_steady,
+                    rmse_rad: rmse,
+                    window_errors_rad,
+                    series: decimate(&o.record),
+                }
+            }
+            Err(e) => Self {
+                spec,
+                status: "failed",
+                failure: Some(e.to_string()),
+                warmup_s: f64::NAN,
+                warmup_steady: false,
+                rmse_rad: None,
+                window_errors_rad: Vec::new(),
+                series: FigureSeries::default(),
+            },
+        }
+    }
+}
+
+fn decimate(r: &ClosedLoopRecord) -> FigureSeries {
+    let dt = if r.time_s.len() > 1 {
+        r.time_s[1] - r.time_s[0]
+    } else {
+        1.0
+    };
+    let stride = ((1.0 / FIGURE_RATE_HZ) / dt).round().max(1.0) as usize;
+    let pick = |v: &[f64]| v.iter().step_by(stride).copied().collect::<Vec<_>>();
+    FigureSeries {
+        time_s: pick(&r.time_s),
+        bending_angle_rad: pick(&r.bending_angle_rad),
+        envelope_rad: pick(&r.envelope_rad),
+        reference_rad: pick(&r.reference_rad),
+    }
+}
+
+/// The paper's Table 3 (mean RMSE per condition, rad): (speed cm/s, PID, PID-LRLES).
+pub const PAPER_TABLE3: [(f64, f64, f64); 5] = [
+    (0.0, 0.025, 0.015),
+    (5.10, 0.022, 0.012),
+    (13.6, 0.025, 0.013),
+    (22.7, 0.029, 0.014),
+    (32.6, 0.034, 0.018),
+];
+
+/// The paper's pooled paired Wilcoxon p-value (n_pairs = 25).
+pub const PAPER_WILCOXON_P: f64 = 1.8e-4;
+
+/// The paper's mean RMSE for a controller at a speed, if the paper has it.
+pub fn paper_rmse(speed_cm_s: f64, controller_name: &str) -> Option<f64> {
+    let row = PAPER_TABLE3
+        .iter()
+        .find(|r| (r.0 - speed_cm_s).abs() < 1e-6)?;
+    match controller_name.to_ascii_uppercase().as_str() {
+        "PID" | "PAPER-PID" => Some(row.1),
+        "PID-LRLES" | "PAPER-PID-LRLES" => Some(row.2),
+        _ => None,
+    }
+}
+
+/// Statistics of one (speed, controller) cell.
+#[derive(Debug, Clone, Serialize)]
+pub struct ConditionSummary {
+    pub flow_speed_cm_s: f64,
+    pub controller: String,
+    pub trials: usize,
+    pub rmse: Option<Summary>,
+    pub paper_mean_rmse_rad: Option<f64>,
+}
+
+/// A paired comparison of two controllers over all speeds.
+#[derive(Debug, Clone, Serialize)]
+pub struct Comparison {
+    pub baseline: String,
+    pub candidate: String,
+    pub n_pairs: usize,
+    pub wilcoxon: Option<WilcoxonResult>,
+    pub wilcoxon_error: Option<String>,
+    pub paper_p_value: Option<f64>,
+}
+
+/// Per-condition summaries in (speed, controller) order.
+pub fn condition_summaries(
+    results: &[TrialResult],
+    speeds: &[f64],
+    controllers: &[String],
+) -> Vec<ConditionSummary> {
+    let mut out = Vec::new();
+    for (c, &speed) in speeds.iter().enumerate() {
+        for (k, name) in controllers.iter().enumerate() {
+            let rmse: Vec<f64> = results
+                .iter()
+                .filter(|r| r.spec.condition == c && r.spec.controller == k)
+                .filter_map(|r| r.rmse_rad)
+                .collect();
+            out.push(ConditionSummary {
+                flow_speed_cm_s: speed,
+                controller: name.clone(),
+                trials: rmse.len(),
+                rmse: summarize(&rmse).ok(),
+                paper_mean_rmse_rad: paper_rmse(speed, name),
+            });
+        }
+    }
+    out
+}
+
+/// Paired Wilcoxon tests of each controller against the first, pooled over speeds: pairs are
+/// (speed, repetition) with both trials completed.
+pub fn comparisons(results: &[TrialResult], controllers: &[String]) -> Vec<Comparison> {
+    let mut out = Vec::new();
+    for candidate in 1..controllers.len() {
+        let (mut base, mut cand) = (Vec::new(), Vec::new());
+        for r in results.iter().filter(|r| r.spec.controller == 0) {
+            let Some(b) = r.rmse_rad else { continue };
+            let partner = results.iter().find(|o| {
+                o.spec.controller == candidate
+                    && o.spec.condition == r.spec.condition
+                    && o.spec.repetition == r.spec.repetition
+            });
+            if let Some(c) = partner.and_then(|o| o.rmse_rad) {
+                base.push(b);
+                cand.push(c);
+            }
+        }
+        let test = wilcoxon_signed_rank(&base, &cand);
+        let paper = controllers.len() == 2
+            && controllers[0].eq_ignore_ascii_case("PID")
+            && controllers[1].eq_ignore_ascii_case("PID-LRLES");
+        out.push(Comparison {
+            baseline: controllers[0].clone(),
+            candidate: controllers[candidate].clone(),
+            n_pairs: base.len(),
+            wilcoxon_error: test.as_ref().err().map(|e| e.to_string()),
+            wilcoxon: test.ok(),
+            paper_p_value: paper.then_some(PAPER_WILCOXON_P),
+        });
+    }
+    out
+}
