@@ -10,8 +10,6 @@
 //! Axes: the rod leaves the clamp along world +x, d1 = +y is lateral (the swimming direction
 //! of the tail), d2 = +z is vertical (the foil's width), gravity is −z.
 
-use std::time::Instant;
-
 use serde::{Deserialize, Serialize};
 
 use crate::SimError;
@@ -99,14 +97,20 @@ pub struct FishBodyParams {
     /// Kelvin–Voigt damping time: 5 ms, i.e. a damping ratio ζ = ωτ/2 ≈ 0.03 for a 2 Hz
     /// bending mode, typical of silicone/TPU structures; to be fitted to a ring-down.
     pub damping_time_s: f64,
-    /// Body time step: 1 ms (the controller rate of the paper).
+    /// Body (rod) time step: 2 ms. The controller and the pneumatics still run at 1 ms; the rod
+    /// steps every second tick under the mean chamber moment (`cosim::PlantSchedule`). Against
+    /// a 0.25 ms reference over 5 s of flapping in the reduced-order flow, the bending angle's
+    /// RMS error is 0.25 % at 0.5 ms, 0.75 % at 1 ms, 1.2 % at 2 ms and 2.1 % at 4 ms of its RMS
+    /// value, while the body runs ~31x real time at 1 ms and ~55x at 2 ms on one core; set
+    /// 1e-3 or less where that last percent matters more than speed.
     pub time_step_s: f64,
     /// Implicitness α: 0.55 adds a little numerical dissipation to the stiff stretch/shear
     /// modes (their amplification factor tends to −(1−α)/α = −0.82 instead of −1) at a cost
     /// of ~(α − ½) ω Δt ≈ 6e-4 extra damping ratio on the 2 Hz mode.
     pub implicitness: f64,
-    /// Newton tolerance: corrections below 1e-7 × body length (23 nm) and 1e-7 rad, far below
-    /// anything the bend sensor or a flow model resolves.
+    /// Newton tolerance: corrections below 1e-6 × body length (0.23 µm) and 1e-6 rad, three
+    /// orders of magnitude below the time-discretisation error of the bending angle at the
+    /// default step (~3e-3 rad) and far below what the bend sensor resolves.
     pub newton_tolerance: f64,
     /// Carry the strip added mass of the surrounding water (rho pi h^2 / 4 per unit length,
     /// Lighthill's m_a for local height h) as body inertia, so that a reduced-order flow model
@@ -148,9 +152,9 @@ impl Default for FishBodyParams {
             water_density_kg_m3: 998.0,
             gravity_m_s2: 9.81,
             damping_time_s: 5e-3,
-            time_step_s: 1e-3,
+            time_step_s: 2e-3,
             implicitness: 0.55,
-            newton_tolerance: 1e-7,
+            newton_tolerance: 1e-6,
             hydrodynamic_added_mass: false,
         }
     }
@@ -479,93 +483,40 @@ impl FishBody {
     }
 }
 
-/// Square-wave valve command (+1 / −1 at `frequency_hz`) through a first-order chamber fill lag
-/// of time constant `fill_time_s`: the shape of the moment the alternating valves produce,
-/// until the pneumatic model drives the moment.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct SquareWaveActuation {
-    pub amplitude_n_m: f64,
-    pub frequency_hz: f64,
-    pub fill_time_s: f64,
-    level: f64,
-}
-
-impl SquareWaveActuation {
-    pub fn new(amplitude_n_m: f64, frequency_hz: f64, fill_time_s: f64) -> Self {
-        SquareWaveActuation {
-            amplitude_n_m,
-            frequency_hz,
-            fill_time_s,
-            level: 0.0,
-        }
-    }
-
-    /// Advances the lag over [t, t + dt] (exact for a held command) and returns the moment.
-    pub fn advance(&mut self, t_s: f64, dt_s: f64) -> f64 {
-        let phase = (t_s * self.frequency_hz).fract();
-        let command = if phase < 0.5 { 1.0 } else { -1.0 };
-        let decay = (-dt_s / self.fill_time_s).exp();
-        self.level = command + (self.level - command) * decay;
-        self.amplitude_n_m * self.level
-    }
-}
-
-/// Result of [`bench_body`].
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct BodyBench {
-    /// Simulated seconds per wall-clock second.
-    pub realtime_factor: f64,
-    pub steps_per_s: f64,
-    pub dt_s: f64,
-    pub elements: usize,
-    /// Mean Newton iterations per step.
-    pub newton_iterations_per_step: f64,
-    /// Peak |bend sensor angle| over the run [rad] (sanity: ~0.5 rad).
-    pub peak_bending_angle_rad: f64,
-    pub sim_seconds: f64,
-    pub wall_seconds: f64,
-}
-
-/// Runs the paper's body (default [`FishBodyParams`]: 50 elements, the paper's stiffness,
-/// clamped, gravity + buoyancy, Kelvin–Voigt damping) for `sim_seconds` with a 1.2 Hz
-/// square-wave active moment sized for a 0.5 rad static bending of the active section, on
-/// one thread, and times it with `Instant`.
-pub fn bench_body(sim_seconds: f64) -> Result<BodyBench, SimError> {
-    positive("sim_seconds", sim_seconds)?;
-    let mut fish = FishBody::new(FishBodyParams::default())?;
-    let dt = fish.params().time_step_s;
-    let amplitude = fish.moment_for_bending_angle_n_m(0.5);
-    let mut drive = SquareWaveActuation::new(amplitude, 1.2, 0.05);
-    let steps = (sim_seconds / dt).ceil() as usize;
-    let mut iterations = 0usize;
-    let mut peak: f64 = 0.0;
-    let start = Instant::now();
-    for i in 0..steps {
-        let m = drive.advance(i as f64 * dt, dt);
-        fish.set_active_moment(m)?;
-        fish.step()?;
-        iterations += fish.rod().last_newton_iterations();
-        if i % 10 == 0 {
-            peak = peak.max(fish.bend_sensor_angle_rad()?.abs());
-        }
-    }
-    let wall = start.elapsed().as_secs_f64().max(1e-9);
-    let simulated = steps as f64 * dt;
-    Ok(BodyBench {
-        realtime_factor: simulated / wall,
-        steps_per_s: steps as f64 / wall,
-        dt_s: dt,
-        elements: fish.rod().element_count(),
-        newton_iterations_per_step: iterations as f64 / steps.max(1) as f64,
-        peak_bending_angle_rad: peak,
-        sim_seconds: simulated,
-        wall_seconds: wall,
-    })
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Square-wave valve command (+1 / −1 at `frequency_hz`) through a first-order chamber fill lag
+    /// of time constant `fill_time_s`: the shape of the moment the alternating valves produce,
+    /// until the pneumatic model drives the moment.
+    #[derive(Debug, Clone, Copy, PartialEq)]
+    struct SquareWaveActuation {
+        amplitude_n_m: f64,
+        frequency_hz: f64,
+        fill_time_s: f64,
+        level: f64,
+    }
+
+    impl SquareWaveActuation {
+        fn new(amplitude_n_m: f64, frequency_hz: f64, fill_time_s: f64) -> Self {
+            SquareWaveActuation {
+                amplitude_n_m,
+                frequency_hz,
+                fill_time_s,
+                level: 0.0,
+            }
+        }
+
+        /// Advances the lag over [t, t + dt] (exact for a held command) and returns the moment.
+        fn advance(&mut self, t_s: f64, dt_s: f64) -> f64 {
+            let phase = (t_s * self.frequency_hz).fract();
+            let command = if phase < 0.5 { 1.0 } else { -1.0 };
+            let decay = (-dt_s / self.fill_time_s).exp();
+            self.level = command + (self.level - command) * decay;
+            self.amplitude_n_m * self.level
+        }
+    }
 
     #[test]
     fn default_body_matches_the_papers_dimensions() {
@@ -638,7 +589,11 @@ mod tests {
 
     #[test]
     fn body_steps_stably_at_one_millisecond_under_square_wave_actuation() {
-        let mut fish = FishBody::new(FishBodyParams::default()).expect("valid");
+        let params = FishBodyParams {
+            time_step_s: 1e-3,
+            ..FishBodyParams::default()
+        };
+        let mut fish = FishBody::new(params).expect("valid");
         let dt = fish.params().time_step_s;
         let mut drive = SquareWaveActuation::new(fish.moment_for_bending_angle_n_m(0.5), 1.2, 0.05);
         let mut peak: f64 = 0.0;

@@ -65,6 +65,9 @@ pub struct FishPlant {
     mount: RigidMount,
     node_heights_m: Vec<f64>,
     outputs: PlantOutputs,
+    /// Integral of the chamber moment since the last body step [N m s], and its span [s].
+    moment_impulse_n_m_s: f64,
+    moment_span_s: f64,
 }
 
 impl FishPlant {
@@ -113,6 +116,8 @@ impl FishPlant {
             mount,
             node_heights_m,
             outputs,
+            moment_impulse_n_m_s: 0.0,
+            moment_span_s: 0.0,
         })
     }
 
@@ -147,12 +152,40 @@ impl FishPlant {
         self.outputs
     }
 
-    /// One body step under `command` (regulator units) and `valves`.
-    pub fn step(&mut self, command: f64, valves: ValvePattern) -> Result<PlantOutputs, SimError> {
+    /// Advances the pneumatics by `dt_s` under the held `command` (regulator units) and
+    /// `valves`, accumulating the chambers' moment for the next body step.
+    pub fn step_pneumatics(
+        &mut self,
+        dt_s: f64,
+        command: f64,
+        valves: ValvePattern,
+    ) -> Result<(), SimError> {
+        self.pneumatics.step(dt_s, command, valves)?;
+        let moment = self.pneumatics.active_moment_n_m();
+        self.moment_impulse_n_m_s += moment * dt_s;
+        self.moment_span_s += dt_s;
+        self.outputs.chamber_gauge_pa = [
+            self.pneumatics.chamber_gauge_pa(Side::Left),
+            self.pneumatics.chamber_gauge_pa(Side::Right),
+        ];
+        self.outputs.tank_gauge_pa = self.pneumatics.tank_gauge_pa();
+        self.outputs.active_moment_n_m = moment;
+        Ok(())
+    }
+
+    /// Advances the rod by its time step under the mean chamber moment since the last body
+    /// step (so a body step spanning several pneumatic steps sees the moment's average, and
+    /// no impulse is lost), then the mount and the sensors.
+    pub fn step_body(&mut self) -> Result<PlantOutputs, SimError> {
         let dt = self.time_step_s();
-        self.pneumatics.step(dt, command, valves)?;
-        self.body
-            .set_active_moment(self.pneumatics.active_moment_n_m())?;
+        let moment = if self.moment_span_s > 0.0 {
+            self.moment_impulse_n_m_s / self.moment_span_s
+        } else {
+            self.pneumatics.active_moment_n_m()
+        };
+        self.moment_impulse_n_m_s = 0.0;
+        self.moment_span_s = 0.0;
+        self.body.set_active_moment(moment)?;
         self.body.step()?;
         let time_s = self.body.rod().time_s();
         let load = self.body.rod().mast_load();
@@ -165,19 +198,17 @@ impl FishPlant {
             .update(time_s, mast.force_n, mast.torque_n_m)?;
         let angle = self.body.bend_sensor_angle_rad()?;
         let bend_sample = self.bend_sensor.update(time_s, angle)?;
-        self.outputs = PlantOutputs {
-            time_s,
-            bend_sample,
-            true_bending_angle_rad: angle,
-            wrench,
-            chamber_gauge_pa: [
-                self.pneumatics.chamber_gauge_pa(Side::Left),
-                self.pneumatics.chamber_gauge_pa(Side::Right),
-            ],
-            tank_gauge_pa: self.pneumatics.tank_gauge_pa(),
-            active_moment_n_m: self.pneumatics.active_moment_n_m(),
-            newton_iterations: self.body.rod().last_newton_iterations(),
-        };
+        self.outputs.time_s = time_s;
+        self.outputs.bend_sample = bend_sample;
+        self.outputs.true_bending_angle_rad = angle;
+        self.outputs.wrench = wrench;
+        self.outputs.newton_iterations = self.body.rod().last_newton_iterations();
         Ok(self.outputs)
+    }
+
+    /// One body step with the pneumatics stepped alongside at the same step.
+    pub fn step(&mut self, command: f64, valves: ValvePattern) -> Result<PlantOutputs, SimError> {
+        self.step_pneumatics(self.time_step_s(), command, valves)?;
+        self.step_body()
     }
 }

@@ -21,12 +21,14 @@
 //! a body speed beyond any physical value) ends the trial with [`TrialError`] naming the time
 //! and the cause.
 
+pub mod schedule;
 pub mod warmup;
 
 use flowtank_controller::block::{ControllerOutput, EnvelopeController, SensorSample};
-use flowtank_fsi::flow::{BodyView, FlowModel, Vec3};
+use flowtank_fsi::flow::{FlowModel, Vec3};
 
 use crate::plant::{FishPlant, PlantOutputs};
+pub use schedule::{PlantSchedule, apply_flow_loads};
 pub use warmup::{WarmupMonitor, WarmupParams};
 
 /// Node speed beyond which the body is considered to have blown up [m/s] (the tail moves at
@@ -137,14 +139,7 @@ impl Trial {
     /// Runs the trial to its end (or cancellation, or failure).
     pub fn run(&mut self, observer: &mut dyn Observer) -> Result<TrialOutcome, TrialError> {
         let dt_c = self.controller.tracking().dt_s();
-        let dt_b = self.plant.time_step_s();
-        let ratio = dt_c / dt_b;
-        let substeps = ratio.round() as usize;
-        if substeps == 0 || (ratio - substeps as f64).abs() > 1e-9 * ratio {
-            return Err(TrialError::Setup(format!(
-                "the body step body.time_step_s = {dt_b} s must divide the control period {dt_c} s"
-            )));
-        }
+        let mut schedule = PlantSchedule::new(dt_c, &self.plant)?;
         if !(self.closed_loop_s.is_finite() && self.closed_loop_s > 0.0) {
             return Err(TrialError::Setup(format!(
                 "protocol.closed_loop_s = {} must be > 0 s",
@@ -159,8 +154,6 @@ impl Trial {
         let mut stage = Stage::WarmUp;
         let mut closed_loop_start = f64::INFINITY;
         let mut record = ClosedLoopRecord::default();
-        let nodes = self.plant.body().rod().element_count() + 1;
-        let mut forces: Vec<Vec3> = vec![[0.0; 3]; nodes];
         let mut outcome_warmup = (0.0, false);
         let mut k: u64 = 0;
         loop {
@@ -176,17 +169,13 @@ impl Trial {
                         .step_closed_loop(time_s, time_s - closed_loop_start, sensor)
                 }
             };
-            for j in 0..substeps {
-                let t_body = time_s + j as f64 * dt_b;
-                self.apply_flow(t_body, &mut forces, stage)?;
-                self.plant
-                    .step(out.command, out.valves)
-                    .map_err(|e| TrialError::Diverged {
-                        time_s: t_body,
-                        stage: stage.name(),
-                        cause: e.to_string(),
-                    })?;
-            }
+            schedule
+                .advance_tick(&mut self.plant, self.flow.as_mut(), out.command, out.valves)
+                .map_err(|(time_s, cause)| TrialError::Diverged {
+                    time_s,
+                    stage: stage.name(),
+                    cause,
+                })?;
             self.check_blow_up(time_s + dt_c, stage)?;
             let plant_out = self.plant.outputs();
             let trial_time_s = time_s - closed_loop_start;
@@ -243,32 +232,6 @@ impl Trial {
             }
             k += 1;
         }
-    }
-
-    fn apply_flow(
-        &mut self,
-        time_s: f64,
-        forces: &mut [Vec3],
-        stage: Stage,
-    ) -> Result<(), TrialError> {
-        let plant = &self.plant;
-        let state = plant.body().rod().state();
-        let view = BodyView {
-            time_s,
-            positions_m: &state.positions_m,
-            velocities_m_s: &state.velocities_m_s,
-            heights_m: plant.node_heights_m(),
-        };
-        self.flow
-            .compute_forces(&view, forces)
-            .map_err(|e| TrialError::Diverged {
-                time_s,
-                stage: stage.name(),
-                cause: e.to_string(),
-            })?;
-        let loads = self.plant.body_mut().rod_mut().loads_mut();
-        loads.force_n.copy_from_slice(forces);
-        Ok(())
     }
 
     fn check_blow_up(&self, time_s: f64, stage: Stage) -> Result<(), TrialError> {

@@ -1,9 +1,12 @@
 //! Block-tridiagonal linear solve with 6x6 blocks (block Thomas algorithm), O(n) in the number
 //! of elements. The rod's tangent couples each element's (rotation, distal node) unknowns only
-//! with its neighbours, so its Jacobian is block tridiagonal. Each diagonal block is LU
-//! factorised with partial pivoting (Golub & Van Loan, Matrix Computations, §4.5.1 for the block
-//! algorithm, §3.4 for pivoting); the factorisation is kept so that chord-Newton iterations can
-//! re-solve with new right-hand sides at the cost of two sweeps.
+//! with its neighbours, so its Jacobian is block tridiagonal (Golub & Van Loan, Matrix
+//! Computations, §4.5.1). Each Schur-complement diagonal block is inverted by Gauss–Jordan
+//! elimination with partial pivoting on the augmented rows [D | U | I], which yields D⁻¹ and
+//! G = D⁻¹U in one pass of whole-row operations on fixed-size arrays (vectorised, no
+//! triangular loops). The factorisation is kept, so that chord-Newton iterations re-solve with
+//! new right-hand sides by two sweeps of dense 6x6 matrix-vector products (no divisions and no
+//! triangular-substitution latency chains).
 
 // Index loops over 3- and 6-component blocks read like the formulas they implement.
 #![allow(clippy::needless_range_loop)]
@@ -15,12 +18,14 @@ pub const ZERO6: Mat6 = [[0.0; 6]; 6];
 
 /// A block-tridiagonal matrix: row block k is `lower[k]` (column block k−1), `diag[k]`,
 /// `upper[k]` (column block k+1). `lower[0]` and `upper[n−1]` are unused.
+///
+/// After [`Self::factor`], `diag[k]` holds the inverse of the k-th Schur complement
+/// D̃_k = D_k − L_k G_{k−1} and `upper[k]` holds G_k = D̃_k⁻¹ U_k; `lower` is unchanged.
 #[derive(Debug, Clone)]
 pub struct BlockTridiagonal {
     pub diag: Vec<Mat6>,
     pub lower: Vec<Mat6>,
     pub upper: Vec<Mat6>,
-    pivots: Vec<[usize; 6]>,
     factored: bool,
 }
 
@@ -30,13 +35,35 @@ pub struct SingularBlock {
     pub block: usize,
 }
 
+/// One augmented row [D | U | I] of the Gauss–Jordan elimination.
+type AugRow = [f64; 18];
+
+#[inline(always)]
+fn sub_scaled<const W: usize>(dst: &mut [f64; W], f: f64, src: &[f64; W]) {
+    for j in 0..W {
+        dst[j] -= f * src[j];
+    }
+}
+
+/// `y = a x`.
+#[inline(always)]
+fn mat_vec6(a: &Mat6, x: &Vec6) -> Vec6 {
+    let mut y = [0.0; 6];
+    for i in 0..6 {
+        let r = &a[i];
+        // Two partial sums shorten the dependency chain.
+        y[i] =
+            (r[0] * x[0] + r[1] * x[1] + r[2] * x[2]) + (r[3] * x[3] + r[4] * x[4] + r[5] * x[5]);
+    }
+    y
+}
+
 impl BlockTridiagonal {
     pub fn zeros(blocks: usize) -> Self {
         BlockTridiagonal {
             diag: vec![ZERO6; blocks],
             lower: vec![ZERO6; blocks],
             upper: vec![ZERO6; blocks],
-            pivots: vec![[0; 6]; blocks],
             factored: false,
         }
     }
@@ -58,53 +85,37 @@ impl BlockTridiagonal {
         self.factored
     }
 
-    /// Block LU in place: diag[k] ← LU of the Schur complement D_k − L_k G_{k−1}, upper[k] ←
-    /// G_k = (that)⁻¹ U_k. `lower` is kept for the forward sweep.
+    /// Block LU in place: diag[k] ← (D_k − L_k G_{k−1})⁻¹, upper[k] ← G_k = (that) U_k.
+    /// `lower` is kept for the forward sweep.
     pub fn factor(&mut self) -> Result<(), SingularBlock> {
         let n = self.blocks();
         for k in 0..n {
             if k > 0 {
-                let (l, g) = (self.lower[k], self.upper[k - 1]);
+                let g = &self.upper[k - 1];
+                let l = &self.lower[k];
                 let d = &mut self.diag[k];
                 for i in 0..6 {
+                    let mut row = d[i];
                     for m in 0..6 {
-                        let lim = l[i][m];
-                        for j in 0..6 {
-                            d[i][j] -= lim * g[m][j];
-                        }
+                        sub_scaled(&mut row, l[i][m], &g[m]);
                     }
+                    d[i] = row;
                 }
             }
-            let piv = lu_in_place(&mut self.diag[k]).ok_or(SingularBlock { block: k })?;
-            self.pivots[k] = piv;
-            if k + 1 < n {
-                // G = D⁻¹ U with whole-row operations (all six right-hand sides at once).
-                let lu = self.diag[k];
-                let u = &mut self.upper[k];
-                for c in 0..6 {
-                    u.swap(c, piv[c]);
+            let mut aug: [AugRow; 6] = [[0.0; 18]; 6];
+            let has_upper = k + 1 < n;
+            for i in 0..6 {
+                aug[i][..6].copy_from_slice(&self.diag[k][i]);
+                if has_upper {
+                    aug[i][6..12].copy_from_slice(&self.upper[k][i]);
                 }
-                for c in 0..6 {
-                    let row_c = u[c];
-                    for r in c + 1..6 {
-                        let f = lu[r][c];
-                        for j in 0..6 {
-                            u[r][j] -= f * row_c[j];
-                        }
-                    }
-                }
-                for c in (0..6).rev() {
-                    let inv = 1.0 / lu[c][c];
-                    for j in 0..6 {
-                        u[c][j] *= inv;
-                    }
-                    let row_c = u[c];
-                    for r in 0..c {
-                        let f = lu[r][c];
-                        for j in 0..6 {
-                            u[r][j] -= f * row_c[j];
-                        }
-                    }
+                aug[i][12 + i] = 1.0;
+            }
+            gauss_jordan(&mut aug).ok_or(SingularBlock { block: k })?;
+            for i in 0..6 {
+                self.diag[k][i].copy_from_slice(&aug[i][12..18]);
+                if has_upper {
+                    self.upper[k][i].copy_from_slice(&aug[i][6..12]);
                 }
             }
         }
@@ -112,46 +123,55 @@ impl BlockTridiagonal {
         Ok(())
     }
 
-    /// Solves A x = rhs in place with the stored factorisation (call [`Self::factor`] first).
+    /// Solves A x = rhs in place with the stored factorisation (call [`Self::factor`] first):
+    /// y_k = D̃_k⁻¹ (r_k − L_k y_{k−1}), then x_k = y_k − G_k x_{k+1}.
     pub fn solve(&self, rhs: &mut [Vec6]) {
         let n = self.blocks();
         debug_assert!(self.factored && rhs.len() == n);
+        let mut prev = [0.0; 6];
         for k in 0..n {
+            let mut t = rhs[k];
             if k > 0 {
-                let prev = rhs[k - 1];
-                let l = &self.lower[k];
+                let lp = mat_vec6(&self.lower[k], &prev);
                 for i in 0..6 {
-                    let mut s = 0.0;
-                    for m in 0..6 {
-                        s += l[i][m] * prev[m];
-                    }
-                    rhs[k][i] -= s;
+                    t[i] -= lp[i];
                 }
             }
-            lu_solve(&self.diag[k], &self.pivots[k], &mut rhs[k]);
+            prev = mat_vec6(&self.diag[k], &t);
+            rhs[k] = prev;
         }
+        let mut next = prev;
         for k in (0..n.saturating_sub(1)).rev() {
-            let next = rhs[k + 1];
-            let g = &self.upper[k];
+            let gx = mat_vec6(&self.upper[k], &next);
+            let mut x = rhs[k];
             for i in 0..6 {
-                let mut s = 0.0;
-                for m in 0..6 {
-                    s += g[i][m] * next[m];
-                }
-                rhs[k][i] -= s;
+                x[i] -= gx[i];
             }
+            rhs[k] = x;
+            next = x;
         }
     }
 }
 
-/// LU with partial pivoting of a 6x6 matrix in place (unit lower L below the diagonal).
-/// `None` when a pivot is zero or its magnitude falls below 1e-14 of the largest entry.
-fn lu_in_place(a: &mut Mat6) -> Option<[usize; 6]> {
-    let scale = a.iter().flatten().fold(0.0_f64, |m, x| m.max(x.abs()));
+/// Gauss–Jordan elimination with partial pivoting of the rows [D | U | I] in place: on success
+/// they hold [I | D⁻¹U | D⁻¹]. `None` when a pivot is zero or its magnitude falls below 1e-14
+/// of the largest entry of D.
+#[inline(always)]
+fn gauss_jordan(a: &mut [AugRow; 6]) -> Option<()> {
+    // Plain comparisons (no NaN-aware max): a NaN or infinite entry fails the pivot test below.
+    let mut scale = 0.0_f64;
+    for row in a.iter() {
+        for x in &row[..6] {
+            let m = x.abs();
+            if m > scale {
+                scale = m;
+            }
+        }
+    }
     if !(scale.is_finite() && scale > 0.0) {
         return None;
     }
-    let mut piv = [0usize; 6];
+    let tiny = 1e-14 * scale;
     for c in 0..6 {
         let mut p = c;
         for r in c + 1..6 {
@@ -159,42 +179,27 @@ fn lu_in_place(a: &mut Mat6) -> Option<[usize; 6]> {
                 p = r;
             }
         }
-        if a[p][c].abs() <= 1e-14 * scale {
+        let pivot = a[p][c].abs();
+        if pivot.is_nan() || pivot <= tiny {
             return None;
         }
-        piv[c] = p;
         if p != c {
             a.swap(p, c);
         }
         let inv = 1.0 / a[c][c];
-        let row_c = a[c];
-        for r in c + 1..6 {
-            let f = a[r][c] * inv;
-            a[r][c] = f;
-            for j in c + 1..6 {
-                a[r][j] -= f * row_c[j];
+        let mut pivot_row = a[c];
+        for x in pivot_row.iter_mut() {
+            *x *= inv;
+        }
+        for r in 0..6 {
+            if r != c {
+                let f = a[r][c];
+                sub_scaled(&mut a[r], f, &pivot_row);
             }
         }
+        a[c] = pivot_row;
     }
-    Some(piv)
-}
-
-fn lu_solve(lu: &Mat6, piv: &[usize; 6], b: &mut Vec6) {
-    // Rows were swapped whole during the factorisation, so apply every interchange first.
-    for c in 0..6 {
-        b.swap(c, piv[c]);
-    }
-    for c in 0..6 {
-        for r in c + 1..6 {
-            b[r] -= lu[r][c] * b[c];
-        }
-    }
-    for c in (0..6).rev() {
-        b[c] /= lu[c][c];
-        for r in 0..c {
-            b[r] -= lu[r][c] * b[c];
-        }
-    }
+    Some(())
 }
 
 #[cfg(test)]

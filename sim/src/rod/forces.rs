@@ -24,9 +24,8 @@
 
 use super::blocktri::{BlockTridiagonal, Mat6};
 use super::math::{
-    Mat3, Quat, Vec3, ZERO3, add, cross, hadamard, left_jacobian_inverse, mat_add, mat_diag,
-    mat_mul, mat_scale, mat_t_vec, mat_vec, norm, right_jacobian_inverse, scale, skew, sub,
-    transpose,
+    Mat3, Quat, Vec3, ZERO3, add, cross, dot, hadamard, half_angle_terms, inverse_jacobians,
+    mat_add, mat_diag, mat_mul, mat_scale, mat_t_vec, mat_vec, scale, skew, sub, transpose,
 };
 use super::model::Rod;
 use super::strains::{relative_rotation, shear_strain};
@@ -52,8 +51,11 @@ pub(crate) struct EvalOptions {
     /// Kelvin–Voigt damping time τ_d [s] (used only in `Configuration::Step`).
     pub damping_time_s: f64,
     /// Also assemble the stiffness blocks into `ws.jacobian` (derivative with respect to the
-    /// end configuration, before the α scaling of the integrator).
+    /// end configuration), multiplied by `tangent_scale` (the tangent blocks are linear in
+    /// the stress, couple and stiffness they are built from, which carry the factor).
     pub jacobian: bool,
+    /// Factor on the assembled stiffness (the integrator's α; 1 for statics and modes).
+    pub tangent_scale: f64,
 }
 
 impl EvalOptions {
@@ -63,6 +65,7 @@ impl EvalOptions {
             load_scale,
             damping_time_s: 0.0,
             jacobian,
+            tangent_scale: 1.0,
         }
     }
 }
@@ -243,7 +246,13 @@ impl Rod {
             ws.element_torque[k] = add(ws.element_torque[k], couple_material);
             if opt.jacobian {
                 // δ(Qᵀc) = [Qᵀc]× δϑ for a world-fixed couple c, so K gets −[Qᵀc]×.
-                add_block(&mut ws.jacobian.diag[k], 0, 0, &skew(couple_material), -1.0);
+                add_block(
+                    &mut ws.jacobian.diag[k],
+                    0,
+                    0,
+                    &skew(couple_material),
+                    -opt.tangent_scale,
+                );
             }
         }
         // Shear/stretch of each element.
@@ -276,7 +285,10 @@ impl Rod {
                 );
                 let v = mat_t_vec(q_n, t_bar);
                 let theta = ws.step_rotation[k];
-                let (s1, c2) = rotation_series(norm(theta));
+                // sin θ/θ = 2 k w and (1 − cos θ)/θ² = 2 k² from the half-angle terms
+                // (w, k) = (cos(θ/2), sin(θ/2)/θ) of Exp(Θ).
+                let (w, kh) = half_angle_terms(dot(theta, theta));
+                let (s1, c2) = (2.0 * kh * w, 2.0 * kh * kh);
                 let couple = sub(
                     scale(cross(v, stress), s1),
                     scale(cross(cross(theta, v), stress), c2),
@@ -284,7 +296,15 @@ impl Rod {
                 ws.element_torque[k] = add(ws.element_torque[k], scale(couple, l));
                 if opt.jacobian {
                     let t_mat = [sigma_bar[0], sigma_bar[1], sigma_bar[2] + 1.0];
-                    assemble_shear_tangent(&mut ws.jacobian, k, &q_bar, t_mat, stress, s_eff, l);
+                    assemble_shear_tangent(
+                        &mut ws.jacobian,
+                        k,
+                        &q_bar,
+                        t_mat,
+                        scale(stress, opt.tangent_scale),
+                        scale(s_eff, opt.tangent_scale),
+                        l,
+                    );
                 }
             } else {
                 let strain = sub(sigma_end, rest_shear[k]);
@@ -295,7 +315,15 @@ impl Rod {
                 ws.node_force[k] = add(ws.node_force[k], n_world);
                 ws.element_torque[k] = add(ws.element_torque[k], scale(cross(t_mat, stress), l));
                 if opt.jacobian {
-                    assemble_shear_tangent(&mut ws.jacobian, k, q_end, t_mat, stress, s_eff, l);
+                    assemble_shear_tangent(
+                        &mut ws.jacobian,
+                        k,
+                        q_end,
+                        t_mat,
+                        scale(stress, opt.tangent_scale),
+                        scale(s_eff, opt.tangent_scale),
+                        l,
+                    );
                 }
             }
         }
@@ -327,8 +355,7 @@ impl Rod {
                 hadamard(vd.bending_stiffness_n_m2, strain),
                 ws.active_couple[j],
             );
-            let jl = left_jacobian_inverse(psi);
-            let jr = right_jacobian_inverse(psi);
+            let (jl, jr) = inverse_jacobians(psi);
             ws.element_torque[j] = sub(ws.element_torque[j], mat_vec(&jl, m));
             let g_a = mat_vec(&jr, m);
             if j > 0 {
@@ -342,8 +369,11 @@ impl Rod {
                     j,
                     &jl,
                     &jr,
-                    m,
-                    scale(vd.bending_stiffness_n_m2, stiff_factor / d),
+                    scale(m, opt.tangent_scale),
+                    scale(
+                        vd.bending_stiffness_n_m2,
+                        opt.tangent_scale * stiff_factor / d,
+                    ),
                 );
             }
         }
@@ -445,16 +475,6 @@ impl Rod {
             })
             .collect();
         (shear, curv)
-    }
-}
-
-/// (sin θ/θ, (1 − cos θ)/θ²) with their series near θ = 0.
-fn rotation_series(theta: f64) -> (f64, f64) {
-    if theta < 1e-4 {
-        let t2 = theta * theta;
-        (1.0 - t2 / 6.0, 0.5 - t2 / 24.0)
-    } else {
-        (theta.sin() / theta, (1.0 - theta.cos()) / (theta * theta))
     }
 }
 

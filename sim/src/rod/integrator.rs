@@ -146,6 +146,7 @@ impl Rod {
                 load_scale: 1.0,
                 damping_time_s,
                 jacobian: refactor,
+                tangent_scale: alpha,
             });
             // Residual r = inertia − force, and (when refactoring) J = M/(αΔt²) + gyro + α K.
             for k in 0..n {
@@ -178,15 +179,8 @@ impl Rod {
                     -r_rot[0], -r_rot[1], -r_rot[2], -r_pos[0], -r_pos[1], -r_pos[2],
                 ];
                 if refactor {
-                    let jac = &mut self.ws.jacobian;
-                    for blk in [&mut jac.diag[k], &mut jac.upper[k], &mut jac.lower[k]] {
-                        for row in blk.iter_mut() {
-                            for x in row.iter_mut() {
-                                *x *= alpha;
-                            }
-                        }
-                    }
-                    let d = &mut jac.diag[k];
+                    // (α K was assembled by `evaluate`.)
+                    let d = &mut self.ws.jacobian.diag[k];
                     let mass_rot = scale(e.rotary_inertia_kg_m2, 1.0 / (alpha * dt * dt));
                     // d/dΘ (ω̄ × J ω̄) = ([ω̄]× J − [J ω̄]×)/Δt.
                     let sw = skew(w_bar);

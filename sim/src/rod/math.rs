@@ -129,12 +129,36 @@ pub fn skew(a: Vec3) -> Mat3 {
     [[0.0, -a[2], a[1]], [a[2], 0.0, -a[0]], [-a[1], a[0], 0.0]]
 }
 
-/// Coefficient of `[ψ]×²` in the inverse SO(3) Jacobians: `1/θ² − (1 + cos θ)/(2 θ sin θ)`,
-/// with its Taylor series near θ = 0 (1/12 + θ²/720 + θ⁴/30240).
+/// Horner evaluation of Σ c_i x^i.
+#[inline(always)]
+fn horner<const N: usize>(x: f64, c: &[f64; N]) -> f64 {
+    let mut acc = c[N - 1];
+    for i in (0..N - 1).rev() {
+        acc = acc * x + c[i];
+    }
+    acc
+}
+
+/// Coefficient of `[ψ]×²` in the inverse SO(3) Jacobians: `1/θ² − (1 + cos θ)/(2 θ sin θ)`.
+/// Below θ = 0.5 (the relative rotations of neighbouring elements) its Taylor series
+/// Σ a_n θ^{2n}, a_n = −(−1)^{n+1} B_{2n+2}/(2n+2)! (Bernoulli numbers), truncated after
+/// θ^16 (remainder < 1e-18 relative): cheaper than sin/cos and free of the cancellation
+/// (~1e-16/θ² relative) of the closed form.
+#[inline]
 fn jacobian_inverse_coefficient(theta: f64) -> f64 {
-    if theta < 1e-3 {
-        let t2 = theta * theta;
-        1.0 / 12.0 + t2 / 720.0 + t2 * t2 / 30240.0
+    if theta < 0.5 {
+        const A: [f64; 9] = [
+            1.0 / 12.0,
+            1.0 / 720.0,
+            1.0 / 30240.0,
+            1.0 / 1209600.0,
+            1.0 / 47900160.0,
+            691.0 / 1307674368000.0,
+            1.0 / 74724249600.0,
+            3617.0 / 10670622842880000.0,
+            43867.0 / 5109094217170944000.0,
+        ];
+        horner(theta * theta, &A)
     } else {
         1.0 / (theta * theta) - (1.0 + theta.cos()) / (2.0 * theta * theta.sin())
     }
@@ -142,21 +166,69 @@ fn jacobian_inverse_coefficient(theta: f64) -> f64 {
 
 /// Inverse right Jacobian of SO(3): `Log(Exp(ψ) Exp(δ)) ≈ ψ + J_r⁻¹(ψ) δ`.
 pub fn right_jacobian_inverse(psi: Vec3) -> Mat3 {
-    let c = jacobian_inverse_coefficient(norm(psi));
-    let s = skew(psi);
-    let s2 = mat_mul(&s, &s);
-    let mut m = IDENTITY3;
-    for i in 0..3 {
-        for j in 0..3 {
-            m[i][j] += 0.5 * s[i][j] + c * s2[i][j];
-        }
-    }
-    m
+    inverse_jacobians(psi).1
 }
 
 /// Inverse left Jacobian of SO(3): `Log(Exp(δ) Exp(ψ)) ≈ ψ + J_l⁻¹(ψ) δ`; `J_l⁻¹(ψ) = J_r⁻¹(−ψ)`.
 pub fn left_jacobian_inverse(psi: Vec3) -> Mat3 {
-    right_jacobian_inverse(scale(psi, -1.0))
+    inverse_jacobians(psi).0
+}
+
+/// Both inverse Jacobians (J_l⁻¹(ψ), J_r⁻¹(ψ)) = (I − ½[ψ]× + c[ψ]×², I + ½[ψ]× + c[ψ]×²),
+/// sharing [ψ]×² and c.
+#[inline]
+pub fn inverse_jacobians(psi: Vec3) -> (Mat3, Mat3) {
+    let c = jacobian_inverse_coefficient(norm(psi));
+    let s = skew(psi);
+    let s2 = mat_mul(&s, &s);
+    let mut sym = IDENTITY3;
+    for i in 0..3 {
+        for j in 0..3 {
+            sym[i][j] += c * s2[i][j];
+        }
+    }
+    let mut jl = sym;
+    let mut jr = sym;
+    for i in 0..3 {
+        for j in 0..3 {
+            jl[i][j] -= 0.5 * s[i][j];
+            jr[i][j] += 0.5 * s[i][j];
+        }
+    }
+    (jl, jr)
+}
+
+/// (cos(θ/2), sin(θ/2)/θ) from θ² (the scalar part and the vector factor of Exp(φ), θ = |φ|).
+/// Below θ = 0.5 (every step rotation) by their Taylor series in θ² up to θ^12 (remainder
+/// < 1e-19), otherwise with sin/cos.
+#[inline]
+pub fn half_angle_terms(theta2: f64) -> (f64, f64) {
+    if theta2 < 0.25 {
+        // cos h = Σ (−1)^n h^{2n}/(2n)!, sin h/θ = ½ Σ (−1)^n h^{2n}/(2n+1)!, h² = θ²/4.
+        const C: [f64; 7] = [
+            1.0,
+            -1.0 / (4.0 * 2.0),
+            1.0 / (16.0 * 24.0),
+            -1.0 / (64.0 * 720.0),
+            1.0 / (256.0 * 40320.0),
+            -1.0 / (1024.0 * 3628800.0),
+            1.0 / (4096.0 * 479001600.0),
+        ];
+        const K: [f64; 7] = [
+            0.5,
+            -0.5 / (4.0 * 6.0),
+            0.5 / (16.0 * 120.0),
+            -0.5 / (64.0 * 5040.0),
+            0.5 / (256.0 * 362880.0),
+            -0.5 / (1024.0 * 39916800.0),
+            0.5 / (4096.0 * 6227020800.0),
+        ];
+        (horner(theta2, &C), horner(theta2, &K))
+    } else {
+        let theta = theta2.sqrt();
+        let (s, c) = (0.5 * theta).sin_cos();
+        (c, s / theta)
+    }
 }
 
 /// A unit quaternion (w, x, y, z) mapping material components to world components.
@@ -183,17 +255,11 @@ impl Quat {
     };
 
     /// `Exp(φ)`: rotation by |φ| about φ/|φ| (Rodrigues), exact for any angle.
+    #[inline]
     pub fn from_rotation_vector(phi: Vec3) -> Quat {
-        let theta = norm(phi);
-        let half = 0.5 * theta;
-        // sin(θ/2)/θ with its series for small θ, so the map stays smooth at the identity.
-        let k = if theta < 1e-6 {
-            0.5 - theta * theta / 48.0
-        } else {
-            half.sin() / theta
-        };
+        let (w, k) = half_angle_terms(dot(phi, phi));
         Quat {
-            w: half.cos(),
+            w,
             x: k * phi[0],
             y: k * phi[1],
             z: k * phi[2],
@@ -201,23 +267,45 @@ impl Quat {
     }
 
     /// `Log(q)`: the rotation vector in (−π, π], shortest rotation (q and −q are the same).
+    #[inline]
     pub fn to_rotation_vector(self) -> Vec3 {
         let (w, v) = if self.w < 0.0 {
             (-self.w, [-self.x, -self.y, -self.z])
         } else {
             (self.w, [self.x, self.y, self.z])
         };
-        let s = norm(v);
-        // θ = 2 atan2(|v|, w); θ/|v| with its limit 2/w (and series) when |v| → 0.
-        let k = if s < 1e-8 {
-            2.0 / w * (1.0 - s * s / (3.0 * w * w))
+        let s2 = dot(v, v);
+        // θ = 2 atan2(|v|, w), so θ/|v| = 2 atan(x)/(x w) with x = |v|/w. For x ≤ 0.25
+        // (θ ≤ 0.49 rad: relative rotations of neighbouring elements) by the series
+        // atan(x)/x = Σ (−1)^n x^{2n}/(2n+1) up to x^26 (remainder < 1e-17), else atan2.
+        let k = if s2 < 0.0625 * w * w {
+            const A: [f64; 14] = [
+                1.0,
+                -1.0 / 3.0,
+                1.0 / 5.0,
+                -1.0 / 7.0,
+                1.0 / 9.0,
+                -1.0 / 11.0,
+                1.0 / 13.0,
+                -1.0 / 15.0,
+                1.0 / 17.0,
+                -1.0 / 19.0,
+                1.0 / 21.0,
+                -1.0 / 23.0,
+                1.0 / 25.0,
+                -1.0 / 27.0,
+            ];
+            let inv_w = 1.0 / w;
+            2.0 * inv_w * horner(s2 * inv_w * inv_w, &A)
         } else {
+            let s = s2.sqrt();
             2.0 * s.atan2(w) / s
         };
         scale(v, k)
     }
 
     /// Hamilton product `self ⊗ other` (apply `other` first, in the material frame of `self`).
+    #[inline]
     pub fn compose(self, o: Quat) -> Quat {
         Quat {
             w: self.w * o.w - self.x * o.x - self.y * o.y - self.z * o.z,
@@ -252,6 +340,7 @@ impl Quat {
     }
 
     /// Rotation matrix; its columns are the directors d1, d2, d3 in world components.
+    #[inline]
     pub fn to_matrix(self) -> Mat3 {
         let Quat { w, x, y, z } = self;
         [

@@ -1,0 +1,112 @@
+//! How the plant's blocks are stepped inside one control tick.
+//!
+//! The pneumatics always step at min(dt_b, dt_c) so that the valve pattern of every tick is
+//! honoured at the controller's resolution. The rod (with the mount and the sensors) steps at
+//! its own dt_b: n times per tick when dt_c = n dt_b, or once every m ticks when dt_b = m dt_c,
+//! under the mean chamber moment since its last step. The flow model is evaluated at the start
+//! of every rod step.
+
+use super::TrialError;
+use crate::plant::FishPlant;
+use flowtank_controller::valves::ValvePattern;
+use flowtank_fsi::flow::{BodyView, FlowModel, Vec3};
+
+/// The fixed multi-rate pattern of a trial.
+#[derive(Debug, Clone)]
+pub struct PlantSchedule {
+    pneumatic_dt_s: f64,
+    pneumatic_steps_per_tick: usize,
+    pneumatic_steps_per_body_step: usize,
+    since_body_step: usize,
+    forces: Vec<Vec3>,
+}
+
+fn integer_ratio(a: f64, b: f64) -> Option<usize> {
+    let r = a / b;
+    let n = r.round();
+    (n >= 1.0 && (r - n).abs() <= 1e-9 * r).then_some(n as usize)
+}
+
+impl PlantSchedule {
+    /// For control period `dt_c` and the plant's body step; one of them must be an integer
+    /// multiple of the other.
+    pub fn new(control_dt_s: f64, plant: &FishPlant) -> Result<Self, TrialError> {
+        let body_dt_s = plant.time_step_s();
+        let (pneumatic_dt_s, per_tick, per_body) = if body_dt_s <= control_dt_s {
+            match integer_ratio(control_dt_s, body_dt_s) {
+                Some(n) => (body_dt_s, n, 1),
+                None => return Err(ratio_error(control_dt_s, body_dt_s)),
+            }
+        } else {
+            match integer_ratio(body_dt_s, control_dt_s) {
+                Some(m) => (control_dt_s, 1, m),
+                None => return Err(ratio_error(control_dt_s, body_dt_s)),
+            }
+        };
+        Ok(Self {
+            pneumatic_dt_s,
+            pneumatic_steps_per_tick: per_tick,
+            pneumatic_steps_per_body_step: per_body,
+            since_body_step: 0,
+            forces: vec![[0.0; 3]; plant.body().rod().element_count() + 1],
+        })
+    }
+
+    /// Advances the plant through one control tick under the held command and valves.
+    pub fn advance_tick(
+        &mut self,
+        plant: &mut FishPlant,
+        flow: &mut dyn FlowModel,
+        command: f64,
+        valves: ValvePattern,
+    ) -> Result<(), (f64, String)> {
+        for _ in 0..self.pneumatic_steps_per_tick {
+            let t = plant.pneumatics().time_s();
+            plant
+                .step_pneumatics(self.pneumatic_dt_s, command, valves)
+                .map_err(|e| (t, e.to_string()))?;
+            self.since_body_step += 1;
+            if self.since_body_step == self.pneumatic_steps_per_body_step {
+                self.since_body_step = 0;
+                let t_body = plant.body().rod().time_s();
+                apply_flow_loads(plant, flow, t_body, &mut self.forces)
+                    .map_err(|e| (t_body, e.to_string()))?;
+                plant.step_body().map_err(|e| (t_body, e.to_string()))?;
+            }
+        }
+        Ok(())
+    }
+}
+
+fn ratio_error(control_dt_s: f64, body_dt_s: f64) -> TrialError {
+    TrialError::Setup(format!(
+        "the body step body.time_step_s = {body_dt_s} s and the control period {control_dt_s} s must be integer multiples of one another"
+    ))
+}
+
+/// The flow model reads the body's midline and writes the force per node into the rod's loads
+/// (`forces` is scratch space, one entry per node).
+pub fn apply_flow_loads(
+    plant: &mut FishPlant,
+    flow: &mut dyn FlowModel,
+    time_s: f64,
+    forces: &mut [Vec3],
+) -> Result<(), flowtank_fsi::FlowError> {
+    {
+        let state = plant.body().rod().state();
+        let view = BodyView {
+            time_s,
+            positions_m: &state.positions_m,
+            velocities_m_s: &state.velocities_m_s,
+            heights_m: plant.node_heights_m(),
+        };
+        flow.compute_forces(&view, forces)?;
+    }
+    plant
+        .body_mut()
+        .rod_mut()
+        .loads_mut()
+        .force_n
+        .copy_from_slice(forces);
+    Ok(())
+}
