@@ -103,7 +103,8 @@ pub struct ValidateArgs {
 
 #[derive(Debug, Args)]
 pub struct BenchArgs {
-    /// Benchmark: `controller` (ns per PID-LRLES step) or `body` (realtime factor of the fish).
+    /// Benchmark: `controller` (ns per PID-LRLES step), `body` (realtime factor of the fish),
+    /// `trial` (realtime factor of one closed-loop trial in the reduced-order flow).
     pub name: String,
     /// Number of steps or repetitions (default chosen per benchmark).
     #[arg(long)]

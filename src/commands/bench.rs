@@ -17,7 +17,8 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<ExitCode> {
     match args.name.as_str() {
         "controller" => controller(args),
         "body" => body(args),
-        other => bail!("unknown benchmark `{other}`; benchmarks: controller, body"),
+        "trial" => trial(args),
+        other => bail!("unknown benchmark `{other}`; benchmarks: controller, body, trial"),
     }
 }
 
@@ -148,6 +149,75 @@ fn body(args: &BenchArgs) -> anyhow::Result<ExitCode> {
             "  peak bending angle {:.3} rad, peak chamber pressure {:.2} bar gauge",
             r.peak_bending_angle_rad,
             r.peak_chamber_gauge_pa / 1e5
+        );
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// One 30 s closed-loop PID-LRLES trial of the paper's campaign (the embedded scenario, the
+/// reduced-order flow at 32.6 cm/s, its open-loop warm-up excluded from the figure) on one
+/// thread.
+fn trial(args: &BenchArgs) -> anyhow::Result<ExitCode> {
+    use flowtank::campaign::Campaign;
+    use flowtank::scenario::LoadedScenario;
+    use flowtank_sim::cosim::{Observer, Stage, Tick};
+    struct Clock {
+        closed_loop_started: Option<Instant>,
+    }
+    impl Observer for Clock {
+        fn tick(&mut self, tick: &Tick<'_>) {
+            if tick.stage == Stage::ClosedLoop && self.closed_loop_started.is_none() {
+                self.closed_loop_started = Some(Instant::now());
+            }
+        }
+    }
+    let loaded = LoadedScenario::from_text(
+        "<embedded paper-flow-sweep.toml>".into(),
+        super::run::EMBEDDED_SCENARIO.into(),
+    )?;
+    let campaign = Campaign::new(loaded)?;
+    let spec = campaign
+        .trials
+        .iter()
+        .filter(|t| t.controller_name == "PID-LRLES")
+        .max_by(|a, b| a.flow_speed_cm_s.total_cmp(&b.flow_speed_cm_s))
+        .context("the embedded scenario has a PID-LRLES trial")?;
+    let closed_loop_s = campaign.scenario.scenario.protocol.closed_loop_s;
+    let mut clock = Clock {
+        closed_loop_started: None,
+    };
+    let result = campaign.run_trial(spec, &mut clock);
+    let wall = clock
+        .closed_loop_started
+        .map_or(f64::NAN, |t| t.elapsed().as_secs_f64());
+    if let Some(f) = &result.failure {
+        bail!("the benchmark trial failed: {f}");
+    }
+    let realtime = closed_loop_s / wall;
+    let out = serde_json::json!({
+        "bench": "trial",
+        "metric": "realtime_factor",
+        "value": realtime,
+        "unit": "simulated s per wall s",
+        "realtime_factor": realtime,
+        "closed_loop_s": closed_loop_s,
+        "wall_seconds": wall,
+        "flow_speed_cm_s": spec.flow_speed_cm_s,
+        "controller": spec.controller_name,
+        "warmup_s": result.warmup_s,
+        "rmse_rad": result.rmse_rad,
+        "threads": 1,
+        "target": 20.0,
+        "meets_target": realtime >= 20.0,
+    });
+    if args.json {
+        print_json(&out)?;
+    } else {
+        println!(
+            "trial bench: {} at {} cm/s, 30 s closed loop in the reduced-order flow: realtime factor {realtime:.1} (target >= 20: {})",
+            spec.controller_name,
+            spec.flow_speed_cm_s,
+            if realtime >= 20.0 { "met" } else { "NOT met" }
         );
     }
     Ok(ExitCode::SUCCESS)

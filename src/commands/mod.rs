@@ -2,7 +2,7 @@
 
 mod bench;
 mod controller;
-mod run;
+pub(crate) mod run;
 mod validate;
 
 use crate::cli::{Cli, Command, ControllerCommand};

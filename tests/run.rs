@@ -1,0 +1,189 @@
+//! End-to-end: `flowtank run` on a shortened campaign writes every output, is deterministic, and
+//! its MCAP recordings read back with the Python `mcap` package.
+
+#![allow(clippy::unwrap_used)] // tests may panic on what they check
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+const SHORT: &str = r#"
+name = "short-campaign"
+[[controllers]]
+name = "PID"
+preset = "paper-pid"
+[[controllers]]
+name = "PID-LRLES"
+preset = "paper-pid-lrles"
+[flow]
+speeds_cm_s = [0.0, 22.7]
+[flow.rom.turbulence]
+intensity = 0.02
+length_scale_m = 0.05
+[sensor.bend]
+noise_std_rad = 0.002
+[protocol]
+trials_per_condition = 1
+closed_loop_s = 6.0
+rmse_window_s = [2.0, 6.0]
+[protocol.warmup]
+command = 0.8
+min_s = 1.0
+max_s = 3.0
+[outputs]
+scene_rate_hz = 10.0
+signal_rate_hz = 100.0
+"#;
+
+fn folder(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("flowtank-run-test-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn run(scenario: &Path, out: &Path, threads: &str) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_flowtank"))
+        .args([
+            "run",
+            scenario.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--threads",
+            threads,
+            "--json",
+        ])
+        .output()
+        .unwrap()
+}
+
+#[test]
+fn a_short_campaign_writes_its_report_and_repeats_bit_for_bit() {
+    let dir = folder("campaign");
+    let scenario = dir.join("short.toml");
+    std::fs::write(&scenario, SHORT).unwrap();
+    let (a, b) = (dir.join("a"), dir.join("b"));
+    let first = run(&scenario, &a, "2");
+    assert!(
+        first.status.success(),
+        "{}",
+        String::from_utf8_lossy(&first.stderr)
+    );
+    let summary: serde_json::Value = serde_json::from_slice(&first.stdout).unwrap();
+    assert_eq!(summary["complete"], true);
+    assert_eq!(summary["trials"].as_array().unwrap().len(), 4);
+    for t in summary["trials"].as_array().unwrap() {
+        let rmse = t["rmse_rad"].as_f64().unwrap();
+        assert!(rmse > 0.0 && rmse < 0.5, "{t}");
+    }
+    assert_eq!(summary["comparisons"][0]["n_pairs"], 2);
+    for file in [
+        "summary.json",
+        "trials.csv",
+        "report.md",
+        "tracking.png",
+        "tracking.svg",
+        "error-statistics.png",
+        "error-statistics.svg",
+    ] {
+        assert!(a.join(file).is_file(), "{file} missing");
+    }
+    let report = std::fs::read_to_string(a.join("report.md")).unwrap();
+    assert!(
+        report.contains("PID-LRLES") && report.contains("(0.025)"),
+        "{report}"
+    );
+    let recordings: Vec<_> = std::fs::read_dir(a.join("recordings"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    assert_eq!(recordings.len(), 4);
+    // Determinism: another run, on one thread, gives the same per-trial numbers.
+    let second = run(&scenario, &b, "1");
+    assert!(second.status.success());
+    assert_eq!(
+        std::fs::read_to_string(a.join("trials.csv")).unwrap(),
+        std::fs::read_to_string(b.join("trials.csv")).unwrap()
+    );
+    python_reads_recording(&recordings[0]);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Reads a recording with the Python `mcap` package. CI installs it and sets
+/// FLOWTANK_REQUIRE_PYTHON_MCAP=1, so there a missing package fails the test; elsewhere the
+/// check is skipped with a message.
+fn python_reads_recording(path: &Path) {
+    let script = r#"
+import json, sys
+from mcap.reader import make_reader
+counts = {}
+first = {}
+with open(sys.argv[1], "rb") as f:
+    reader = make_reader(f)
+    for schema, channel, message in reader.iter_messages():
+        counts[channel.topic] = counts.get(channel.topic, 0) + 1
+        if channel.message_encoding == "json" and channel.topic not in first:
+            first[channel.topic] = json.loads(message.data)
+print(json.dumps({"counts": counts, "first": first}))
+"#;
+    let out = Command::new("python3")
+        .args(["-c", script, path.to_str().unwrap()])
+        .output();
+    let required = std::env::var("FLOWTANK_REQUIRE_PYTHON_MCAP").is_ok_and(|v| v == "1");
+    let out = match out {
+        Ok(o) if o.status.success() => o,
+        Ok(o) if !required => {
+            eprintln!(
+                "skipping the Python mcap check: {}",
+                String::from_utf8_lossy(&o.stderr)
+            );
+            return;
+        }
+        Err(e) if !required => {
+            eprintln!("skipping the Python mcap check: {e}");
+            return;
+        }
+        Ok(o) => panic!("python mcap failed: {}", String::from_utf8_lossy(&o.stderr)),
+        Err(e) => panic!("python3 not found: {e}"),
+    };
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let counts = &v["counts"];
+    for topic in [
+        "/controller",
+        "/sensor/bend",
+        "/pneumatics",
+        "/sensor/force_torque",
+        "/body/scene",
+    ] {
+        assert!(
+            counts[topic].as_u64().unwrap_or(0) > 0,
+            "no {topic} messages: {v}"
+        );
+    }
+    // The bend sensor runs at 100 Hz: about 100 samples a second over warm-up + closed loop.
+    let bend = counts["/sensor/bend"].as_f64().unwrap();
+    let controller = counts["/controller"].as_f64().unwrap();
+    assert!(
+        (bend / controller - 1.0).abs() < 0.05,
+        "bend {bend} vs controller {controller} at 100 Hz each"
+    );
+    assert!(v["first"]["/controller"]["envelope_rad"].is_number());
+}
+
+#[test]
+fn an_out_of_range_speed_is_refused_with_its_key() {
+    let dir = folder("bad-speed");
+    let scenario = dir.join("bad.toml");
+    std::fs::write(
+        &scenario,
+        SHORT.replace("speeds_cm_s = [0.0, 22.7]", "speeds_cm_s = [0.0, -3.0]"),
+    )
+    .unwrap();
+    let out = run(&scenario, &dir.join("out"), "1");
+    assert_eq!(out.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        stderr.contains("flow.speeds_cm_s[1]") && stderr.contains(":10:"),
+        "{stderr}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
