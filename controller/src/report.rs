@@ -132,8 +132,8 @@ fn suggest(params: &LrlesParams, dt_s: f64) -> Vec<Suggestion> {
         } else {
             vec![1.0 / p as f64; p]
         };
-        for m in 1..=25 {
-            if params.filter_alpha_s == 0.0 && m % 2 == 0 {
+        for m in 1..=25usize {
+            if params.filter_alpha_s == 0.0 && m.is_multiple_of(2) {
                 continue;
             }
             let candidate = LrlesParams {

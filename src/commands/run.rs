@@ -34,14 +34,14 @@ struct RunObserver<'a> {
 impl Observer for RunObserver<'_> {
     fn tick(&mut self, tick: &Tick<'_>) {
         self.ticks += 1;
-        if self.ticks % 200 == 0 {
+        if self.ticks.is_multiple_of(200) {
             self.bar.set_position((tick.time_s * 10.0) as u64);
         }
-        if let Some(r) = &mut self.recorder {
-            if let Err(e) = r.record(tick) {
-                self.record_error = Some(e);
-                self.recorder = None;
-            }
+        if let Some(r) = &mut self.recorder
+            && let Err(e) = r.record(tick)
+        {
+            self.record_error = Some(e);
+            self.recorder = None;
         }
     }
 
@@ -197,15 +197,15 @@ pub fn run(args: &RunArgs) -> anyhow::Result<ExitCode> {
                     if let Some(e) = observer.record_error.take() {
                         errors.push(e.to_string());
                     }
-                    if let Some(r) = observer.recorder.take() {
-                        if let Err(e) = r.finish() {
-                            errors.push(e.to_string());
-                        }
+                    if let Some(r) = observer.recorder.take()
+                        && let Err(e) = r.finish()
+                    {
+                        errors.push(e.to_string());
                     }
-                    if !errors.is_empty() {
-                        if let Ok(mut v) = record_errors.lock() {
-                            v.extend(errors);
-                        }
+                    if !errors.is_empty()
+                        && let Ok(mut v) = record_errors.lock()
+                    {
+                        v.extend(errors);
                     }
                     bar.finish_and_clear();
                     overall.inc(1);

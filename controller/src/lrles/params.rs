@@ -82,7 +82,7 @@ impl LrlesParams {
             "> 0 (mu in eq. 8)",
         )?;
         check_range("period_s", self.period_s, self.period_s > 0.0, "> 0 s")?;
-        if self.filter_alpha_s == 0.0 && self.pade_order % 2 == 0 {
+        if self.filter_alpha_s == 0.0 && self.pade_order.is_multiple_of(2) {
             return Err(ControllerError::EvenPadeOrderWithoutFilter {
                 m: self.pade_order,
                 feedthrough: if self.filter_beta < 1.0 {
@@ -114,7 +114,11 @@ impl LrlesParams {
         if self.filter_alpha_s > 0.0 {
             0.0
         } else {
-            let sign = if self.pade_order % 2 == 0 { 1.0 } else { -1.0 };
+            let sign = if self.pade_order.is_multiple_of(2) {
+                1.0
+            } else {
+                -1.0
+            };
             -self.learning_gain * self.b() / (1.0 - self.filter_beta * sign)
         }
     }
