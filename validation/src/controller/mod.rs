@@ -370,6 +370,16 @@ fn preset_gains(name: &str) -> PresetGains {
         }))
 }
 
+/// The messages of the runs that failed, for a failed case's source.
+fn joined_errors(errors: [Option<ControllerError>; 3]) -> String {
+    errors
+        .into_iter()
+        .flatten()
+        .map(|e| e.to_string())
+        .collect::<Vec<_>>()
+        .join("; ")
+}
+
 /// The closed-loop runs take well under a second even in full, so quick mode runs them too.
 fn closed_loop_cases() -> Vec<Case> {
     let periods = 20;
@@ -412,12 +422,7 @@ fn closed_loop_cases() -> Vec<Case> {
                 ));
             }
             (p, c, i) => {
-                let why = [p.err(), c.err(), i.err()]
-                    .into_iter()
-                    .flatten()
-                    .map(|e| e.to_string())
-                    .collect::<Vec<_>>()
-                    .join("; ");
+                let why = joined_errors([p.err(), c.err(), i.err()]);
                 out.push(Case::failed(
                     SUITE,
                     &case,
@@ -471,12 +476,7 @@ fn closed_loop_cases() -> Vec<Case> {
             ));
         }
         (p, l, m) => {
-            let why = [p.err(), l.err(), m.err()]
-                .into_iter()
-                .flatten()
-                .map(|e| e.to_string())
-                .collect::<Vec<_>>()
-                .join("; ");
+            let why = joined_errors([p.err(), l.err(), m.err()]);
             out.push(Case::failed(
                 SUITE,
                 "closed-loop-comparison",
