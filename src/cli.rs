@@ -22,6 +22,14 @@ pub enum Command {
     /// recording per trial (open it in Foxglove). Ctrl-C finishes the running trials' records,
     /// keeps every finished trial and marks the report incomplete (exit status 130).
     Run(RunArgs),
+    /// Fit the plant to the measured static-water PID trial and write the calibrated scenario.
+    ///
+    /// Simulates the measured trial (U = 0, reference 0.6 + 0.1 sin(2 pi t / 30), the PID of
+    /// Table 2) and fits the chambers' moment gain and the body's damping time by least squares
+    /// on the envelope and the command over the closed-loop window (Nelder-Mead). Prints the
+    /// envelope RMSE against the reference next to the measured one and the correlation of
+    /// simulated and measured envelope.
+    Calibrate(CalibrateArgs),
     /// Controller tools: gain pre-validation report and the list of presets.
     #[command(subcommand)]
     Controller(ControllerCommand),
@@ -68,6 +76,25 @@ pub struct ReportArgs {
     /// Control step [s] when no scenario sets the rate (the paper's loop runs at 1 kHz).
     #[arg(long, default_value_t = 1e-3)]
     pub dt_s: f64,
+    /// Print one JSON document on stdout instead of text.
+    #[arg(long)]
+    pub json: bool,
+}
+
+#[derive(Debug, Args)]
+pub struct CalibrateArgs {
+    /// The measured trial (shared/data/static-water-pid.csv).
+    #[arg(long)]
+    pub data: PathBuf,
+    /// Scenario of the measured trial (default: the embedded static-water-base.toml).
+    #[arg(long)]
+    pub base: Option<PathBuf>,
+    /// Where to write the calibrated scenario.
+    #[arg(long, default_value = "scenarios/static-water-calibrated.toml")]
+    pub out: PathBuf,
+    /// Simulations the fit may use.
+    #[arg(long, default_value_t = 60)]
+    pub max_evaluations: usize,
     /// Print one JSON document on stdout instead of text.
     #[arg(long)]
     pub json: bool,

@@ -2,6 +2,7 @@
 //! `flowtank` binary (`src/main.rs`, `src/commands/`) is a thin CLI over it.
 
 pub mod analysis;
+pub mod calibration;
 pub mod campaign;
 pub mod record;
 pub mod report;

@@ -1,6 +1,7 @@
 //! One module per subcommand. Each returns the process exit code.
 
 mod bench;
+mod calibrate;
 mod controller;
 pub(crate) mod run;
 mod validate;
@@ -14,6 +15,7 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Controller(ControllerCommand::Report(args)) => controller::report(&args),
         Command::Controller(ControllerCommand::Presets(args)) => controller::presets(args.json),
         Command::Run(args) => run::run(&args),
+        Command::Calibrate(args) => calibrate::run(&args),
         Command::Validate(args) => validate::run(&args),
         Command::Bench(args) => bench::run(&args),
     }
