@@ -187,3 +187,66 @@ fn an_out_of_range_speed_is_refused_with_its_key() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// (replace in SHORT, by, expected fragments of the error): plant, flow and protocol errors of
+/// `flowtank run`, each naming its key with line and column.
+const BAD_RUNS: &[(&str, &str, &[&str])] = &[
+    (
+        "[sensor.bend]\nnoise_std_rad = 0.002",
+        "[sensor.bend]\nnoise_std_rad = -0.002",
+        &["sensor.bend.noise_std_rad", ":15:17:"],
+    ),
+    (
+        "[sensor.bend]\nnoise_std_rad = 0.002",
+        "[sensor.bend]\nnoise_std_rad = 0.002\n[body]\nfoil_thickness_m = -1.0",
+        &["body.foil_thickness_m", ":17:20:"],
+    ),
+    (
+        "[sensor.bend]\nnoise_std_rad = 0.002",
+        "[sensor.bend]\nnoise_std_rad = 0.002\n[body]\nfoil_thicknes_m = 1.0",
+        &["unknown field `foil_thicknes_m`", ":17:1:"],
+    ),
+    (
+        "intensity = 0.02",
+        "intensity = 2.0",
+        &["flow.rom.turbulence.intensity", ":12:13:"],
+    ),
+    (
+        "rmse_window_s = [2.0, 6.0]",
+        "rmse_window_s = [6.0, 2.0]",
+        &["protocol.rmse_window_s", ":19:17:"],
+    ),
+    (
+        "trials_per_condition = 1",
+        "trials_per_condition = 0",
+        &["protocol.trials_per_condition", ":17:24:"],
+    ),
+    (
+        "max_s = 3.0",
+        "max_s = 0.5",
+        &["protocol.warmup.max_s", ":23:9:"],
+    ),
+];
+
+#[test]
+fn bad_plant_flow_and_protocol_values_are_refused_with_their_keys() {
+    let dir = folder("bad-values");
+    for (i, (from, to, fragments)) in BAD_RUNS.iter().enumerate() {
+        assert!(SHORT.contains(from), "{from}");
+        let scenario = dir.join(format!("bad-{i}.toml"));
+        std::fs::write(&scenario, SHORT.replacen(from, to, 1)).unwrap();
+        let out = run(&scenario, &dir.join("out"), "1");
+        assert_eq!(
+            out.status.code(),
+            Some(2),
+            "{to}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        for f in *fragments {
+            assert!(stderr.contains(f), "for `{to}` expected `{f}` in: {stderr}");
+        }
+        assert!(!stderr.contains("panicked"), "{stderr}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
