@@ -63,3 +63,31 @@ fn a_trial_in_the_reduced_order_flow_runs_and_tracks() {
     assert_eq!(n, 10_000);
     assert!(rms.is_finite());
 }
+
+#[test]
+fn a_diverging_body_ends_the_trial_with_the_time_and_the_cause() {
+    // A chamber moment four thousand times the calibrated one folds the body within a second.
+    let mut t = trial(0.0, 5.0);
+    let mut params = FishPlantParams::default();
+    params.body.hydrodynamic_added_mass = true;
+    params.pneumatics.actuation.moment_gain_n_m_per_pa = 1e-3;
+    t.plant = FishPlant::new(&params).unwrap();
+    let err = t.run(&mut NoObserver).unwrap_err();
+    let text = err.to_string();
+    match err {
+        flowtank_sim::cosim::TrialError::Diverged {
+            time_s,
+            stage,
+            cause,
+        } => {
+            assert!(
+                time_s.is_finite() && time_s > 0.0 && time_s < 10.0,
+                "{text}"
+            );
+            assert_eq!(stage, "open-loop warm-up");
+            assert!(!cause.is_empty());
+        }
+        other => panic!("expected a divergence, got {other}"),
+    }
+    assert!(text.contains("diverged at t ="), "{text}");
+}
