@@ -129,6 +129,10 @@ fn all_25_pairs_favouring_one_controller_give_the_smallest_exact_p() {
     let pid: Vec<f64> = (0..25).map(|k| 0.03 + 0.0001 * k as f64).collect();
     let lrles: Vec<f64> = (0..25).map(|k| 0.015 + 0.00007 * k as f64).collect();
     let r = wilcoxon_signed_rank(&pid, &lrles).unwrap_or_else(|e| panic!("{e}"));
-    assert_eq!(r.statistic, 0.0);
+    assert!(
+        r.statistic == 0.0 && r.statistic.is_sign_positive(),
+        "{}",
+        r.statistic
+    );
     assert!((r.p_value - 2.0 / 2f64.powi(25)).abs() < 1e-22);
 }

@@ -111,18 +111,15 @@ pub fn wilcoxon_signed_rank(x: &[f64], y: &[f64]) -> Result<WilcoxonResult, Anal
     let magnitudes: Vec<f64> = nonzero.iter().map(|v| v.abs()).collect();
     let (ranks, groups) = average_ranks(&magnitudes);
     let has_ties = groups.iter().any(|&g| g > 1);
-    let w_plus: f64 = nonzero
-        .iter()
-        .zip(&ranks)
-        .filter(|(v, _)| **v > 0.0)
-        .map(|(_, r)| r)
-        .sum();
-    let w_minus: f64 = nonzero
-        .iter()
-        .zip(&ranks)
-        .filter(|(v, _)| **v < 0.0)
-        .map(|(_, r)| r)
-        .sum();
+    // Rank sums start from +0 (an empty float sum is -0.0, which would print as "-0").
+    let rank_sum = |positive: bool| -> f64 {
+        nonzero
+            .iter()
+            .zip(&ranks)
+            .filter(|(v, _)| if positive { **v > 0.0 } else { **v < 0.0 })
+            .fold(0.0, |acc, (_, r)| acc + r)
+    };
+    let (w_plus, w_minus) = (rank_sum(true), rank_sum(false));
     let n = nonzero.len();
     let (method, p_value, z) = if n_pairs <= 50 && !has_ties && n_zero == 0 {
         let counts = exact_counts(n);
