@@ -226,6 +226,41 @@ const BAD_RUNS: &[(&str, &str, &[&str])] = &[
         "max_s = 0.5",
         &["protocol.warmup.max_s", ":23:9:"],
     ),
+    (
+        "[flow]\n",
+        "[control]\nrate_hz = 1e12\n[flow]\n",
+        &["control.rate_hz", "(0, 100000] Hz"],
+    ),
+    (
+        "[flow]\n",
+        "[control]\nrate_hz = 1.0\n[flow]\n",
+        &["control.rate_hz", "fewer than twice a period"],
+    ),
+    (
+        "[flow]\n",
+        "[rhythm]\nflap_frequency_hz = 1e-6\n[flow]\n",
+        &["rhythm.flap_frequency_hz", "at most 10000000"],
+    ),
+    (
+        "trials_per_condition = 1",
+        "trials_per_condition = 100000000",
+        &["protocol.trials_per_condition", "at most 100000"],
+    ),
+    (
+        "scene_rate_hz = 10.0",
+        "scene_rate_hz = 0.0",
+        &["outputs.scene_rate_hz"],
+    ),
+    (
+        "signal_rate_hz = 100.0",
+        "signal_rate_hz = nan",
+        &["outputs.signal_rate_hz"],
+    ),
+    (
+        "[flow]\n",
+        "[body]\ntime_step_s = 1.5e-3\n[flow]\n",
+        &["body.time_step_s", "integer multiples"],
+    ),
 ];
 
 #[test]

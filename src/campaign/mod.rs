@@ -16,11 +16,14 @@ use flowtank_controller::valves::ValveRhythm;
 use flowtank_fsi::flow::{FlowModel, NoFlow};
 use flowtank_fsi::rom::{ReducedOrderFlow, RomParams};
 use flowtank_sim::SimError;
-use flowtank_sim::cosim::{Observer, Trial, TrialError};
+use flowtank_sim::cosim::{Observer, PlantSchedule, Trial, TrialError};
 use flowtank_sim::plant::{FishPlant, FishPlantParams};
 use serde::Serialize;
 
 pub use results::{ConditionSummary, TrialResult};
+
+/// Most trials a campaign may hold.
+pub const MAX_TRIALS: usize = 100_000;
 
 /// One trial of the campaign.
 #[derive(Debug, Clone, Serialize)]
@@ -38,6 +41,7 @@ pub struct TrialSpec {
     /// Start phase of the flapping rhythm [s].
     pub start_phase_s: f64,
     pub sensor_seed: u64,
+    pub force_torque_seed: u64,
     pub turbulence_seed: u64,
 }
 
@@ -109,10 +113,42 @@ impl Campaign {
         p.warmup.validate().map_err(|e| sim_error(&scenario, e))?;
         // Check the plant and flow parameters once, before any trial runs.
         let plant_params = plant_params(&scenario, 0, 0);
-        FishPlant::new(&plant_params).map_err(|e| sim_error(&scenario, e))?;
         if s.flow.model == FlowModelKind::Rom {
             ReducedOrderFlow::new(rom_params(&scenario), s.flow.water, 0.0, 0)
                 .map_err(|e| flow_error(&scenario, e))?;
+        }
+        let total = s.flow.speeds_cm_s.len() * p.trials_per_condition * controllers.len();
+        if total > MAX_TRIALS {
+            return Err(scenario.error_at(
+                "protocol.trials_per_condition",
+                format!("{total} trials in all; a campaign may have at most {MAX_TRIALS}"),
+            ));
+        }
+        for (key, rate) in [
+            ("outputs.signal_rate_hz", s.outputs.signal_rate_hz),
+            ("outputs.scene_rate_hz", s.outputs.scene_rate_hz),
+        ] {
+            if !(rate.is_finite() && rate > 0.0) {
+                return Err(
+                    scenario.error_at(key, format!("{rate} Hz: a recording rate must be > 0"))
+                );
+            }
+        }
+        // Build every block once now, so that a setting every trial would fail on is refused
+        // before anything runs, with its key.
+        let plant = FishPlant::new(&plant_params).map_err(|e| sim_error(&scenario, e))?;
+        for (i, c) in controllers.iter().enumerate() {
+            let entry = format!("controllers[{i}]");
+            let tracking = build_tracking(&c.gains, c.reference, c.settings).map_err(|e| {
+                scenario.error_at(
+                    &crate::scenario::controller::key_of(&e, &entry),
+                    e.to_string(),
+                )
+            })?;
+            EnvelopeController::new(tracking, c.rhythm)
+                .map_err(|e| scenario.error_at("control.rate_hz", e.to_string()))?;
+            PlantSchedule::new(c.settings.dt_s, &plant)
+                .map_err(|e| scenario.error_at("body.time_step_s", e.to_string()))?;
         }
         let mut trials = Vec::new();
         let base = s.seeds.base;
@@ -153,6 +189,7 @@ impl Campaign {
                     repetition,
                     start_phase_s,
                     sensor_seed: seed(seeds::SENSOR_NOISE),
+                    force_torque_seed: seed(seeds::FORCE_TORQUE_NOISE),
                     turbulence_seed: seed(seeds::TURBULENCE),
                 });
             }

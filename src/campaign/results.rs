@@ -202,7 +202,11 @@ pub fn comparisons(results: &[TrialResult], controllers: &[String]) -> Vec<Compa
                 cand.push(c);
             }
         }
-        let test = wilcoxon_signed_rank(&base, &cand);
+        let test = if base.is_empty() {
+            Err("no pair of completed trials".to_owned())
+        } else {
+            wilcoxon_signed_rank(&base, &cand).map_err(|e| e.to_string())
+        };
         let paper = controllers.len() == 2
             && controllers[0].eq_ignore_ascii_case("PID")
             && controllers[1].eq_ignore_ascii_case("PID-LRLES");
@@ -210,7 +214,7 @@ pub fn comparisons(results: &[TrialResult], controllers: &[String]) -> Vec<Compa
             baseline: controllers[0].clone(),
             candidate: controllers[candidate].clone(),
             n_pairs: base.len(),
-            wilcoxon_error: test.as_ref().err().map(|e| e.to_string()),
+            wilcoxon_error: test.as_ref().err().cloned(),
             wilcoxon: test.ok(),
             paper_p_value: paper.then_some(PAPER_WILCOXON_P),
         });

@@ -89,16 +89,18 @@ impl TrialRecorder {
             pneumatics,
             force_torque,
             scene,
+            // A rate of 0 (or below) records no scene; the campaign refuses it before this.
             scene_period_s: if scene_rate_hz > 0.0 {
                 1.0 / scene_rate_hz
             } else {
                 f64::INFINITY
             },
             next_scene_s: 0.0,
+            // Likewise 0 records no signals; a rate above the control rate keeps every tick.
             signal_period_s: if signal_rate_hz > 0.0 {
                 1.0 / signal_rate_hz
             } else {
-                0.0
+                f64::INFINITY
             },
             next_signal_s: 0.0,
             last_bend_sample_s: f64::NEG_INFINITY,

@@ -49,6 +49,11 @@ use flowtank_controller::tracking::LearningSign;
 use flowtank_controller::valves::ValveRhythm;
 use serde::Deserialize;
 
+/// Highest control rate a scenario may ask for [Hz] (the paper's loop runs at 1 kHz).
+pub const MAX_CONTROL_RATE_HZ: f64 = 100_000.0;
+/// Largest envelope window, in control ticks per flapping period.
+pub const MAX_SAMPLES_PER_FLAPPING_PERIOD: f64 = 1.0e7;
+
 /// `[reference]`: q*(t) = offset + amplitude sin(2 pi t / period + phase).
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -189,7 +194,7 @@ pub struct ResolvedController {
 }
 
 /// Scenario key of a parameter named in a controller error.
-fn key_of(error: &ControllerError, entry: &str) -> String {
+pub(crate) fn key_of(error: &ControllerError, entry: &str) -> String {
     let learning = |k: &str| format!("{entry}.learning.{k}");
     match error {
         ControllerError::OutOfRange { name, .. } => match *name {
@@ -363,10 +368,34 @@ pub fn resolve_all(scenario: &LoadedScenario) -> Result<Vec<ResolvedController>,
     let rhythm = ValveRhythm::new(h.flap_frequency_hz, h.duty_cycle, h.co_contraction, 0.0)
         .map_err(|e| at(&key_of(&e, "rhythm"), e))?;
     let c = &s.control;
-    if !(c.rate_hz > 0.0 && c.rate_hz.is_finite()) {
+    if !(c.rate_hz > 0.0 && c.rate_hz <= MAX_CONTROL_RATE_HZ) {
         return Err(scenario.error_at(
             "control.rate_hz",
-            format!("{} Hz: the control rate must be > 0", c.rate_hz),
+            format!(
+                "{} Hz: the control rate must be in (0, {MAX_CONTROL_RATE_HZ}] Hz",
+                c.rate_hz
+            ),
+        ));
+    }
+    // The envelope is a sliding maximum over one flapping period: the loop must sample a
+    // period at least twice, and the window's buffer stays bounded.
+    let samples_per_period = c.rate_hz / h.flap_frequency_hz;
+    if samples_per_period < 2.0 {
+        return Err(scenario.error_at(
+            "control.rate_hz",
+            format!(
+                "{} Hz samples the {} Hz flapping fewer than twice a period: the envelope cannot be reconstructed",
+                c.rate_hz, h.flap_frequency_hz
+            ),
+        ));
+    }
+    if samples_per_period > MAX_SAMPLES_PER_FLAPPING_PERIOD {
+        return Err(scenario.error_at(
+            "rhythm.flap_frequency_hz",
+            format!(
+                "{} Hz is too slow for a {} Hz loop: the envelope window would hold {samples_per_period:.0} samples (at most {MAX_SAMPLES_PER_FLAPPING_PERIOD:.0})",
+                h.flap_frequency_hz, c.rate_hz
+            ),
         ));
     }
     let limits = CommandLimits::new(c.command.bias, c.command.min, c.command.max)
