@@ -1,4 +1,4 @@
-//! The body of the paper's soft robotic fish as a Cosserat rod, and the body benchmark.
+//! The body of the paper's soft robotic fish as a Cosserat rod (the speed benchmark is in `crate::bench`).
 //!
 //! Layout from the clamp (mast) to the tail, rest arc length s:
 //! front cuff (ABS, rigid, clamped to the mast) | active section (backbone foil + two Dragon
