@@ -11,6 +11,7 @@ use foxglove::messages::{
     Color, LinePrimitive, Point3, Pose, Quaternion, SceneEntity, SceneUpdate, Vector3,
 };
 use std::collections::BTreeMap;
+use std::fmt::Write as _;
 use std::fs::File;
 use std::io::BufWriter;
 use std::path::{Path, PathBuf};
@@ -141,8 +142,9 @@ impl McapRecorder {
             .map_err(self.mcap_err())
     }
 
-    /// One sample of a signal channel; `values` in the order of its fields. Non-finite values
-    /// are written as null (JSON has no NaN).
+    /// One sample of a signal channel; `values` in the order of its fields, written in single
+    /// precision (the time stamp in double). Non-finite values are written as null (JSON has
+    /// no NaN).
     pub fn write_signals(
         &mut self,
         channel: ChannelId,
@@ -159,26 +161,21 @@ impl McapRecorder {
                 ),
             });
         }
-        let mut object = serde_json::Map::new();
-        object.insert("t".into(), serde_json::json!(time_s));
+        // Written by hand: the field names are identifiers of ours (no escaping needed), and
+        // f32's shortest representation keeps the files at half the size of f64's.
+        let mut text = String::with_capacity(24 + 24 * values.len());
+        let _ = write!(text, "{{\"t\":{time_s}");
         if let Some(names) = self.field_names.get(&channel.id) {
             for (name, v) in names.iter().zip(values) {
-                object.insert(
-                    name.clone(),
-                    if v.is_finite() {
-                        serde_json::json!(v)
-                    } else {
-                        serde_json::Value::Null
-                    },
-                );
+                if v.is_finite() {
+                    let _ = write!(text, ",\"{name}\":{}", *v as f32);
+                } else {
+                    let _ = write!(text, ",\"{name}\":null");
+                }
             }
         }
-        let bytes = serde_json::to_vec(&serde_json::Value::Object(object)).map_err(|e| {
-            RecordError::Content {
-                path: self.path.clone(),
-                detail: e.to_string(),
-            }
-        })?;
+        text.push('}');
+        let bytes = text.into_bytes();
         self.write_raw(channel.id, time_s, &bytes)
     }
 
@@ -367,6 +364,6 @@ mod tests {
         }
         assert_eq!(counts["/controller"], 100);
         assert_eq!(counts["/body/scene"], 10);
-        assert!((last_envelope - 0.699).abs() < 1e-12);
+        assert!((last_envelope - 0.699).abs() < 1e-7); // single precision in the file
     }
 }

@@ -64,8 +64,8 @@ pub struct OutputSpec {
     /// One MCAP recording per trial.
     pub mcap: bool,
     /// Rate of the controller, pneumatics and F/T channels in the recordings [Hz] (the bend
-    /// sensor is always recorded at its own rate). 1000 keeps every control tick; the default
-    /// keeps the files near 2 MB per trial.
+    /// sensor is always recorded at its own rate). The default, 1000, keeps every tick of the
+    /// 1 kHz loop (about 8 MB per 50 s trial); 200 brings a trial near 3 MB.
     pub signal_rate_hz: f64,
     /// Rate of the body midline (foxglove.SceneUpdate) in the recordings [Hz].
     pub scene_rate_hz: f64,
@@ -77,7 +77,7 @@ impl Default for OutputSpec {
     fn default() -> Self {
         Self {
             mcap: true,
-            signal_rate_hz: 200.0,
+            signal_rate_hz: 1000.0,
             scene_rate_hz: 25.0,
             figures: true,
         }
