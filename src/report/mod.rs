@@ -15,6 +15,7 @@
 
 mod figures;
 mod kde;
+pub mod outputs;
 
 use std::path::PathBuf;
 
