@@ -104,6 +104,14 @@ fn a_short_campaign_writes_its_report_and_repeats_bit_for_bit() {
         std::fs::read_to_string(a.join("trials.csv")).unwrap(),
         std::fs::read_to_string(b.join("trials.csv")).unwrap()
     );
+    // Bit for bit: every f64 of every trial (serde_json writes the shortest exact form).
+    let trials = |dir: &Path| -> serde_json::Value {
+        let v: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap())
+                .unwrap();
+        v["trials"].clone()
+    };
+    assert_eq!(trials(&a), trials(&b));
     python_reads_recording(&recordings[0]);
     let _ = std::fs::remove_dir_all(&dir);
 }
