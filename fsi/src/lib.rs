@@ -8,6 +8,7 @@
 
 pub mod flow;
 pub mod fluid;
+pub mod lbm;
 pub mod rom;
 
 pub use flow::{BodyView, FlowError, FlowModel, NoFlow, Vec3};

@@ -1,0 +1,299 @@
+//! The CPU lattice-Boltzmann core (D2Q9): units, lattice, storage, collision operators,
+//! boundaries, the fused stream-collide kernel and its benchmark.
+//!
+//! - [`units`]: physical <-> lattice conversion with the Mach, tau and resolution checks;
+//! - [`lattice`]: D2Q9 constants; [`storage`]: padded structure-of-arrays populations, `f32` or
+//!   `f64`; [`collision`]: BGK and TRT with optional Guo forcing; [`boundaries`]: periodic and
+//!   half-way bounce-back walls; [`kernel`]: the two-lattice pull kernel (rayon over row
+//!   blocks); [`bench`](mod@bench): MLUPS against a STREAM-copy roofline measured in the same call.
+//!
+//! [`Lbm`] ties them together. Its state after `n` steps holds the post-collision populations of
+//! step `n - 1`; [`Lbm::macroscopic`] streams them (without colliding) to report the fields at
+//! time `n`.
+
+pub mod bench;
+pub mod boundaries;
+pub mod collision;
+pub mod kernel;
+pub mod lattice;
+pub mod storage;
+pub mod units;
+
+pub use bench::{LbmBench, bench_lbm, copy_bandwidth_gb_s};
+pub use boundaries::Boundaries;
+pub use collision::Operator;
+pub use storage::{Populations, Precision, Real};
+pub use units::{LatticeUnits, PhysicalChannel};
+
+use collision::{Bgk, Trt};
+use lattice::{CX, CY, Q};
+use rayon::prelude::*;
+
+/// Why a lattice-Boltzmann set-up or run was refused.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum LbmError {
+    /// A parameter outside its range.
+    #[error(
+        "lattice-Boltzmann parameter `{name}` = {value} is out of range: it must be {expected}"
+    )]
+    InvalidParameter {
+        name: &'static str,
+        value: f64,
+        expected: &'static str,
+    },
+    /// The relaxation time is outside the operator's stable/accurate range.
+    #[error(
+        "{operator} relaxation time tau = {tau} is outside ({min}, {max}]: raise the resolution \
+         or lower the lattice velocity (tau - 1/2 = 3 nu dt/dx^2) when tau is too small, lower \
+         the resolution or raise the lattice velocity when it is too large"
+    )]
+    Tau {
+        operator: &'static str,
+        tau: f64,
+        min: f64,
+        max: f64,
+    },
+    /// The lattice Mach number is too high for the weakly compressible scheme.
+    #[error(
+        "lattice Mach number {mach:.3} (lattice velocity {u_lattice}) exceeds {limit}: lower \
+         `lattice_velocity` (the time step shrinks with it)"
+    )]
+    Mach {
+        mach: f64,
+        u_lattice: f64,
+        limit: f64,
+    },
+    /// Too few cells.
+    #[error("resolution `{name}` = {cells} cells is too coarse: at least {min} are needed")]
+    Resolution {
+        name: &'static str,
+        cells: usize,
+        min: usize,
+    },
+    /// The thread pool could not be built.
+    #[error("could not start {threads} worker threads: {cause}")]
+    Threads { threads: usize, cause: String },
+}
+
+/// Macroscopic fields, row-major (`x` fastest), lattice units.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Fields {
+    /// Cells along x.
+    pub nx: usize,
+    /// Cells along y.
+    pub ny: usize,
+    /// Density.
+    pub rho: Vec<f64>,
+    /// Velocity x (Guo: including half the force).
+    pub ux: Vec<f64>,
+    /// Velocity y.
+    pub uy: Vec<f64>,
+}
+
+/// Cells per chunk of the deterministic mass reduction.
+pub const REDUCTION_CHUNK: usize = 4096;
+
+/// A D2Q9 lattice-Boltzmann simulation on the CPU.
+#[derive(Debug, Clone)]
+pub struct Lbm<T: Real> {
+    f: Populations<T>,
+    scratch: Populations<T>,
+    operator: Operator,
+    boundaries: Boundaries,
+    force: [f64; 2],
+    steps: u64,
+}
+
+impl<T: Real> Lbm<T> {
+    /// A lattice at rest with unit density.
+    ///
+    /// # Errors
+    /// [`LbmError::Resolution`] for fewer than 3 cells in a direction, the operator's own
+    /// checks ([`Operator::validate`]), [`LbmError::InvalidParameter`] for a non-finite force.
+    pub fn new(
+        nx: usize,
+        ny: usize,
+        operator: Operator,
+        boundaries: Boundaries,
+        force: [f64; 2],
+    ) -> Result<Self, LbmError> {
+        if nx < 3 {
+            return Err(LbmError::Resolution {
+                name: "nx",
+                cells: nx,
+                min: 3,
+            });
+        }
+        if ny < 3 {
+            return Err(LbmError::Resolution {
+                name: "ny",
+                cells: ny,
+                min: 3,
+            });
+        }
+        operator.validate()?;
+        for (name, v) in [("force_x", force[0]), ("force_y", force[1])] {
+            if !v.is_finite() {
+                return Err(LbmError::InvalidParameter {
+                    name,
+                    value: v,
+                    expected: "finite",
+                });
+            }
+        }
+        let mut lbm = Self {
+            f: Populations::new(nx, ny),
+            scratch: Populations::new(nx, ny),
+            operator,
+            boundaries,
+            force,
+            steps: 0,
+        };
+        lbm.init_equilibrium(|_, _| (1.0, 0.0, 0.0));
+        Ok(lbm)
+    }
+
+    /// Cells along x.
+    #[must_use]
+    pub const fn nx(&self) -> usize {
+        self.f.nx()
+    }
+
+    /// Cells along y.
+    #[must_use]
+    pub const fn ny(&self) -> usize {
+        self.f.ny()
+    }
+
+    /// Steps taken since the last initialisation.
+    #[must_use]
+    pub const fn steps(&self) -> u64 {
+        self.steps
+    }
+
+    /// The collision operator.
+    #[must_use]
+    pub const fn operator(&self) -> Operator {
+        self.operator
+    }
+
+    /// The populations (post-collision of the last step).
+    #[must_use]
+    pub const fn populations(&self) -> &Populations<T> {
+        &self.f
+    }
+
+    /// Sets the pre-collision populations at time 0 from `init(x, y)` (stored shifted by one
+    /// streaming step, so that [`Self::macroscopic`] returns exactly these moments). Periodic
+    /// wrap is used for the shift; with walls the rows next to them should start at rest.
+    pub fn init_populations(&mut self, init: impl Fn(usize, usize) -> [f64; Q]) {
+        let (nx, ny) = (self.nx(), self.ny());
+        for y in 0..ny {
+            for x in 0..nx {
+                let g = init(x, y);
+                for (i, gi) in g.iter().enumerate() {
+                    // stored f*_i(x) streams to x + c_i; so f*_i(x - c_i) = g_i(x)
+                    let sx = boundaries::wrap_x(x, -CX[i], nx);
+                    let sy = boundaries::wrap_x(y, -CY[i], ny);
+                    self.f.set(i, sx, sy, T::from_f64(*gi));
+                }
+            }
+        }
+        self.steps = 0;
+    }
+
+    /// Equilibrium initial state from `init(x, y) = (rho, ux, uy)`.
+    pub fn init_equilibrium(&mut self, init: impl Fn(usize, usize) -> (f64, f64, f64)) {
+        self.init_populations(|x, y| {
+            let (rho, ux, uy) = init(x, y);
+            lattice::equilibrium(rho, ux, uy)
+        });
+    }
+
+    /// One time step.
+    pub fn step(&mut self) {
+        let (op, b, force) = (self.operator, self.boundaries, self.force);
+        let forced = force != [0.0, 0.0];
+        let (src, dst) = (&self.f, &mut self.scratch);
+        match (op, forced) {
+            (Operator::Bgk { tau }, false) => {
+                kernel::stream_collide(src, dst, &Bgk::<T, false>::new(tau, force), b);
+            }
+            (Operator::Bgk { tau }, true) => {
+                kernel::stream_collide(src, dst, &Bgk::<T, true>::new(tau, force), b);
+            }
+            (Operator::Trt { .. }, false) => {
+                kernel::stream_collide(src, dst, &Trt::<T, false>::new(op.omegas(), force), b);
+            }
+            (Operator::Trt { .. }, true) => {
+                kernel::stream_collide(src, dst, &Trt::<T, true>::new(op.omegas(), force), b);
+            }
+        }
+        core::mem::swap(&mut self.f, &mut self.scratch);
+        self.steps += 1;
+    }
+
+    /// `n` time steps.
+    pub fn run(&mut self, n: u64) {
+        for _ in 0..n {
+            self.step();
+        }
+    }
+
+    /// Density and velocity at the current time (the Guo velocity, `u = (j + F/2) / rho`).
+    #[must_use]
+    pub fn macroscopic(&self) -> Fields {
+        let (nx, ny) = (self.nx(), self.ny());
+        let planes = self.f.planes();
+        let mut out = Fields {
+            nx,
+            ny,
+            rho: vec![0.0; nx * ny],
+            ux: vec![0.0; nx * ny],
+            uy: vec![0.0; nx * ny],
+        };
+        for y in 0..ny {
+            for x in 0..nx {
+                let f = kernel::gather(&planes, nx, ny, self.boundaries, x, y);
+                let (mut rho, mut jx, mut jy) = (0.0, 0.0, 0.0);
+                for i in 0..Q {
+                    let v = f[i].to_f64();
+                    rho += v;
+                    jx += v * f64::from(CX[i]);
+                    jy += v * f64::from(CY[i]);
+                }
+                let c = y * nx + x;
+                out.rho[c] = rho;
+                out.ux[c] = (jx + 0.5 * self.force[0]) / rho;
+                out.uy[c] = (jy + 0.5 * self.force[1]) / rho;
+            }
+        }
+        out
+    }
+
+    /// Total mass `sum_cells sum_i f_i`, in f64, reduced deterministically: fixed chunks of
+    /// [`REDUCTION_CHUNK`] cells per plane, summed in parallel, combined in a fixed order (the
+    /// result is bit-identical for any thread count).
+    #[must_use]
+    pub fn total_mass(&self) -> f64 {
+        let partial: Vec<f64> = self
+            .f
+            .planes()
+            .iter()
+            .flat_map(|p| p.chunks(REDUCTION_CHUNK))
+            .collect::<Vec<_>>()
+            .par_iter()
+            .map(|c| c.iter().map(|v| v.to_f64()).sum::<f64>())
+            .collect();
+        partial.iter().sum()
+    }
+
+    /// Whether every population is finite (a cheap divergence check between steps).
+    #[must_use]
+    pub fn is_finite(&self) -> bool {
+        self.f
+            .planes()
+            .iter()
+            .all(|p| p.iter().all(|v| v.to_f64().is_finite()))
+    }
+}

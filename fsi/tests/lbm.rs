@@ -1,0 +1,352 @@
+//! Validation of the CPU lattice-Boltzmann core against independent references.
+#![allow(clippy::unwrap_used)] // tests may panic on what they check
+
+use flowtank_fsi::lbm::collision::MAGIC_EXACT_WALL;
+use flowtank_fsi::lbm::lattice::{CX, CY, Q, W, equilibrium};
+use flowtank_fsi::lbm::units::{MACH_MAX, OperatorKind};
+use flowtank_fsi::lbm::{
+    Boundaries, Lbm, LbmError, Operator, PhysicalChannel, Precision, bench_lbm,
+};
+use std::f64::consts::PI;
+
+/// Steady Poiseuille flow between half-way bounce-back walls (at y = -1/2 and ny - 1/2),
+/// driven by a Guo body force g: the lattice solution is the exact parabola
+/// `u(y) = g/(2 nu) (y + 1/2)(ny - 1/2 - y)` plus a uniform slip
+/// `u_s = g (16 Lambda - 3) / (24 nu)`, Lambda = (tau - 1/2)^2 for BGK, i.e.
+/// `u_s = g (16 tau^2 - 16 tau + 1) / (24 nu)` (He, Zou, Luo & Dembo, J. Stat. Phys. 87, 1997;
+/// Ginzburg & d'Humieres, PRE 68, 2003). Returns the largest error relative to the peak.
+fn poiseuille_error(operator: Operator, ny: usize, with_slip: bool) -> f64 {
+    let g = 1e-6;
+    let nu = operator.viscosity();
+    // the slowest transient decays as exp(-nu pi^2 t / ny^2): run 35 of its e-folding times
+    let steps = (35.0 * (ny * ny) as f64 / (PI * PI * nu)) as u64;
+    let mut lbm = Lbm::<f64>::new(4, ny, operator, Boundaries::ChannelWalls, [g, 0.0]).unwrap();
+    lbm.run(steps);
+    let fields = lbm.macroscopic();
+    let slip = if with_slip {
+        g * (16.0 * operator.magic() - 3.0) / (24.0 * nu)
+    } else {
+        0.0
+    };
+    let h = ny as f64;
+    let peak = g * h * h / (8.0 * nu);
+    let mut worst = 0.0_f64;
+    let drho = fields
+        .rho
+        .iter()
+        .map(|r| (r - 1.0).abs())
+        .fold(0.0, f64::max);
+    assert!(drho < 1e-10, "density uniform: {drho:e}");
+    for y in 0..ny {
+        let yc = y as f64 + 0.5;
+        let exact = g / (2.0 * nu) * yc * (h - yc) + slip;
+        for x in 0..4 {
+            let c = y * 4 + x;
+            worst = worst.max((fields.ux[c] - exact).abs() / peak);
+            worst = worst.max(fields.uy[c].abs() / peak);
+        }
+    }
+    worst
+}
+
+#[test]
+fn poiseuille_bgk_matches_parabola_with_known_slip() {
+    for tau in [0.6, 0.8, 1.0, 1.5] {
+        let e = poiseuille_error(Operator::Bgk { tau }, 20, true);
+        eprintln!("Poiseuille BGK tau = {tau}: max error / peak = {e:.3e}");
+        assert!(e < 1e-9, "tau = {tau}: error {e:e}");
+    }
+}
+
+#[test]
+fn poiseuille_bgk_slip_is_visible() {
+    // the reference without its slip term misses by far more than 1e-9 away from tau = 0.933
+    let e = poiseuille_error(Operator::Bgk { tau: 1.5 }, 20, false);
+    eprintln!("Poiseuille BGK tau = 1.5 against the no-slip parabola: {e:.3e}");
+    assert!(e > 1e-3, "{e:e}");
+}
+
+#[test]
+fn poiseuille_trt_exact_wall_and_general_magic() {
+    for (tau, magic) in [
+        (0.7, MAGIC_EXACT_WALL),
+        (1.2, MAGIC_EXACT_WALL),
+        (0.8, 0.25),
+    ] {
+        let e = poiseuille_error(Operator::Trt { tau, magic }, 20, true);
+        eprintln!("Poiseuille TRT tau = {tau}, Lambda = {magic}: max error / peak = {e:.3e}");
+        assert!(e < 1e-9, "tau = {tau}, Lambda = {magic}: error {e:e}");
+    }
+}
+
+/// Taylor-Green vortex: relative L2 velocity error at t ~ 1/(2 nu k^2) against the analytic
+/// decay `u0 exp(-2 nu k^2 t)`, diffusive scaling (tau fixed, U ~ 1/N).
+fn taylor_green_error(n: usize, operator: Operator) -> f64 {
+    let nu = operator.viscosity();
+    let tau = operator.tau();
+    let k = 2.0 * PI / n as f64;
+    let u0 = 0.01 * 32.0 / n as f64; // lattice Mach 0.017 at N = 32
+    let mut lbm = Lbm::<f64>::new(n, n, operator, Boundaries::Periodic, [0.0, 0.0]).unwrap();
+    lbm.init_populations(|x, y| {
+        let (x, y) = (x as f64, y as f64);
+        let (sx, cx, sy, cy) = ((k * x).sin(), (k * x).cos(), (k * y).sin(), (k * y).cos());
+        let ux = -u0 * cx * sy;
+        let uy = u0 * sx * cy;
+        let p = -0.25 * u0 * u0 * ((2.0 * k * x).cos() + (2.0 * k * y).cos());
+        let rho = 1.0 + 3.0 * p;
+        // equilibrium plus the first-order (Chapman-Enskog) non-equilibrium part
+        let sxx = u0 * k * sx * sy;
+        let mut f = equilibrium(rho, ux, uy);
+        for i in 0..Q {
+            let (ex, ey) = (f64::from(CX[i]), f64::from(CY[i]));
+            let qs = (ex * ex - 1.0 / 3.0) * sxx - (ey * ey - 1.0 / 3.0) * sxx;
+            f[i] -= tau * W[i] * rho * 3.0 * qs;
+        }
+        f
+    });
+    let steps = (n as f64 * n as f64 / (8.0 * PI * PI * nu)).round() as u64;
+    lbm.run(steps);
+    let decay = (-2.0 * nu * k * k * steps as f64).exp();
+    let fields = lbm.macroscopic();
+    let (mut num, mut den) = (0.0, 0.0);
+    for y in 0..n {
+        for x in 0..n {
+            let (xf, yf) = (x as f64, y as f64);
+            let ux = -u0 * (k * xf).cos() * (k * yf).sin() * decay;
+            let uy = u0 * (k * xf).sin() * (k * yf).cos() * decay;
+            let c = y * n + x;
+            num += (fields.ux[c] - ux).powi(2) + (fields.uy[c] - uy).powi(2);
+            den += ux * ux + uy * uy;
+        }
+    }
+    (num / den).sqrt()
+}
+
+fn check_second_order(operator: Operator) {
+    let ns = [32, 64, 128];
+    let errors: Vec<f64> = ns
+        .iter()
+        .map(|&n| taylor_green_error(n, operator))
+        .collect();
+    for (i, w) in errors.windows(2).enumerate() {
+        let order = (w[0] / w[1]).log2();
+        eprintln!(
+            "Taylor-Green {}: N = {} -> {}: errors {:.3e} -> {:.3e}, order {order:.3}",
+            operator.name(),
+            ns[i],
+            ns[i + 1],
+            w[0],
+            w[1]
+        );
+        assert!((1.9..=2.1).contains(&order), "observed order {order}");
+    }
+}
+
+#[test]
+fn taylor_green_bgk_second_order() {
+    check_second_order(Operator::Bgk { tau: 0.8 });
+}
+
+#[test]
+fn taylor_green_trt_second_order() {
+    check_second_order(Operator::Trt {
+        tau: 0.8,
+        magic: 0.25,
+    });
+}
+
+fn wavy_start(lbm: &mut Lbm<f64>) {
+    let (nx, ny) = (lbm.nx() as f64, lbm.ny() as f64);
+    lbm.init_equilibrium(|x, y| {
+        let (x, y) = (x as f64, y as f64);
+        (
+            1.0 + 0.01 * (2.0 * PI * (x / nx + 2.0 * y / ny)).sin(),
+            0.05 * (2.0 * PI * 3.0 * y / ny).sin(),
+            0.03 * (2.0 * PI * 2.0 * x / nx).cos(),
+        )
+    });
+}
+
+#[test]
+fn mass_is_conserved_to_round_off() {
+    let cases = [
+        (Operator::Bgk { tau: 0.6 }, Boundaries::Periodic, [0.0, 0.0]),
+        (
+            Operator::Trt {
+                tau: 0.55,
+                magic: 0.25,
+            },
+            Boundaries::Periodic,
+            [1e-5, -2e-5],
+        ),
+        (
+            Operator::Bgk { tau: 0.9 },
+            Boundaries::ChannelWalls,
+            [1e-5, 0.0],
+        ),
+    ];
+    for (op, b, force) in cases {
+        let mut lbm = Lbm::<f64>::new(67, 45, op, b, force).unwrap();
+        wavy_start(&mut lbm);
+        let m0 = lbm.total_mass();
+        lbm.run(500);
+        let m1 = lbm.total_mass();
+        let rel = (m1 - m0).abs() / m0;
+        eprintln!(
+            "mass {} {b:?}: relative drift {rel:.3e} after 500 steps",
+            op.name()
+        );
+        assert!(rel < 1e-13, "{op:?} {b:?}: drift {rel:e}");
+        assert!(lbm.is_finite());
+    }
+}
+
+#[test]
+fn results_do_not_depend_on_thread_count() {
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            let mut lbm = Lbm::<f64>::new(
+                64,
+                40,
+                Operator::Bgk { tau: 0.7 },
+                Boundaries::Periodic,
+                [0.0; 2],
+            )
+            .unwrap();
+            wavy_start(&mut lbm);
+            lbm.run(50);
+            (lbm.total_mass().to_bits(), lbm.macroscopic())
+        })
+    };
+    let (m1, f1) = run(1);
+    let (m2, f2) = run(2);
+    assert_eq!(m1, m2);
+    assert_eq!(f1, f2);
+}
+
+#[test]
+fn f32_tracks_f64() {
+    let op = Operator::Bgk { tau: 0.8 };
+    let mut a = Lbm::<f64>::new(32, 32, op, Boundaries::Periodic, [0.0; 2]).unwrap();
+    let mut b = Lbm::<f32>::new(32, 32, op, Boundaries::Periodic, [0.0; 2]).unwrap();
+    let init = |x: usize, y: usize| {
+        let k = 2.0 * PI / 32.0;
+        (
+            1.0,
+            0.02 * (k * y as f64).sin(),
+            0.02 * (k * x as f64).cos(),
+        )
+    };
+    a.init_equilibrium(init);
+    b.init_equilibrium(init);
+    a.run(200);
+    b.run(200);
+    let (fa, fb) = (a.macroscopic(), b.macroscopic());
+    let worst = fa
+        .ux
+        .iter()
+        .zip(&fb.ux)
+        .map(|(p, q)| (p - q).abs())
+        .fold(0.0, f64::max);
+    assert!(worst < 1e-5, "f32 vs f64: {worst:e}");
+}
+
+#[test]
+fn plane_stride_is_padded() {
+    let p = flowtank_fsi::lbm::Populations::<f32>::new(1024, 1024);
+    assert_ne!(p.plane_stride(), 1024 * 1024);
+    assert!(!p.plane_stride().is_power_of_two());
+    assert_eq!(
+        p.plane_stride() * 4 % 64,
+        0,
+        "planes stay cache-line aligned to each other"
+    );
+}
+
+fn water_channel(cells: usize, lattice_velocity: f64) -> PhysicalChannel {
+    PhysicalChannel {
+        length_m: 2.0,
+        height_m: 0.5,
+        cells_across: cells,
+        viscosity_m2_s: 1.0e-6,
+        velocity_m_s: 0.2,
+        lattice_velocity,
+    }
+}
+
+#[test]
+fn units_round_trip_and_checks() {
+    let u = water_channel(256, 0.05)
+        .lattice_units(OperatorKind::Trt { magic: 0.25 })
+        .unwrap();
+    assert_eq!((u.nx, u.ny), (1024, 256));
+    assert!((u.velocity_to_lattice(0.2) - 0.05).abs() < 1e-15);
+    assert!((u.velocity_to_physical(u.velocity_to_lattice(0.13)) - 0.13).abs() < 1e-15);
+    assert!((u.reynolds - 1e5).abs() < 1e-6);
+    assert!(!u.mach_warning);
+    let tau = u.operator.tau();
+    assert!((tau - (0.5 + 3.0 * u.nu_lattice)).abs() < 1e-15);
+    // Mach: warning above 0.1, refused above 0.3
+    let w = water_channel(256, 0.1)
+        .lattice_units(OperatorKind::Trt { magic: 0.25 })
+        .unwrap();
+    assert!(w.mach_warning);
+    let e = water_channel(256, 0.2)
+        .lattice_units(OperatorKind::Bgk)
+        .unwrap_err();
+    assert!(matches!(e, LbmError::Mach { limit, .. } if limit == MACH_MAX));
+    assert!(e.to_string().contains("lattice_velocity"));
+    // water at Re 1e5 on 256 cells: tau - 1/2 ~ 4e-4, too close for BGK, fine for TRT
+    let e = water_channel(256, 0.05)
+        .lattice_units(OperatorKind::Bgk)
+        .unwrap_err();
+    assert!(
+        matches!(
+            e,
+            LbmError::Tau {
+                operator: "bgk",
+                ..
+            }
+        ),
+        "{e}"
+    );
+    assert!(e.to_string().contains("resolution"));
+    let e = water_channel(4, 0.05)
+        .lattice_units(OperatorKind::Bgk)
+        .unwrap_err();
+    assert!(matches!(
+        e,
+        LbmError::Resolution {
+            name: "cells_across",
+            ..
+        }
+    ));
+    let mut bad = water_channel(64, 0.05);
+    bad.viscosity_m2_s = -1.0;
+    let e = bad.lattice_units(OperatorKind::Bgk).unwrap_err();
+    assert!(e.to_string().contains("viscosity_m2_s"));
+    assert!(Operator::Bgk { tau: 0.5 }.validate().is_err());
+    assert!(
+        Lbm::<f32>::new(
+            2,
+            8,
+            Operator::Bgk { tau: 0.6 },
+            Boundaries::Periodic,
+            [0.0; 2]
+        )
+        .is_err()
+    );
+}
+
+#[test]
+fn bench_reports_consistent_numbers() {
+    let b = bench_lbm(128, 64, 1, Operator::Bgk { tau: 0.6 }, Precision::F32, 4).unwrap();
+    assert_eq!(b.bytes_per_update, 72);
+    assert!(b.mlups > 0.0 && b.copy_gb_s > 0.0);
+    assert!((b.roofline_fraction - b.effective_gb_s / b.copy_gb_s).abs() < 1e-12);
+    assert!(bench_lbm(128, 64, 0, Operator::Bgk { tau: 0.6 }, Precision::F32, 4).is_err());
+}
