@@ -131,7 +131,8 @@ pub struct ValidateArgs {
 #[derive(Debug, Args)]
 pub struct BenchArgs {
     /// Benchmark: `controller` (ns per PID-LRLES step), `body` (realtime factor of the fish),
-    /// `trial` (realtime factor of one closed-loop trial in the reduced-order flow).
+    /// `trial` (realtime factor of one closed-loop trial in the reduced-order flow) or `lbm`
+    /// (MLUPS and roofline fraction of the CPU lattice-Boltzmann kernel).
     pub name: String,
     /// Number of steps or repetitions (default chosen per benchmark).
     #[arg(long)]

@@ -253,3 +253,16 @@ fn presets_list_the_paper_gains() {
         names.contains(&"paper-pid".to_owned()) && names.contains(&"paper-pid-lrles".to_owned())
     );
 }
+
+#[test]
+fn lbm_bench_reports_the_headline_and_every_case() {
+    let out = flowtank(&["bench", "lbm", "--steps", "1", "--json"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v = json(&out);
+    assert_eq!(v["bench"], "lbm");
+    assert!(v["mlups"].as_f64().unwrap() > 0.0);
+    let fraction = v["roofline_fraction"].as_f64().unwrap();
+    assert!(fraction > 0.0 && fraction.is_finite());
+    assert_eq!(v["bytes_per_update"], 72); // 9 reads + 9 writes of f32
+    assert!(v["cases"].as_array().unwrap().len() >= 4);
+}

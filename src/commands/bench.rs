@@ -18,7 +18,8 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<ExitCode> {
         "controller" => controller(args),
         "body" => body(args),
         "trial" => trial(args),
-        other => bail!("unknown benchmark `{other}`; benchmarks: controller, body, trial"),
+        "lbm" => lbm(args),
+        other => bail!("unknown benchmark `{other}`; benchmarks: controller, body, trial, lbm"),
     }
 }
 
@@ -218,6 +219,76 @@ fn trial(args: &BenchArgs) -> anyhow::Result<ExitCode> {
             spec.controller_name,
             spec.flow_speed_cm_s,
             if realtime >= 20.0 { "met" } else { "NOT met" }
+        );
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// The CPU lattice-Boltzmann kernel on periodic D2Q9 lattices (f32; BGK and TRT at 2048 x 1024
+/// and 1024 x 1024, 1 and 2 threads), each against a copy bandwidth measured in the same call.
+/// The headline `mlups` and `roofline_fraction` are BGK, f32, 2048 x 1024, 2 threads.
+/// `--steps` sets the timed steps per case (default 40).
+fn lbm(args: &BenchArgs) -> anyhow::Result<ExitCode> {
+    use flowtank_fsi::lbm::bench::bench_lbm;
+    use flowtank_fsi::lbm::collision::Operator;
+    use flowtank_fsi::lbm::storage::Precision;
+    let steps = args.steps.unwrap_or(40).max(1) as u64;
+    let threads = std::thread::available_parallelism()
+        .map_or(1, |n| n.get())
+        .min(2);
+    let mut cases = Vec::new();
+    for (nx, ny) in [(2048, 1024), (1024, 1024)] {
+        for (name, operator) in [
+            ("bgk", Operator::Bgk { tau: 0.6 }),
+            (
+                "trt",
+                Operator::Trt {
+                    tau: 0.6,
+                    magic: 0.25,
+                },
+            ),
+        ] {
+            for t in 1..=threads {
+                let b = bench_lbm(nx, ny, t, operator, Precision::F32, steps)?;
+                if !args.json {
+                    println!(
+                        "  {name} f32 {nx}x{ny}, {t} thread(s): {:.0} MLUPS, {:.1} GB/s effective, copy {:.1} GB/s, roofline fraction {:.2}",
+                        b.mlups, b.effective_gb_s, b.copy_gb_s, b.roofline_fraction
+                    );
+                }
+                cases.push((name, b));
+            }
+        }
+    }
+    let headline = cases
+        .iter()
+        .find(|(name, b)| *name == "bgk" && b.nx == 2048 && b.threads == threads)
+        .map(|(_, b)| b.clone())
+        .context("the headline case ran")?;
+    let out = serde_json::json!({
+        "bench": "lbm",
+        "metric": "mlups",
+        "value": headline.mlups,
+        "unit": "MLUPS",
+        "mlups": headline.mlups,
+        "roofline_fraction": headline.roofline_fraction,
+        "bytes_per_update": headline.bytes_per_update,
+        "effective_gb_s": headline.effective_gb_s,
+        "copy_gb_s": headline.copy_gb_s,
+        "backend": "cpu",
+        "target_roofline_fraction": 0.85,
+        "cases": cases.iter().map(|(name, b)| {
+            let mut v = serde_json::to_value(b).unwrap_or_default();
+            v["operator_name"] = serde_json::json!(name);
+            v
+        }).collect::<Vec<_>>(),
+    });
+    if args.json {
+        print_json(&out)?;
+    } else {
+        println!(
+            "lbm bench (headline BGK f32 2048x1024, {threads} threads): {:.0} MLUPS, roofline fraction {:.2} (target 0.85)",
+            headline.mlups, headline.roofline_fraction
         );
     }
     Ok(ExitCode::SUCCESS)
