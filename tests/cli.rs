@@ -257,7 +257,11 @@ fn presets_list_the_paper_gains() {
 #[test]
 fn lbm_bench_reports_the_headline_and_every_case() {
     let out = flowtank(&["bench", "lbm", "--steps", "1", "--json"]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let v = json(&out);
     assert_eq!(v["bench"], "lbm");
     assert!(v["mlups"].as_f64().unwrap() > 0.0);
