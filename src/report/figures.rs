@@ -851,14 +851,7 @@ impl ErrorPlan {
             .y_label_area_size(110)
             .build_cartesian_2d(x_range, y0..y1)
             .map_err(de)?;
-        let x_fmt = |x: &f64| {
-            let i = x.round();
-            if (x - i).abs() < 1e-6 && i >= 0.0 {
-                labels.get(i as usize).cloned().unwrap_or_default()
-            } else {
-                String::new()
-            }
-        };
+        let x_fmt = |x: &f64| category_label(&labels, *x);
         let decimals = tick_decimals(y1 - y0);
         let y_fmt = |v: &f64| format!("{v:.decimals$}");
         chart
@@ -949,14 +942,7 @@ impl ErrorPlan {
             .y_label_area_size(120)
             .build_cartesian_2d(x_range, y0..y1)
             .map_err(de)?;
-        let x_fmt = |x: &f64| {
-            let i = x.round();
-            if (x - i).abs() < 1e-6 && i >= 0.0 {
-                labels.get(i as usize).cloned().unwrap_or_default()
-            } else {
-                String::new()
-            }
-        };
+        let x_fmt = |x: &f64| category_label(&labels, *x);
         let decimals = tick_decimals(y1 - y0);
         let y_fmt = |v: &f64| format!("{v:.decimals$}");
         chart
@@ -1141,6 +1127,16 @@ impl Figure for ErrorPlan {
         self.draw_violins(&a)?;
         self.draw_boxes(&b)?;
         Ok(())
+    }
+}
+
+/// The label of category `x` of a category axis (ticks at integers; none between them).
+fn category_label(labels: &[String], x: f64) -> String {
+    let i = x.round();
+    if (x - i).abs() < 1e-6 && i >= 0.0 {
+        labels.get(i as usize).cloned().unwrap_or_default()
+    } else {
+        String::new()
     }
 }
 
