@@ -350,3 +350,142 @@ fn bench_reports_consistent_numbers() {
     assert!((b.roofline_fraction - b.effective_gb_s / b.copy_gb_s).abs() < 1e-12);
     assert!(bench_lbm(128, 64, 0, Operator::Bgk { tau: 0.6 }, Precision::F32, 4).is_err());
 }
+
+/// Taylor-Green start (equilibrium) on an `n` x `n` periodic lattice.
+fn taylor_green_start(lbm: &mut Lbm<f64>, n: usize, u0: f64) {
+    let k = 2.0 * PI / n as f64;
+    lbm.init_equilibrium(|x, y| {
+        let (x, y) = (x as f64, y as f64);
+        let ux = -u0 * (k * x).cos() * (k * y).sin();
+        let uy = u0 * (k * x).sin() * (k * y).cos();
+        let p = -0.25 * u0 * u0 * ((2.0 * k * x).cos() + (2.0 * k * y).cos());
+        (1.0 + 3.0 * p, ux, uy)
+    });
+}
+
+#[test]
+fn smagorinsky_with_zero_constant_is_bgk() {
+    let n = 32;
+    let tau = 0.8;
+    for force in [[0.0, 0.0], [1e-5, -2e-5]] {
+        let run = |op: Operator| {
+            let mut lbm = Lbm::<f64>::new(n, n, op, Boundaries::Periodic, force).unwrap();
+            taylor_green_start(&mut lbm, n, 0.05);
+            lbm.run(200);
+            lbm
+        };
+        let bgk = run(Operator::Bgk { tau });
+        let les = run(Operator::SmagorinskyBgk {
+            tau,
+            smagorinsky_constant: 0.0,
+        });
+        let mut worst = 0.0_f64;
+        for (a, b) in bgk
+            .populations()
+            .planes()
+            .iter()
+            .zip(les.populations().planes().iter())
+        {
+            for (x, y) in a.iter().zip(b.iter()) {
+                worst = worst.max((x - y).abs());
+            }
+        }
+        assert!(
+            worst <= 1e-14,
+            "force {force:?}: max |f_bgk - f_les| = {worst:e}"
+        );
+    }
+    // a positive constant adds dissipation: the flow decays faster than with BGK
+    let energy = |op: Operator| {
+        let mut lbm = Lbm::<f64>::new(n, n, op, Boundaries::Periodic, [0.0, 0.0]).unwrap();
+        taylor_green_start(&mut lbm, n, 0.05);
+        lbm.run(200);
+        kinetic_energy(&lbm)
+    };
+    let e_bgk = energy(Operator::Bgk { tau });
+    let e_les = energy(Operator::SmagorinskyBgk {
+        tau,
+        smagorinsky_constant: 0.1,
+    });
+    assert!(e_les < e_bgk, "LES energy {e_les} vs BGK {e_bgk}");
+    // tau bounds: strictly above 1/2, and a valid constant
+    let les = |tau: f64, c: f64| Operator::SmagorinskyBgk {
+        tau,
+        smagorinsky_constant: c,
+    };
+    assert!(les(0.5001, 0.1).validate().is_ok());
+    assert!(matches!(
+        les(0.5, 0.1).validate(),
+        Err(LbmError::Tau { .. })
+    ));
+    assert!(les(0.6, -0.1).validate().is_err());
+    assert!(les(0.6, f64::NAN).validate().is_err());
+    assert!(Operator::Bgk { tau: 0.5005 }.validate().is_err());
+}
+
+/// `sum_cells rho |u|^2 / 2`, or infinity when the state is not finite.
+fn kinetic_energy(lbm: &Lbm<f64>) -> f64 {
+    if !lbm.is_finite() {
+        return f64::INFINITY;
+    }
+    let f = lbm.macroscopic();
+    let e: f64 = (0..f.rho.len())
+        .map(|c| 0.5 * f.rho[c] * (f.ux[c] * f.ux[c] + f.uy[c] * f.uy[c]))
+        .sum();
+    if e.is_finite() { e } else { f64::INFINITY }
+}
+
+/// Doubly periodic shear layer (Minion & Brown, J. Comput. Phys. 138, 1997: thickness
+/// parameter 80, perturbation 0.05) on 64 x 64 at tau = 0.5005 (grid Reynolds number
+/// u0 / nu = 600), u0 = 0.1. Plain BGK (here Smagorinsky with C_s = 0, bit-for-bit BGK as
+/// checked above, because `Operator::Bgk` refuses tau this close to 1/2) blows up or gains
+/// energy; Smagorinsky with C_s = 0.1 stays finite and its kinetic energy never exceeds the
+/// initial value.
+#[test]
+fn smagorinsky_stabilises_under_resolved_shear_layer() {
+    let n = 64;
+    let (tau, u0, steps) = (0.5005, 0.1, 5000);
+    let run = |c: f64| -> (f64, f64, u64) {
+        let op = Operator::SmagorinskyBgk {
+            tau,
+            smagorinsky_constant: c,
+        };
+        let mut lbm = Lbm::<f64>::new(n, n, op, Boundaries::Periodic, [0.0, 0.0]).unwrap();
+        let l = n as f64;
+        lbm.init_equilibrium(|x, y| {
+            let (xs, ys) = (x as f64 / l, y as f64 / l);
+            let ux = if ys <= 0.5 {
+                u0 * (80.0 * (ys - 0.25)).tanh()
+            } else {
+                u0 * (80.0 * (0.75 - ys)).tanh()
+            };
+            let uy = 0.05 * u0 * (2.0 * PI * (xs + 0.25)).sin();
+            (1.0, ux, uy)
+        });
+        let e0 = kinetic_energy(&lbm);
+        let mut e_max = 0.0_f64;
+        for s in 1..=steps {
+            lbm.step();
+            let e = kinetic_energy(&lbm);
+            e_max = e_max.max(e);
+            if !e.is_finite() {
+                return (e0, e_max, s);
+            }
+        }
+        (e0, e_max, steps)
+    };
+    let (e0, bgk_max, bgk_steps) = run(0.0);
+    assert!(
+        !bgk_max.is_finite() || bgk_max > e0,
+        "plain BGK stayed stable: max energy {bgk_max} vs initial {e0}"
+    );
+    let (e0, les_max, les_steps) = run(0.1);
+    assert_eq!(les_steps, steps, "Smagorinsky diverged at step {les_steps}");
+    assert!(
+        les_max.is_finite() && les_max <= e0,
+        "Smagorinsky energy grew: max {les_max} vs initial {e0}"
+    );
+    eprintln!(
+        "BGK: max energy {bgk_max:e} (stopped at step {bgk_steps}); LES max {les_max:e} <= {e0:e}"
+    );
+}

@@ -1,5 +1,5 @@
-//! Collision operators: BGK (single relaxation time) and TRT (two relaxation times), each with
-//! or without Guo body forcing (the forcing flag is a const generic so the unforced kernel
+//! Collision operators: BGK (single relaxation time), TRT (two relaxation times) and the
+//! Smagorinsky LES-BGK, each with or without Guo body forcing (the forcing flag is a const generic so the unforced kernel
 //! carries no forcing arithmetic).
 //!
 //! Guo forcing (Guo, Zheng & Shi, PRE 65, 046308, 2002): the velocity is
@@ -22,6 +22,10 @@ pub const TRT_TAU_MARGIN: f64 = 1e-4;
 /// Largest `tau` accepted (beyond it the BGK/TRT wall and viscosity errors grow as `tau^2`).
 pub const TAU_MAX: f64 = 5.0;
 
+/// Default Smagorinsky constant `C_s` for [`Operator::SmagorinskyBgk`] (0.1: the usual value
+/// for shear and channel flows; 0.17 is the isotropic-turbulence value, more dissipative).
+pub const DEFAULT_SMAGORINSKY_CONSTANT: f64 = 0.1;
+
 /// The magic parameter `Lambda = (tau+ - 1/2)(tau- - 1/2)` that places the half-way
 /// bounce-back wall exactly for Poiseuille flow.
 pub const MAGIC_EXACT_WALL: f64 = 3.0 / 16.0;
@@ -42,6 +46,20 @@ pub enum Operator {
         /// Magic parameter Lambda (1/4: stability optimum, 3/16: exact Poiseuille walls).
         magic: f64,
     },
+    /// BGK with a Smagorinsky large-eddy eddy viscosity (Hou, Sterling, Chen & Doolen, "A
+    /// lattice Boltzmann subgrid model for high Reynolds number flows", Fields Inst. Commun. 6,
+    /// 151-166, 1996): each cell relaxes with its own
+    /// `tau_eff = (tau + sqrt(tau^2 + 18 sqrt(2) C_s^2 |Pi_neq| / rho)) / 2` (lattice units,
+    /// `c_s^2 = 1/3`, filter width one cell), where `Pi_neq = sum_i c_i c_i (f_i - f_i^eq)` and
+    /// `|Pi_neq| = sqrt(Pi_neq : Pi_neq)` (Frobenius norm, the off-diagonal entry counted twice).
+    /// `tau` sets the molecular viscosity `(tau - 1/2) / 3`; `tau_eff >= tau`, and equals it
+    /// for `C_s = 0`. Accepts `tau` down to (not including) 1/2.
+    SmagorinskyBgk {
+        /// Molecular relaxation time.
+        tau: f64,
+        /// Smagorinsky constant `C_s` ([`DEFAULT_SMAGORINSKY_CONSTANT`] = 0.1), `>= 0`.
+        smagorinsky_constant: f64,
+    },
 }
 
 impl Operator {
@@ -49,7 +67,7 @@ impl Operator {
     #[must_use]
     pub const fn tau(&self) -> f64 {
         match *self {
-            Self::Bgk { tau } | Self::Trt { tau, .. } => tau,
+            Self::Bgk { tau } | Self::Trt { tau, .. } | Self::SmagorinskyBgk { tau, .. } => tau,
         }
     }
 
@@ -59,30 +77,34 @@ impl Operator {
         (self.tau() - 0.5) / 3.0
     }
 
-    /// Short name (`"bgk"`, `"trt"`).
+    /// Short name (`"bgk"`, `"trt"`, `"smagorinsky-bgk"`).
     #[must_use]
     pub const fn name(&self) -> &'static str {
         match self {
             Self::Bgk { .. } => "bgk",
             Self::Trt { .. } => "trt",
+            Self::SmagorinskyBgk { .. } => "smagorinsky-bgk",
         }
     }
 
-    /// The magic parameter Lambda this operator runs with (`(tau - 1/2)^2` for BGK).
+    /// The magic parameter Lambda this operator runs with (`(tau - 1/2)^2` for BGK; for
+    /// Smagorinsky-BGK with the molecular `tau`, i.e. where the eddy viscosity vanishes).
     #[must_use]
     pub fn magic(&self) -> f64 {
         match *self {
-            Self::Bgk { tau } => (tau - 0.5) * (tau - 0.5),
+            Self::Bgk { tau } | Self::SmagorinskyBgk { tau, .. } => (tau - 0.5) * (tau - 0.5),
             Self::Trt { magic, .. } => magic,
         }
     }
 
-    /// Smallest accepted relaxation time for this operator.
+    /// Smallest accepted relaxation time for this operator (exclusive; 1/2 itself for
+    /// Smagorinsky-BGK, whose eddy viscosity keeps the effective tau above it).
     #[must_use]
     pub const fn tau_min(&self) -> f64 {
         match self {
             Self::Bgk { .. } => 0.5 + BGK_TAU_MARGIN,
             Self::Trt { .. } => 0.5 + TRT_TAU_MARGIN,
+            Self::SmagorinskyBgk { .. } => 0.5,
         }
     }
 
@@ -90,7 +112,8 @@ impl Operator {
     ///
     /// # Errors
     /// [`LbmError::Tau`] when `tau` is outside `(tau_min, TAU_MAX]`;
-    /// [`LbmError::InvalidParameter`] for a non-positive or non-finite `magic`.
+    /// [`LbmError::InvalidParameter`] for a non-positive or non-finite `magic`, or a negative or
+    /// non-finite Smagorinsky constant.
     pub fn validate(&self) -> Result<(), LbmError> {
         let tau = self.tau();
         if !tau.is_finite() || tau <= self.tau_min() || tau > TAU_MAX {
@@ -110,14 +133,26 @@ impl Operator {
                 expected: "a finite Lambda > 0 (1/4 for stability, 3/16 for exact walls)",
             });
         }
+        if let Self::SmagorinskyBgk {
+            smagorinsky_constant: c,
+            ..
+        } = *self
+            && (!c.is_finite() || c < 0.0)
+        {
+            return Err(LbmError::InvalidParameter {
+                name: "smagorinsky_constant",
+                value: c,
+                expected: "a finite C_s >= 0 (0.1 typical)",
+            });
+        }
         Ok(())
     }
 
-    /// `(omega+, omega-)`.
+    /// `(omega+, omega-)` (Smagorinsky-BGK: of the molecular `tau`).
     #[must_use]
     pub fn omegas(&self) -> (f64, f64) {
         match *self {
-            Self::Bgk { tau } => (1.0 / tau, 1.0 / tau),
+            Self::Bgk { tau } | Self::SmagorinskyBgk { tau, .. } => (1.0 / tau, 1.0 / tau),
             Self::Trt { tau, magic } => {
                 let tau_minus = magic / (tau - 0.5) + 0.5;
                 (1.0 / tau, 1.0 / tau_minus)
@@ -327,5 +362,84 @@ impl<T: Real, const FORCED: bool> Collide<T> for Trt<T, FORCED> {
             }
         }
         *f = out;
+    }
+}
+
+/// Smagorinsky LES-BGK (see [`Operator::SmagorinskyBgk`]), optionally with Guo forcing. A
+/// direction-by-direction path computed in `f64` whatever the storage type (it needs a square
+/// root per cell; it is not tuned like the BGK kernel).
+///
+/// With Guo forcing the strain-rate estimate uses the force-corrected flux
+/// `Pi_neq + (u F + F u) / 2` (the second moment of the source's `(1 - omega/2)` half-step
+/// correction, Krueger et al., "The Lattice Boltzmann Method", 2017, sec. 6.3), so a uniform
+/// body force on fluid at rest produces no eddy viscosity.
+#[derive(Debug, Clone, Copy)]
+pub struct SmagorinskyBgk<const FORCED: bool> {
+    tau: f64,
+    /// `18 sqrt(2) C_s^2`.
+    eddy_coefficient: f64,
+    fx: f64,
+    fy: f64,
+}
+
+impl<const FORCED: bool> SmagorinskyBgk<FORCED> {
+    /// From the molecular relaxation time, the Smagorinsky constant and the force density.
+    #[must_use]
+    pub fn new(tau: f64, smagorinsky_constant: f64, force: [f64; 2]) -> Self {
+        Self {
+            tau,
+            eddy_coefficient: 18.0
+                * core::f64::consts::SQRT_2
+                * smagorinsky_constant
+                * smagorinsky_constant,
+            fx: force[0],
+            fy: force[1],
+        }
+    }
+
+    /// The effective relaxation time of a cell with density `rho` and non-equilibrium
+    /// momentum-flux norm `pi_norm = sqrt(Pi:Pi)` (Hou et al. 1996, lattice units).
+    #[must_use]
+    pub fn tau_eff(&self, rho: f64, pi_norm: f64) -> f64 {
+        0.5 * (self.tau + (self.tau * self.tau + self.eddy_coefficient * pi_norm / rho).sqrt())
+    }
+}
+
+impl<T: Real, const FORCED: bool> Collide<T> for SmagorinskyBgk<FORCED> {
+    #[inline(always)]
+    fn collide(&self, f: &mut [T; Q]) {
+        let g: [f64; Q] = core::array::from_fn(|i| f[i].to_f64());
+        let (hx, hy) = if FORCED {
+            (0.5 * self.fx, 0.5 * self.fy)
+        } else {
+            (0.0, 0.0)
+        };
+        let (rho, ux, uy) = moments::<f64, FORCED>(&g, hx, hy);
+        // second moments of f minus those of f^eq, rho (delta / 3 + u u)
+        let third = 1.0 / 3.0;
+        let mut pxx = g[1] + g[3] + g[5] + g[6] + g[7] + g[8] - rho * (third + ux * ux);
+        let mut pyy = g[2] + g[4] + g[5] + g[6] + g[7] + g[8] - rho * (third + uy * uy);
+        let mut pxy = g[5] - g[6] + g[7] - g[8] - rho * ux * uy;
+        if FORCED {
+            pxx += ux * self.fx;
+            pyy += uy * self.fy;
+            pxy += 0.5 * (ux * self.fy + uy * self.fx);
+        }
+        let pi_norm = (pxx * pxx + pyy * pyy + 2.0 * pxy * pxy).sqrt();
+        let omega = 1.0 / self.tau_eff(rho, pi_norm);
+        let usq = 1.5 * (ux * ux + uy * uy);
+        let cu = dots(ux, uy);
+        let cf = dots(self.fx, self.fy);
+        let uf = ux * self.fx + uy * self.fy;
+        let force_factor = 1.0 - 0.5 * omega;
+        for i in 0..Q {
+            let feq = W[i] * rho * (1.0 + 3.0 * cu[i] + 4.5 * cu[i] * cu[i] - usq);
+            let mut post = g[i] + omega * (feq - g[i]);
+            if FORCED {
+                let s = W[i] * (3.0 * (cf[i] - uf) + 9.0 * cu[i] * cf[i]);
+                post += force_factor * s;
+            }
+            f[i] = T::from_f64(post);
+        }
     }
 }

@@ -3,7 +3,7 @@
 //!
 //! - [`units`]: physical <-> lattice conversion with the Mach, tau and resolution checks;
 //! - [`lattice`]: D2Q9 constants; [`storage`]: padded structure-of-arrays populations, `f32` or
-//!   `f64`; [`collision`]: BGK and TRT with optional Guo forcing; [`boundaries`]: periodic and
+//!   `f64`; [`collision`]: BGK, TRT and Smagorinsky LES-BGK with optional Guo forcing; [`boundaries`]: periodic and
 //!   half-way bounce-back walls; [`kernel`]: the two-lattice pull kernel (rayon over row
 //!   blocks); [`bench`](mod@bench): MLUPS against a STREAM-copy roofline measured in the same call.
 //!
@@ -25,7 +25,7 @@ pub use collision::Operator;
 pub use storage::{Populations, Precision, Real};
 pub use units::{LatticeUnits, PhysicalChannel};
 
-use collision::{Bgk, Trt};
+use collision::{Bgk, SmagorinskyBgk, Trt};
 use lattice::{CX, CY, Q};
 use rayon::prelude::*;
 
@@ -227,6 +227,26 @@ impl<T: Real> Lbm<T> {
             }
             (Operator::Trt { .. }, true) => {
                 kernel::stream_collide(src, dst, &Trt::<T, true>::new(op.omegas(), force), b);
+            }
+            (
+                Operator::SmagorinskyBgk {
+                    tau,
+                    smagorinsky_constant: c,
+                },
+                false,
+            ) => {
+                let op = SmagorinskyBgk::<false>::new(tau, c, force);
+                kernel::stream_collide(src, dst, &op, b);
+            }
+            (
+                Operator::SmagorinskyBgk {
+                    tau,
+                    smagorinsky_constant: c,
+                },
+                true,
+            ) => {
+                let op = SmagorinskyBgk::<true>::new(tau, c, force);
+                kernel::stream_collide(src, dst, &op, b);
             }
         }
         core::mem::swap(&mut self.f, &mut self.scratch);

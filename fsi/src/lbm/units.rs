@@ -31,6 +31,11 @@ pub enum OperatorKind {
         /// Lambda (1/4 stability, 3/16 exact Poiseuille walls).
         magic: f64,
     },
+    /// Smagorinsky LES-BGK (tau > 1/2 strictly).
+    SmagorinskyBgk {
+        /// Smagorinsky constant C_s (0.1 typical).
+        smagorinsky_constant: f64,
+    },
 }
 
 /// A channel in physical units.
@@ -131,6 +136,12 @@ impl PhysicalChannel {
         let operator = match kind {
             OperatorKind::Bgk => Operator::Bgk { tau },
             OperatorKind::Trt { magic } => Operator::Trt { tau, magic },
+            OperatorKind::SmagorinskyBgk {
+                smagorinsky_constant,
+            } => Operator::SmagorinskyBgk {
+                tau,
+                smagorinsky_constant,
+            },
         };
         operator.validate()?;
         Ok(LatticeUnits {
