@@ -71,12 +71,16 @@ fn an_aligned_plate_feels_blasius_skin_friction_only() {
     assert!(t[1].abs() < 1e-15 && t[2].abs() < 1e-15);
 }
 
-#[test]
-fn an_accelerating_plate_feels_its_added_mass_and_drag() {
+/// A 3 cm plate accelerated broadside from rest at 0.8 m/s^2 in still water for 0.2 s: the
+/// total force after the last step, the added mass of the plate and its drag at that speed.
+fn accelerating_plate(added_mass_in_body: bool) -> (Vec3, f64, f64) {
     let water = Water::default();
     let h = 0.03;
     let accel = 0.8;
-    let params = RomParams::default();
+    let params = RomParams {
+        added_mass_in_body,
+        ..RomParams::default()
+    };
     let cd = params.resistive.normal_drag_coefficient;
     let mut rom = ReducedOrderFlow::new(params, water, 0.0, 1).unwrap();
     let dt = 1e-3;
@@ -87,10 +91,9 @@ fn an_accelerating_plate_feels_its_added_mass_and_drag() {
     for k in 0..200 {
         let t = k as f64 * dt;
         speed = accel * t;
-        let y = 0.5 * accel * t * t;
         let x: Vec<Vec3> = straight_nodes()
             .into_iter()
-            .map(|p| [p[0], y, 0.0])
+            .map(|p| [p[0], 0.5 * accel * t * t, 0.0])
             .collect();
         let v = vec![[0.0, speed, 0.0]; NODES];
         let body = BodyView {
@@ -103,13 +106,19 @@ fn an_accelerating_plate_feels_its_added_mass_and_drag() {
         last = total(&f);
     }
     let rho = water.density_kg_m3;
-    let added_mass = rho * PI * h * h / 4.0 * LENGTH_M;
+    let added_mass_force = rho * PI * h * h / 4.0 * LENGTH_M * accel;
     let drag = 0.5 * rho * cd * h * LENGTH_M * speed * speed;
-    let expected = -added_mass * accel - drag;
+    (last, added_mass_force, drag)
+}
+
+#[test]
+fn an_accelerating_plate_feels_its_added_mass_and_drag() {
+    let (force, added_mass_force, drag) = accelerating_plate(false);
+    let expected = -added_mass_force - drag;
     assert!(
-        (last[1] - expected).abs() < 1e-9 * expected.abs(),
+        (force[1] - expected).abs() < 1e-9 * expected.abs(),
         "{} vs {expected}",
-        last[1]
+        force[1]
     );
 }
 
@@ -176,43 +185,12 @@ fn a_travelling_wave_gives_lighthills_small_amplitude_mean_thrust() {
 
 #[test]
 fn with_the_added_mass_in_the_body_an_accelerating_plate_feels_only_its_drag() {
-    // The same plate as above, but the body carries m_a: the model must leave -m_a a out.
-    let water = Water::default();
-    let h = 0.03;
-    let accel = 0.8;
-    let params = RomParams {
-        added_mass_in_body: true,
-        ..RomParams::default()
-    };
-    let cd = params.resistive.normal_drag_coefficient;
-    let mut rom = ReducedOrderFlow::new(params, water, 0.0, 1).unwrap();
-    let dt = 1e-3;
-    let heights = vec![h; NODES];
-    let mut f = vec![[0.0; 3]; NODES];
-    let mut last = [0.0; 3];
-    let mut speed = 0.0;
-    for k in 0..200 {
-        let t = k as f64 * dt;
-        speed = accel * t;
-        let x: Vec<Vec3> = straight_nodes()
-            .into_iter()
-            .map(|p| [p[0], 0.5 * accel * t * t, 0.0])
-            .collect();
-        let v = vec![[0.0, speed, 0.0]; NODES];
-        let body = BodyView {
-            time_s: t,
-            positions_m: &x,
-            velocities_m_s: &v,
-            heights_m: &heights,
-        };
-        rom.compute_forces(&body, &mut f).unwrap();
-        last = total(&f);
-    }
-    let drag = 0.5 * water.density_kg_m3 * cd * h * LENGTH_M * speed * speed;
+    // The same plate, but the body carries m_a: the model must leave -m_a a out.
+    let (force, _, drag) = accelerating_plate(true);
     assert!(
-        (last[1] + drag).abs() < 1e-9 * drag,
+        (force[1] + drag).abs() < 1e-9 * drag,
         "{} vs {}",
-        last[1],
+        force[1],
         -drag
     );
 }
