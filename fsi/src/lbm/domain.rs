@@ -593,6 +593,111 @@ impl Domain {
         }))
     }
 
+    /// The boundary pass flattened for the GPU path ([`super::gpu`]): the same rules, geometry
+    /// and layers, so that both paths run one precomputation.
+    #[must_use]
+    pub fn device_tables(&self) -> DeviceTables {
+        let mut rules = Vec::with_capacity(self.cells.len() * Q);
+        let mut rest_momentum = vec![[0.0; 2]; self.forces.len()];
+        for c in &self.cells {
+            for (i, r) in c.rules.iter().enumerate() {
+                rules.push(match *r {
+                    Rule::Pull { plane, cell } => DeviceRule {
+                        kind: 0,
+                        plane: u32::from(plane),
+                        cell,
+                        ..DeviceRule::default()
+                    },
+                    Rule::Link {
+                        a,
+                        b,
+                        plane,
+                        cell,
+                        c,
+                        obstacle,
+                    } => {
+                        // the device sums the deviation from rest of f_i + f*_opp; its rest
+                        // part 2 w_i, summed here in f64, is added back on the host
+                        let k = usize::from(obstacle);
+                        rest_momentum[k][0] -= f64::from(CX[i]) * 2.0 * W[i];
+                        rest_momentum[k][1] -= f64::from(CY[i]) * 2.0 * W[i];
+                        DeviceRule {
+                            kind: 1,
+                            plane: u32::from(plane),
+                            cell,
+                            obstacle: u32::from(obstacle),
+                            a: a as f32,
+                            b: b as f32,
+                            c: c as f32,
+                            pad: 0,
+                        }
+                    }
+                    Rule::Inlet => DeviceRule {
+                        kind: 2,
+                        ..DeviceRule::default()
+                    },
+                    Rule::Outlet => DeviceRule {
+                        kind: 3,
+                        ..DeviceRule::default()
+                    },
+                });
+            }
+        }
+        let sponge = if self.inlet.is_some() {
+            (0..self.ny)
+                .flat_map(|y| self.sponge_columns.iter().map(move |&(x, s)| (x, y, s)))
+                .filter(|&(x, y, _)| !self.solid[y * self.nx + x])
+                .map(|(x, y, sigma)| {
+                    [
+                        (y * self.nx + x) as u32,
+                        y as u32,
+                        (sigma as f32).to_bits(),
+                        0,
+                    ]
+                })
+                .collect()
+        } else {
+            Vec::new()
+        };
+        DeviceTables {
+            cells: self
+                .cells
+                .iter()
+                .map(|c| c.y * self.nx as u32 + c.x)
+                .collect(),
+            rules,
+            solid_cells: self.solid_cells.clone(),
+            sponge,
+            convective: self.channel.outlet == Outlet::Convective,
+            outlet_speed: self
+                .inlet
+                .as_ref()
+                .map_or(0.0, |s| s.inlet().profile.mean()),
+            has_inlet: self.inlet.is_some(),
+            rest_momentum,
+        }
+    }
+
+    /// The convective outlet's memory (incoming populations 3, 6, 7 of the last column, per
+    /// row).
+    #[must_use]
+    pub fn outlet_memory(&self) -> &[[f64; 3]] {
+        &self.outlet_memory
+    }
+
+    /// Replaces the outlet memory and the last two steps' forces (the GPU path's state,
+    /// copied back for [`Self::gather_cell`] and [`Self::mean_forces`]).
+    pub fn set_device_state(
+        &mut self,
+        outlet_memory: &[[f64; 3]],
+        forces: &[[f64; 2]],
+        previous: &[[f64; 2]],
+    ) {
+        self.outlet_memory.copy_from_slice(outlet_memory);
+        self.forces.copy_from_slice(forces);
+        self.previous_forces.copy_from_slice(previous);
+    }
+
     /// Sets the convective outlet's memory from the pre-collision populations `g(y)` of the
     /// last column at the initial time.
     pub fn set_outlet_memory(&mut self, g: impl Fn(usize) -> [f64; Q]) {
@@ -601,6 +706,50 @@ impl Domain {
             *m = INCOMING_OUTLET.map(|i| f[i]);
         }
     }
+}
+
+/// One population rule of a boundary cell as the GPU reads it (`Rule` in
+/// `shaders/lbm_d2q9.wgsl`, 32 bytes): kind 0 pull, 1 interpolated link, 2 inlet, 3 outlet.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[repr(C)]
+pub struct DeviceRule {
+    /// 0 pull, 1 link, 2 inlet, 3 outlet.
+    pub kind: u32,
+    /// Source plane.
+    pub plane: u32,
+    /// Source cell.
+    pub cell: u32,
+    /// Obstacle of a link.
+    pub obstacle: u32,
+    /// Coefficient of `f*_opp(i)(x_f)`.
+    pub a: f32,
+    /// Coefficient of `f*_plane(cell)`.
+    pub b: f32,
+    /// Coefficient of `f*_i(x_f)`.
+    pub c: f32,
+    /// Padding.
+    pub pad: u32,
+}
+
+/// The channel's boundary pass as flat tables ([`Domain::device_tables`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct DeviceTables {
+    /// Row-major index of each boundary cell.
+    pub cells: Vec<u32>,
+    /// Nine rules per boundary cell.
+    pub rules: Vec<DeviceRule>,
+    /// Cells inside obstacles.
+    pub solid_cells: Vec<u32>,
+    /// Absorbing-layer cells: (cell, row, sigma as f32 bits, 0).
+    pub sponge: Vec<[u32; 4]>,
+    /// The outlet is convective (else anti-bounce-back pressure).
+    pub convective: bool,
+    /// Convective outlet speed (the inflow's mean).
+    pub outlet_speed: f64,
+    /// Whether there is an inlet.
+    pub has_inlet: bool,
+    /// Per obstacle, the rest part `-sum_links 2 w_i c_i` of the momentum exchange.
+    pub rest_momentum: Vec<[f64; 2]>,
 }
 
 /// Relaxes the populations of the sponge columns towards the inflow equilibrium of their

@@ -17,11 +17,14 @@
 //! step `n - 1`; [`Lbm::macroscopic`] streams them (without colliding) to report the fields at
 //! time `n`.
 
+pub mod backend;
 pub mod bench;
 pub mod boundaries;
 pub mod channel_flow;
 pub mod collision;
 pub mod domain;
+#[cfg(feature = "gpu")]
+pub mod gpu;
 pub mod inlet;
 pub mod kernel;
 pub mod lattice;
@@ -30,6 +33,7 @@ pub mod reference;
 pub mod storage;
 pub mod units;
 
+pub use backend::BackendChoice;
 pub use bench::{LbmBench, bench_lbm, copy_bandwidth_gb_s};
 pub use boundaries::Boundaries;
 pub use channel_flow::{ChannelFlow, ChannelFlowParams, FlowSnapshot};
@@ -210,6 +214,27 @@ impl<T: Real> Lbm<T> {
         self.domain.as_deref().map_or(&[], Domain::forces)
     }
 
+    /// The mean of the last two steps' obstacle forces ([`Domain::mean_forces`]; lattice
+    /// units); empty without obstacles.
+    #[must_use]
+    pub fn mean_obstacle_forces(&self) -> Vec<[f64; 2]> {
+        self.domain
+            .as_deref()
+            .map_or_else(Vec::new, Domain::mean_forces)
+    }
+
+    /// The channel, mutable (the GPU path copies its device state back into it).
+    #[cfg(feature = "gpu")]
+    pub(crate) fn domain_mut(&mut self) -> Option<&mut Domain> {
+        self.domain.as_deref_mut()
+    }
+
+    /// The populations, mutable, and the step count (the GPU path's download).
+    #[cfg(feature = "gpu")]
+    pub(crate) fn state_mut(&mut self) -> (&mut Populations<T>, &mut u64) {
+        (&mut self.f, &mut self.steps)
+    }
+
     /// Cells along x.
     #[must_use]
     pub const fn nx(&self) -> usize {
@@ -226,6 +251,12 @@ impl<T: Real> Lbm<T> {
     #[must_use]
     pub const fn steps(&self) -> u64 {
         self.steps
+    }
+
+    /// The walls of the bulk sweep.
+    #[must_use]
+    pub const fn boundaries(&self) -> Boundaries {
+        self.boundaries
     }
 
     /// The collision operator.

@@ -1,0 +1,19 @@
+//! The GPU path of the lattice-Boltzmann solver: WGSL compute kernels (`shaders/`) driven through
+//! wgpu, with the populations resident on the device between steps.
+//!
+//! - [`shaders`]: the WGSL sources and their composition per operator, forcing, walls, storage;
+//! - [`context`]: the headless adapter and device (limits requested from the adapter), and the
+//!   `auto | cpu | gpu` backend choice;
+//! - [`solver`]: [`GpuLbm`], the device twin of [`super::Lbm`] (same operators, boundaries,
+//!   forcing, obstacles and forces; the set-up, the rule tables and the snapshot moments come
+//!   from the CPU code, so both paths share one geometry);
+//! - [`bench`](mod@bench): MLUPS against a device-to-device copy measured in the same run.
+
+// pub mod bench;
+pub mod context;
+pub mod shaders;
+pub mod solver;
+
+pub use context::{AdapterSummary, GpuContext, GpuError, Selected, select_backend};
+pub use shaders::DeviceStorage;
+pub use solver::GpuLbm;

@@ -1,0 +1,913 @@
+//! [`GpuLbm`]: the lattice-Boltzmann flow on a wgpu device.
+//!
+//! Set-up goes through the CPU [`Lbm`] (the same parameter checks, obstacle rasterisation and
+//! boundary rules, [`Domain::device_tables`]); that lattice stays as the host mirror into which
+//! the populations are downloaded for snapshots and references, so the moments of a snapshot are
+//! computed by the one CPU implementation. Per step the device runs, in the CPU's order: the bulk
+//! stream-collide, the boundary pass, the per-obstacle force reduction, the absorbing layers and
+//! the solid reset (`shaders/`). Steps are recorded in batches of [`BATCH`] into one command
+//! buffer; the per-step data (the inflow of every row, the parameters slot) are uploaded with
+//! it. Nothing is read back per step: the forces stay in a device ring of [`FORCE_RING`] steps
+//! and are read when asked for.
+
+use super::context::{GpuContext, GpuError};
+use super::shaders::{DeviceStorage, KERNELS, Specialization, compose};
+use crate::lbm::boundaries::Boundaries;
+use crate::lbm::domain::{Channel, DeviceTables, Domain};
+use crate::lbm::lattice::{Q, W};
+use crate::lbm::{Fields, Lbm, Operator};
+use bytemuck::{Pod, Zeroable};
+use std::sync::Arc;
+
+/// Steps recorded per command buffer.
+pub const BATCH: usize = 64;
+/// Steps of obstacle forces kept on the device.
+pub const FORCE_RING: usize = 2 * BATCH;
+/// Bytes per parameter slot (the uniform dynamic-offset alignment wgpu guarantees).
+const PARAM_SLOT: u64 = 256;
+
+/// `Params` of `shaders/lbm_d2q9.wgsl`.
+#[derive(Debug, Clone, Copy, Default, Pod, Zeroable)]
+#[repr(C)]
+struct Params {
+    nx: u32,
+    ny: u32,
+    slot: u32,
+    ring_slot: u32,
+    n_boundary: u32,
+    n_sponge: u32,
+    n_solid: u32,
+    n_obstacles: u32,
+    omega_plus: f32,
+    omega_minus: f32,
+    factor_plus: f32,
+    factor_minus: f32,
+    fx: f32,
+    fy: f32,
+    tau: f32,
+    tau_sq: f32,
+    eddy: f32,
+    outlet_lambda: f32,
+    outlet: u32,
+    incompressible: u32,
+}
+
+#[derive(Debug)]
+struct Pipelines {
+    stream_collide: wgpu::ComputePipeline,
+    boundary: wgpu::ComputePipeline,
+    reduce_forces: wgpu::ComputePipeline,
+    sponge: wgpu::ComputePipeline,
+    reset_solid: wgpu::ComputePipeline,
+    check_finite: wgpu::ComputePipeline,
+}
+
+#[derive(Debug)]
+struct Aux {
+    inflow: wgpu::Buffer,
+    outlet_memory: wgpu::Buffer,
+    forces: wgpu::Buffer,
+    flags: wgpu::Buffer,
+    bind: wgpu::BindGroup,
+}
+
+/// A D2Q9 lattice-Boltzmann flow on the GPU (f32 arithmetic; f32 or f16 storage).
+#[derive(Debug)]
+pub struct GpuLbm {
+    ctx: Arc<GpuContext>,
+    host: Lbm<f32>,
+    storage: DeviceStorage,
+    base: Params,
+    lattices: [Vec<wgpu::Buffer>; 2],
+    /// `bind[k]`: lattice k is the source, the other the destination.
+    bind: [wgpu::BindGroup; 2],
+    params: wgpu::Buffer,
+    params_bind: wgpu::BindGroup,
+    aux: Aux,
+    pipelines: Pipelines,
+    /// The lattice holding the current state.
+    current: usize,
+    /// Steps the device has been given (recorded or submitted).
+    steps: u64,
+    /// Inflow rows of the steps recorded but not yet submitted.
+    pending: Vec<(Params, Vec<[f32; 2]>)>,
+    has_inlet: bool,
+    rest_momentum: Vec<[f64; 2]>,
+    /// The host mirror's populations are those of the device at this step.
+    host_synced: Option<u64>,
+}
+
+/// Operator code of `lbm_collision.wgsl`.
+const fn operator_code(op: Operator) -> u32 {
+    match op {
+        Operator::Bgk { .. } => 0,
+        Operator::Trt { .. } => 1,
+        Operator::SmagorinskyBgk { .. } => 2,
+        Operator::RegularizedBgk { .. } => 3,
+        Operator::RegularizedSmagorinskyBgk { .. } => 4,
+        Operator::IncompressibleTrt { .. } => 5,
+    }
+}
+
+const fn walls_code(b: Boundaries) -> u32 {
+    match b {
+        Boundaries::Periodic => 0,
+        Boundaries::ChannelWalls => 1,
+        Boundaries::FreeSlipWalls => 2,
+    }
+}
+
+fn storage_entry(binding: u32, read_only: bool) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::COMPUTE,
+        ty: wgpu::BindingType::Buffer {
+            ty: wgpu::BufferBindingType::Storage { read_only },
+            has_dynamic_offset: false,
+            min_binding_size: None,
+        },
+        count: None,
+    }
+}
+
+impl GpuLbm {
+    /// A periodic box or walled channel without inlet or obstacles, at rest (as [`Lbm::new`]).
+    ///
+    /// # Errors
+    /// The CPU set-up's checks, the adapter's limits, device errors.
+    pub fn new(
+        ctx: &Arc<GpuContext>,
+        nx: usize,
+        ny: usize,
+        operator: Operator,
+        boundaries: Boundaries,
+        force: [f64; 2],
+        storage: DeviceStorage,
+    ) -> Result<Self, GpuError> {
+        let host = Lbm::new(nx, ny, operator, boundaries, force)?;
+        Self::from_host(ctx, host, storage)
+    }
+
+    /// A channel with inlet, outlet, obstacles and layers (as [`Lbm::channel`]), at rest.
+    ///
+    /// # Errors
+    /// The CPU set-up's checks, the adapter's limits, device errors.
+    pub fn channel(
+        ctx: &Arc<GpuContext>,
+        nx: usize,
+        ny: usize,
+        operator: Operator,
+        channel: Channel,
+        force: [f64; 2],
+        storage: DeviceStorage,
+    ) -> Result<Self, GpuError> {
+        let host = Lbm::channel(nx, ny, operator, channel, force)?;
+        Self::from_host(ctx, host, storage)
+    }
+
+    fn from_host(
+        ctx: &Arc<GpuContext>,
+        host: Lbm<f32>,
+        storage: DeviceStorage,
+    ) -> Result<Self, GpuError> {
+        let (nx, ny) = (host.nx(), host.ny());
+        let cells = (nx * ny) as u64;
+        let limits = ctx.limits();
+        let adapter = ctx.adapter().name.clone();
+        let plane_bytes = cells * 4;
+        let check = |limit: &'static str, needed: u64, allowed: u64| {
+            if needed > allowed {
+                Err(GpuError::Limit {
+                    limit,
+                    needed,
+                    allowed,
+                    adapter: adapter.clone(),
+                })
+            } else {
+                Ok(())
+            }
+        };
+        check(
+            "max_storage_buffer_binding_size",
+            plane_bytes,
+            limits.max_storage_buffer_binding_size,
+        )?;
+        check("max_buffer_size", plane_bytes, limits.max_buffer_size)?;
+        check(
+            "max_compute_workgroups_per_dimension",
+            (ny as u64).max((nx as u64).div_ceil(64)),
+            u64::from(limits.max_compute_workgroups_per_dimension),
+        )?;
+        check(
+            "max_storage_buffers_per_shader_stage",
+            (2 * storage.bindings() + 8) as u64,
+            u64::from(limits.max_storage_buffers_per_shader_stage),
+        )?;
+        let op = host.operator();
+        let (omega_plus, omega_minus) = op.omegas();
+        let (tau, eddy) = match op {
+            Operator::SmagorinskyBgk {
+                tau,
+                smagorinsky_constant: c,
+            }
+            | Operator::RegularizedSmagorinskyBgk {
+                tau,
+                smagorinsky_constant: c,
+            } => (tau, 18.0 * core::f64::consts::SQRT_2 * c * c),
+            other => (other.tau(), 0.0),
+        };
+        let tables = host
+            .domain()
+            .map_or_else(empty_tables, Domain::device_tables);
+        let force = host.force();
+        let n_obstacles = tables.rest_momentum.len();
+        let base = Params {
+            nx: nx as u32,
+            ny: ny as u32,
+            slot: 0,
+            ring_slot: 0,
+            n_boundary: tables.cells.len() as u32,
+            n_sponge: tables.sponge.len() as u32,
+            n_solid: tables.solid_cells.len() as u32,
+            n_obstacles: n_obstacles as u32,
+            omega_plus: omega_plus as f32,
+            omega_minus: omega_minus as f32,
+            factor_plus: (1.0 - 0.5 * omega_plus) as f32,
+            factor_minus: (1.0 - 0.5 * omega_minus) as f32,
+            fx: force[0] as f32,
+            fy: force[1] as f32,
+            tau: tau as f32,
+            tau_sq: (tau * tau) as f32,
+            eddy: eddy as f32,
+            outlet_lambda: tables.outlet_speed as f32,
+            outlet: u32::from(tables.convective),
+            incompressible: u32::from(op.is_incompressible()),
+        };
+        let spec = Specialization {
+            operator: operator_code(op),
+            forced: force != [0.0, 0.0],
+            walls: walls_code(host.boundaries()),
+            storage,
+        };
+        let device = &ctx.device;
+        let mk = |label: &str, size: u64, usage: wgpu::BufferUsages| {
+            device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(label),
+                size: size.max(16).next_multiple_of(4),
+                usage,
+                mapped_at_creation: false,
+            })
+        };
+        let pop_usage = wgpu::BufferUsages::STORAGE
+            | wgpu::BufferUsages::COPY_DST
+            | wgpu::BufferUsages::COPY_SRC;
+        let lattices: [Vec<wgpu::Buffer>; 2] = core::array::from_fn(|k| {
+            (0..storage.bindings())
+                .map(|b| mk(&format!("lattice {k} plane {b}"), plane_bytes, pop_usage))
+                .collect()
+        });
+        let pop_layout_entries: Vec<wgpu::BindGroupLayoutEntry> = (0..storage.bindings())
+            .map(|b| storage_entry(b as u32, true))
+            .chain((0..storage.bindings()).map(|b| storage_entry(9 + b as u32, false)))
+            .collect();
+        let pop_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("populations"),
+            entries: &pop_layout_entries,
+        });
+        let bind: [wgpu::BindGroup; 2] = core::array::from_fn(|k| {
+            let (src, dst) = (&lattices[k], &lattices[1 - k]);
+            let entries: Vec<wgpu::BindGroupEntry> = src
+                .iter()
+                .enumerate()
+                .map(|(b, buf)| wgpu::BindGroupEntry {
+                    binding: b as u32,
+                    resource: buf.as_entire_binding(),
+                })
+                .chain(dst.iter().enumerate().map(|(b, buf)| wgpu::BindGroupEntry {
+                    binding: 9 + b as u32,
+                    resource: buf.as_entire_binding(),
+                }))
+                .collect();
+            device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("populations"),
+                layout: &pop_layout,
+                entries: &entries,
+            })
+        });
+        let params = mk(
+            "params",
+            BATCH as u64 * PARAM_SLOT,
+            wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+        );
+        let params_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("params"),
+            entries: &[wgpu::BindGroupLayoutEntry {
+                binding: 0,
+                visibility: wgpu::ShaderStages::COMPUTE,
+                ty: wgpu::BindingType::Buffer {
+                    ty: wgpu::BufferBindingType::Uniform,
+                    has_dynamic_offset: true,
+                    min_binding_size: wgpu::BufferSize::new(size_of::<Params>() as u64),
+                },
+                count: None,
+            }],
+        });
+        let params_bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("params"),
+            layout: &params_layout,
+            entries: &[wgpu::BindGroupEntry {
+                binding: 0,
+                resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
+                    buffer: &params,
+                    offset: 0,
+                    size: wgpu::BufferSize::new(size_of::<Params>() as u64),
+                }),
+            }],
+        });
+        let ro = wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST;
+        let rw = ro | wgpu::BufferUsages::COPY_SRC;
+        let upload = |label: &str, bytes: &[u8], usage| {
+            let b = mk(label, bytes.len() as u64, usage);
+            if !bytes.is_empty() {
+                ctx.queue.write_buffer(&b, 0, bytes);
+            }
+            b
+        };
+        let rules_bytes: Vec<u8> = tables
+            .rules
+            .iter()
+            .flat_map(|r| {
+                [
+                    r.kind,
+                    r.plane,
+                    r.cell,
+                    r.obstacle,
+                    r.a.to_bits(),
+                    r.b.to_bits(),
+                    r.c.to_bits(),
+                    r.pad,
+                ]
+            })
+            .flat_map(u32::to_le_bytes)
+            .collect();
+        let cells_buf = upload("boundary cells", bytemuck::cast_slice(&tables.cells), ro);
+        let rules_buf = upload("rules", &rules_bytes, ro);
+        let inflow = mk("inflow", (BATCH * ny * 8) as u64, ro);
+        let link_force = mk("link force", (tables.cells.len() * Q * 8) as u64, rw);
+        let outlet_memory = mk("outlet memory", (ny * 3 * 4) as u64, rw);
+        let forces = mk("forces", (FORCE_RING * n_obstacles.max(1) * 8) as u64, rw);
+        let sponge_buf = upload("sponge", bytemuck::cast_slice(&tables.sponge), ro);
+        let solid_buf = upload("solid", bytemuck::cast_slice(&tables.solid_cells), ro);
+        let flags = mk("flags", 16, rw);
+        let aux_entries: Vec<wgpu::BindGroupLayoutEntry> =
+            [true, true, true, false, false, false, true, true, false]
+                .iter()
+                .enumerate()
+                .map(|(b, &ro)| storage_entry(b as u32, ro))
+                .collect();
+        let aux_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("aux"),
+            entries: &aux_entries,
+        });
+        let aux_bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("aux"),
+            layout: &aux_layout,
+            entries: &[
+                &cells_buf,
+                &rules_buf,
+                &inflow,
+                &link_force,
+                &outlet_memory,
+                &forces,
+                &sponge_buf,
+                &solid_buf,
+                &flags,
+            ]
+            .iter()
+            .enumerate()
+            .map(|(b, buf)| wgpu::BindGroupEntry {
+                binding: b as u32,
+                resource: buf.as_entire_binding(),
+            })
+            .collect::<Vec<_>>(),
+        });
+        let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("lbm"),
+            bind_group_layouts: &[Some(&pop_layout), Some(&params_layout), Some(&aux_layout)],
+            immediate_size: 0,
+        });
+        let pipeline = |k: usize| {
+            let kernel = &KERNELS[k];
+            let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+                label: Some(kernel.file),
+                source: wgpu::ShaderSource::Wgsl(compose(kernel, spec).into()),
+            });
+            device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                label: Some(kernel.entry),
+                layout: Some(&layout),
+                module: &module,
+                entry_point: Some(kernel.entry),
+                compilation_options: wgpu::PipelineCompilationOptions::default(),
+                cache: None,
+            })
+        };
+        let pipelines = Pipelines {
+            stream_collide: pipeline(0),
+            boundary: pipeline(1),
+            reduce_forces: pipeline(2),
+            sponge: pipeline(3),
+            reset_solid: pipeline(4),
+            check_finite: pipeline(5),
+        };
+        ctx.take_error()?;
+        let mut gpu = Self {
+            ctx: Arc::clone(ctx),
+            host,
+            storage,
+            base,
+            lattices,
+            bind,
+            params,
+            params_bind,
+            aux: Aux {
+                inflow,
+                outlet_memory,
+                forces,
+                flags,
+                bind: aux_bind,
+            },
+            pipelines,
+            current: 0,
+            steps: 0,
+            pending: Vec::new(),
+            has_inlet: tables.has_inlet,
+            rest_momentum: tables.rest_momentum,
+            host_synced: None,
+        };
+        gpu.upload_host()?;
+        Ok(gpu)
+    }
+
+    /// The device and adapter.
+    #[must_use]
+    pub fn context(&self) -> &Arc<GpuContext> {
+        &self.ctx
+    }
+
+    /// Population storage on the device.
+    #[must_use]
+    pub const fn storage(&self) -> DeviceStorage {
+        self.storage
+    }
+
+    /// Cells along x.
+    #[must_use]
+    pub const fn nx(&self) -> usize {
+        self.host.nx()
+    }
+
+    /// Cells along y.
+    #[must_use]
+    pub const fn ny(&self) -> usize {
+        self.host.ny()
+    }
+
+    /// Steps taken.
+    #[must_use]
+    pub const fn steps(&self) -> u64 {
+        self.steps
+    }
+
+    /// The collision operator.
+    #[must_use]
+    pub const fn operator(&self) -> Operator {
+        self.host.operator()
+    }
+
+    /// The channel (`None` for a plain box).
+    #[must_use]
+    pub fn domain(&self) -> Option<&Domain> {
+        self.host.domain()
+    }
+
+    /// Device bytes moved per cell update by the bulk kernel (read + write of the populations).
+    #[must_use]
+    pub const fn bytes_per_update(&self) -> usize {
+        2 * self.storage.bytes_per_cell()
+    }
+
+    /// Sets the initial pre-collision populations (see [`Lbm::init_populations`]) and uploads
+    /// them.
+    ///
+    /// # Errors
+    /// Device errors.
+    pub fn init_populations(
+        &mut self,
+        init: impl Fn(usize, usize) -> [f64; Q],
+    ) -> Result<(), GpuError> {
+        self.pending.clear();
+        self.host.init_populations(init);
+        self.steps = 0;
+        self.current = 0;
+        self.upload_host()
+    }
+
+    /// Equilibrium initial state from `init(x, y) = (rho, ux, uy)` (see
+    /// [`Lbm::init_equilibrium`]).
+    ///
+    /// # Errors
+    /// Device errors.
+    pub fn init_equilibrium(
+        &mut self,
+        init: impl Fn(usize, usize) -> (f64, f64, f64),
+    ) -> Result<(), GpuError> {
+        self.init_populations(|x, y| {
+            let (rho, ux, uy) = init(x, y);
+            crate::lbm::lattice::equilibrium(rho, ux, uy)
+        })
+    }
+
+    /// Uploads the host mirror's populations and outlet memory to lattice `current`.
+    fn upload_host(&mut self) -> Result<(), GpuError> {
+        let pops = self.host.populations();
+        let planes = pops.planes();
+        let n = self.nx() * self.ny();
+        let words = encode_planes(self.storage, &planes, n);
+        for (buf, w) in self.lattices[self.current].iter().zip(&words) {
+            self.ctx.queue.write_buffer(buf, 0, bytemuck::cast_slice(w));
+        }
+        if let Some(d) = self.host.domain() {
+            let mem: Vec<f32> = d
+                .outlet_memory()
+                .iter()
+                .flat_map(|m| m.map(|v| v as f32))
+                .collect();
+            self.ctx
+                .queue
+                .write_buffer(&self.aux.outlet_memory, 0, bytemuck::cast_slice(&mem));
+        }
+        let zero = vec![0_u8; FORCE_RING * self.rest_momentum.len().max(1) * 8];
+        self.ctx.queue.write_buffer(&self.aux.forces, 0, &zero);
+        self.ctx
+            .queue
+            .write_buffer(&self.params, 0, bytemuck::bytes_of(&self.base));
+        self.host_synced = Some(self.steps);
+        self.ctx.wait()
+    }
+
+    /// One step (recorded; submitted with the batch).
+    ///
+    /// # Errors
+    /// Device errors of a submitted batch.
+    pub fn step(&mut self) -> Result<(), GpuError> {
+        let s = self.steps;
+        let mut p = self.base;
+        p.slot = self.pending.len() as u32;
+        p.ring_slot = (s % FORCE_RING as u64) as u32;
+        let inflow = match (self.has_inlet, self.host.domain()) {
+            (true, Some(d)) => (0..self.ny())
+                .map(|y| {
+                    let (ux, uy) = d.inflow(y, s);
+                    [ux as f32, uy as f32]
+                })
+                .collect(),
+            _ => Vec::new(),
+        };
+        self.pending.push((p, inflow));
+        self.steps += 1;
+        if self.pending.len() == BATCH {
+            self.flush()?;
+        }
+        Ok(())
+    }
+
+    /// `n` steps.
+    ///
+    /// # Errors
+    /// Device errors.
+    pub fn run(&mut self, n: u64) -> Result<(), GpuError> {
+        for _ in 0..n {
+            self.step()?;
+        }
+        self.flush()
+    }
+
+    /// Submits the recorded steps.
+    ///
+    /// # Errors
+    /// Device errors.
+    pub fn flush(&mut self) -> Result<(), GpuError> {
+        if self.pending.is_empty() {
+            return Ok(());
+        }
+        let q = &self.ctx.queue;
+        let mut slots = vec![0_u8; self.pending.len() * PARAM_SLOT as usize];
+        for (k, (p, _)) in self.pending.iter().enumerate() {
+            let o = k * PARAM_SLOT as usize;
+            slots[o..o + size_of::<Params>()].copy_from_slice(bytemuck::bytes_of(p));
+        }
+        q.write_buffer(&self.params, 0, &slots);
+        if self.has_inlet {
+            let rows: Vec<[f32; 2]> = self
+                .pending
+                .iter()
+                .flat_map(|(_, r)| r.iter().copied())
+                .collect();
+            q.write_buffer(&self.aux.inflow, 0, bytemuck::cast_slice(&rows));
+        }
+        let mut enc = self
+            .ctx
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("lbm steps"),
+            });
+        {
+            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some("lbm steps"),
+                timestamp_writes: None,
+            });
+            let (nx, ny) = (self.nx() as u32, self.ny() as u32);
+            let b = &self.base;
+            let max = self.ctx.limits().max_compute_workgroups_per_dimension;
+            pass.set_bind_group(2, &self.aux.bind, &[]);
+            for k in 0..self.pending.len() {
+                pass.set_bind_group(0, &self.bind[self.current], &[]);
+                pass.set_bind_group(1, &self.params_bind, &[(k as u64 * PARAM_SLOT) as u32]);
+                pass.set_pipeline(&self.pipelines.stream_collide);
+                pass.dispatch_workgroups(nx.div_ceil(64), ny, 1);
+                if b.n_boundary > 0 {
+                    pass.set_pipeline(&self.pipelines.boundary);
+                    let (gx, gy) = linear_groups(b.n_boundary, max);
+                    pass.dispatch_workgroups(gx, gy, 1);
+                }
+                if b.n_obstacles > 0 {
+                    pass.set_pipeline(&self.pipelines.reduce_forces);
+                    pass.dispatch_workgroups(b.n_obstacles, 1, 1);
+                }
+                if b.n_sponge > 0 {
+                    pass.set_pipeline(&self.pipelines.sponge);
+                    let (gx, gy) = linear_groups(b.n_sponge, max);
+                    pass.dispatch_workgroups(gx, gy, 1);
+                }
+                if b.n_solid > 0 {
+                    pass.set_pipeline(&self.pipelines.reset_solid);
+                    let (gx, gy) = linear_groups(b.n_solid, max);
+                    pass.dispatch_workgroups(gx, gy, 1);
+                }
+                self.current = 1 - self.current;
+            }
+        }
+        q.submit([enc.finish()]);
+        self.pending.clear();
+        self.ctx.take_error()
+    }
+
+    /// Blocks until every submitted step has run.
+    ///
+    /// # Errors
+    /// Device errors.
+    pub fn finish(&mut self) -> Result<(), GpuError> {
+        self.flush()?;
+        self.ctx.wait()
+    }
+
+    /// Per obstacle, the force during each of the last `n` steps (oldest first; `n` at most
+    /// [`FORCE_RING`] and the steps taken), lattice units, reduced on the device.
+    ///
+    /// # Errors
+    /// Device errors.
+    pub fn force_history(&mut self, n: usize) -> Result<Vec<Vec<[f64; 2]>>, GpuError> {
+        self.flush()?;
+        let k = self.rest_momentum.len();
+        let n = n.min(FORCE_RING).min(self.steps as usize);
+        if k == 0 || n == 0 {
+            return Ok(vec![Vec::new(); n]);
+        }
+        let bytes = self
+            .ctx
+            .read(&self.aux.forces, 0, (FORCE_RING * k * 8) as u64)?;
+        let ring: &[[f32; 2]] = bytemuck::cast_slice(&bytes);
+        Ok((0..n)
+            .map(|j| {
+                let step = self.steps - n as u64 + j as u64;
+                let slot = (step % FORCE_RING as u64) as usize;
+                (0..k)
+                    .map(|o| {
+                        let v = ring[slot * k + o];
+                        [
+                            f64::from(v[0]) + self.rest_momentum[o][0],
+                            f64::from(v[1]) + self.rest_momentum[o][1],
+                        ]
+                    })
+                    .collect()
+            })
+            .collect())
+    }
+
+    /// The force on each obstacle during the last step (lattice units).
+    ///
+    /// # Errors
+    /// Device errors.
+    pub fn obstacle_forces(&mut self) -> Result<Vec<[f64; 2]>, GpuError> {
+        Ok(self.force_history(1)?.pop().unwrap_or_default())
+    }
+
+    /// The mean of the last two steps' forces (see [`Domain::mean_forces`]).
+    ///
+    /// # Errors
+    /// Device errors.
+    pub fn mean_obstacle_forces(&mut self) -> Result<Vec<[f64; 2]>, GpuError> {
+        let h = self.force_history(2)?;
+        let k = self.rest_momentum.len();
+        Ok(match h.as_slice() {
+            [a, b] => (0..k)
+                .map(|o| [0.5 * (a[o][0] + b[o][0]), 0.5 * (a[o][1] + b[o][1])])
+                .collect(),
+            // one step taken: the step before was at rest
+            [a] => a.iter().map(|f| [0.5 * f[0], 0.5 * f[1]]).collect(),
+            _ => vec![[0.0; 2]; k],
+        })
+    }
+
+    /// Whether every population is finite (checked on the device; one flag read back).
+    ///
+    /// # Errors
+    /// Device errors.
+    pub fn is_finite(&mut self) -> Result<bool, GpuError> {
+        self.flush()?;
+        let q = &self.ctx.queue;
+        q.write_buffer(&self.aux.flags, 0, &[0_u8; 16]);
+        q.write_buffer(&self.params, 0, bytemuck::bytes_of(&self.base));
+        let mut enc = self
+            .ctx
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: None });
+        {
+            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some("finite"),
+                timestamp_writes: None,
+            });
+            pass.set_bind_group(0, &self.bind[self.current], &[]);
+            pass.set_bind_group(1, &self.params_bind, &[0]);
+            pass.set_bind_group(2, &self.aux.bind, &[]);
+            pass.set_pipeline(&self.pipelines.check_finite);
+            pass.dispatch_workgroups((self.nx() as u32).div_ceil(64), self.ny() as u32, 1);
+        }
+        q.submit([enc.finish()]);
+        let bytes = self.ctx.read(&self.aux.flags, 0, 16)?;
+        Ok(bytes[..4] == [0, 0, 0, 0])
+    }
+
+    /// Downloads the device state into the host mirror (populations, step count, outlet
+    /// memory, last two forces) and returns it.
+    ///
+    /// # Errors
+    /// Device errors.
+    pub fn download(&mut self) -> Result<&Lbm<f32>, GpuError> {
+        self.flush()?;
+        if self.host_synced == Some(self.steps) {
+            return Ok(&self.host);
+        }
+        let n = self.nx() * self.ny();
+        let words: Vec<Vec<u32>> = self.lattices[self.current]
+            .iter()
+            .map(|b| {
+                self.ctx
+                    .read(b, 0, (n * 4) as u64)
+                    .map(|v| bytemuck::cast_slice::<u8, u32>(&v).to_vec())
+            })
+            .collect::<Result<_, _>>()?;
+        let forces = self.force_history(2)?;
+        let memory = if self.host.domain().is_some() {
+            let bytes = self
+                .ctx
+                .read(&self.aux.outlet_memory, 0, (self.ny() * 12) as u64)?;
+            let v: &[f32] = bytemuck::cast_slice(&bytes);
+            v.chunks_exact(3)
+                .map(|c| [f64::from(c[0]), f64::from(c[1]), f64::from(c[2])])
+                .collect()
+        } else {
+            Vec::new()
+        };
+        let storage = self.storage;
+        let steps = self.steps;
+        {
+            let (pops, host_steps) = self.host.state_mut();
+            let mut planes = pops.planes_mut();
+            decode_planes(storage, &words, &mut planes, n);
+            *host_steps = steps;
+        }
+        if let Some(d) = self.host.domain_mut() {
+            let k = d.forces().len();
+            let zero = vec![[0.0; 2]; k];
+            let (prev, last) = match forces.as_slice() {
+                [a, b] => (a.clone(), b.clone()),
+                [b] => (zero, b.clone()),
+                _ => (zero.clone(), zero),
+            };
+            d.set_device_state(&memory, &last, &prev);
+        }
+        self.host_synced = Some(self.steps);
+        Ok(&self.host)
+    }
+
+    /// Density and velocity now (downloaded; the CPU's [`Lbm::macroscopic`]).
+    ///
+    /// # Errors
+    /// Device errors.
+    pub fn macroscopic(&mut self) -> Result<Fields, GpuError> {
+        Ok(self.download()?.macroscopic())
+    }
+
+    /// Total mass (downloaded; [`Lbm::total_mass`]).
+    ///
+    /// # Errors
+    /// Device errors.
+    pub fn total_mass(&mut self) -> Result<f64, GpuError> {
+        Ok(self.download()?.total_mass())
+    }
+}
+
+fn empty_tables() -> DeviceTables {
+    DeviceTables {
+        cells: Vec::new(),
+        rules: Vec::new(),
+        solid_cells: Vec::new(),
+        sponge: Vec::new(),
+        convective: false,
+        outlet_speed: 0.0,
+        has_inlet: false,
+        rest_momentum: Vec::new(),
+    }
+}
+
+/// A 1D range of `n` invocations as a grid of 64-wide workgroups within the per-dimension limit.
+fn linear_groups(n: u32, max: u32) -> (u32, u32) {
+    let groups = n.div_ceil(64);
+    let gx = groups.min(max);
+    (gx, groups.div_ceil(gx))
+}
+
+/// The storage's pairing of populations into f16 words: word `k` holds `(lo, hi)`
+/// (`lbm_storage_f16.wgsl`; `hi = None`: the unused half).
+const F16_PAIRS: [(usize, Option<usize>); 5] = [
+    (1, Some(3)),
+    (2, Some(4)),
+    (5, Some(7)),
+    (6, Some(8)),
+    (0, None),
+];
+
+/// Host planes to device words.
+fn encode_planes(storage: DeviceStorage, planes: &[&[f32]; Q], n: usize) -> Vec<Vec<u32>> {
+    match storage {
+        DeviceStorage::F32 => planes
+            .iter()
+            .map(|p| p[..n].iter().map(|v| v.to_bits()).collect())
+            .collect(),
+        DeviceStorage::F16 => F16_PAIRS
+            .iter()
+            .map(|&(lo, hi)| {
+                (0..n)
+                    .map(|c| {
+                        let a = half::f16::from_f32(planes[lo][c] - W[lo] as f32).to_bits();
+                        let b = hi.map_or(0, |h| {
+                            half::f16::from_f32(planes[h][c] - W[h] as f32).to_bits()
+                        });
+                        u32::from(a) | (u32::from(b) << 16)
+                    })
+                    .collect()
+            })
+            .collect(),
+    }
+}
+
+/// Device words to host planes.
+fn decode_planes(
+    storage: DeviceStorage,
+    words: &[Vec<u32>],
+    planes: &mut [&mut [f32]; Q],
+    n: usize,
+) {
+    match storage {
+        DeviceStorage::F32 => {
+            for (p, w) in planes.iter_mut().zip(words) {
+                for c in 0..n {
+                    p[c] = f32::from_bits(w[c]);
+                }
+            }
+        }
+        DeviceStorage::F16 => {
+            for (&(lo, hi), w) in F16_PAIRS.iter().zip(words) {
+                for c in 0..n {
+                    let a = half::f16::from_bits((w[c] & 0xffff) as u16).to_f32();
+                    planes[lo][c] = a + W[lo] as f32;
+                    if let Some(h) = hi {
+                        let b = half::f16::from_bits((w[c] >> 16) as u16).to_f32();
+                        planes[h][c] = b + W[h] as f32;
+                    }
+                }
+            }
+        }
+    }
+}
