@@ -4,14 +4,17 @@
 // linear interpolated bounce-back), collided with the same operator and written over the bulk
 // result. The momentum exchanged on every cut link (Mei et al. 2002) is stored per link, minus
 // its rest part 2 w_i c_i (summed exactly on the host), for the device reduction
-// (lbm_force_reduce.wgsl).
+// (lbm_force_reduce.wgsl). Every rule is written for the shifted populations g = f - w: the
+// interpolations have coefficients summing to one between populations of equal weight, so they
+// read the same; the inlet adds 6 w rho c.u to g_opp; the anti-bounce-back outlet gives
+// g_i = -g_opp + 2 w (9/2 (c.u)^2 - 3/2 u^2).
 
 // u_w = u(N) + (u(N) - u(N-1)) / 2 from the source moments of the last two columns.
 fn outlet_velocity(x: u32, y: u32) -> vec2<f32> {
     var u: array<vec2<f32>, 2>;
     for (var k = 0u; k < 2u; k++) {
         let c = y * P.nx + x - k;
-        var rho = 0.0;
+        var rho = 1.0;
         var jx = 0.0;
         var jy = 0.0;
         for (var i = 0u; i < 9u; i++) {
@@ -54,12 +57,19 @@ fn boundary(@builtin(global_invocation_id) gid: vec3<u32>,
         } else if (r.kind == 2u) {
             var rho = 1.0;
             if (P.incompressible == 0u) {
-                rho = 0.0;
                 for (var j = 0u; j < 9u; j++) {
                     rho += src_load(j, here);
                 }
             }
-            let u = inflow[P.slot * P.ny + y];
+            // the inflow where the link crosses the inlet plane, x_f - c_i / 2 (Krüger et al.
+            // 2017, sec. 5.3.3): the row's centre, or the edge below / above it for diagonals
+            var at = inflow_base() + y;
+            if (CY[i] == 1) {
+                at = inflow_base() + P.ny + y;
+            } else if (CY[i] == -1) {
+                at = inflow_base() + P.ny + y + 1u;
+            }
+            let u = inflow[at];
             let cu = f32(CX[i]) * u.x + f32(CY[i]) * u.y;
             f[i] = src_load(OPP[i], here) + 6.0 * W[i] * rho * cu;
         } else if (P.outlet == 0u) {
@@ -69,7 +79,7 @@ fn boundary(@builtin(global_invocation_id) gid: vec3<u32>,
             }
             let cu = f32(CX[i]) * outlet_u.x + f32(CY[i]) * outlet_u.y;
             let usq = outlet_u.x * outlet_u.x + outlet_u.y * outlet_u.y;
-            f[i] = -src_load(OPP[i], here) + 2.0 * W[i] * (1.0 + 4.5 * cu * cu - 1.5 * usq);
+            f[i] = -src_load(OPP[i], here) + 2.0 * W[i] * (4.5 * cu * cu - 1.5 * usq);
         } else {
             // convective: f_i(N, t+1) = (f_i(N, t) + U f_i(N-1, t+1)) / (1 + U)
             let s = source(i, y);
@@ -82,8 +92,8 @@ fn boundary(@builtin(global_invocation_id) gid: vec3<u32>,
         let r = rules[k * 9u + i];
         var m = vec2<f32>(0.0);
         if (r.kind == 1u) {
-            // the fluid gains c_i (f_i + f*_opp): the obstacle the opposite; rest part removed
-            let dev = (src_load(OPP[i], here) - W[i]) + (f[i] - W[i]);
+            // the fluid gains c_i (f_i + f*_opp): the obstacle the opposite; g carries no rest part
+            let dev = src_load(OPP[i], here) + f[i];
             m = -vec2<f32>(f32(CX[i]), f32(CY[i])) * dev;
         } else if (r.kind == 3u && (i == 3u || i == 6u || i == 7u)) {
             outlet_memory[y * 3u + outlet_slot(i)] = f[i];

@@ -1,8 +1,16 @@
-// The collision operators of fsi/src/lbm/collision.rs, in the same arithmetic order (they agree
-// with the CPU kernels to f32 rounding; compared in fsi/tests/lbm_gpu.rs). OPERATOR and FORCED
-// are specialisation constants: 0 BGK, 1 TRT, 2 Smagorinsky-BGK, 3 recursive-regularised BGK,
-// 4 regularised + Smagorinsky, 5 TRT towards He & Luo's incompressible equilibrium. Guo forcing
-// with the uniform force density (P.fx, P.fy) when FORCED.
+// The collision operators of fsi/src/lbm/collision.rs, on the shifted populations
+// g_i = f_i - w_i ("DDF shifting": Lehmann, Krause, Amati, Sega, Harting & Gekle, PRE 106,
+// 015308, 2022; the CPU path stores f_i). Every GPU kernel works with g: the density deviation
+// d = sum g_i (rho = 1 + d) and the momentum j = sum c_i g_i are sums of small numbers, and the
+// equilibria are written as w_i [d (1 + X_i) + X_i], X_i = 3 c.u + 9/2 (c.u)^2 - 3/2 u^2, so f32
+// resolves the deviations from rest (~3 w u) to 1e-7 of themselves instead of 1e-7 of w_i: at
+// u ~ 1e-3 the CPU's f32 path loses a relative 1e-5 per step, this one 1e-7 (its round-off is
+// below the CPU's, see fsi/tests/lbm_gpu.rs). Algebraically each operator is the CPU's
+// (substitute f = g + w); they are compared in fsi/tests/lbm_gpu.rs.
+//
+// OPERATOR and FORCED are specialisation constants: 0 BGK, 1 TRT, 2 Smagorinsky-BGK,
+// 3 recursive-regularised BGK, 4 regularised + Smagorinsky, 5 TRT towards He & Luo's
+// incompressible equilibrium. Guo forcing with the uniform force density (P.fx, P.fy).
 
 const OP_BGK: u32 = 0u;
 const OP_TRT: u32 = 1u;
@@ -11,93 +19,120 @@ const OP_REGULARIZED: u32 = 3u;
 const OP_REGULARIZED_SMAGORINSKY: u32 = 4u;
 const OP_INCOMPRESSIBLE_TRT: u32 = 5u;
 
-// pair sums: (s13, s24, s57, s68), (diag, rho, jx, jy)
+// The odd (momentum-carrying) equilibrium weights 3 w_i, chosen so that 2 A1 + 4 A5 = 1 holds
+// exactly in f32: A1 = f32(1/3), A5 = (1 - 2 A1) / 4 (both exact binary fractions). With
+// 3 f32(1/9) and 3 f32(1/36) the equilibrium's momentum is j (1 + 1.3e-8): a systematic gain
+// every step, measured as a Taylor-Green amplitude drifting by +0.9e-8 (BGK) to +2.2e-8 (TRT)
+// per step at N = 128 against the f64 CPU run.
+const A1: f32 = 0.33333334;
+const A5: f32 = 0.083333328;
+var<private> A: array<f32, 9> = array<f32, 9>(0.0, A1, A1, A1, A1, A5, A5, A5, A5);
+
+// sums of the opposite pairs of g, the density deviation d and the momentum j
 struct PairSums {
     s13: f32,
     s24: f32,
     s57: f32,
     s68: f32,
     diag: f32,
-    rho: f32,
+    d: f32,
     jx: f32,
     jy: f32,
 }
 
-fn pair_sums(f: array<f32, 9>) -> PairSums {
-    let s13 = f[1] + f[3];
-    let d13 = f[1] - f[3];
-    let s24 = f[2] + f[4];
-    let d24 = f[2] - f[4];
-    let s57 = f[5] + f[7];
-    let d57 = f[5] - f[7];
-    let s68 = f[6] + f[8];
-    let d68 = f[6] - f[8];
+fn pair_sums(g: array<f32, 9>) -> PairSums {
+    let s13 = g[1] + g[3];
+    let d13 = g[1] - g[3];
+    let s24 = g[2] + g[4];
+    let d24 = g[2] - g[4];
+    let s57 = g[5] + g[7];
+    let d57 = g[5] - g[7];
+    let s68 = g[6] + g[8];
+    let d68 = g[6] - g[8];
     let diag = s57 + s68;
-    return PairSums(s13, s24, s57, s68, diag, f[0] + ((s13 + s24) + diag), d13 + (d57 - d68),
+    return PairSums(s13, s24, s57, s68, diag, g[0] + ((s13 + s24) + diag), d13 + (d57 - d68),
         d24 + (d57 + d68));
 }
 
-// BGK relaxation by opposite pairs with rate omega (`relax_pairs`).
-fn relax_pair(f: ptr<function, array<f32, 9>>, i: u32, o: u32, a: f32, gw: f32, base: f32,
-    keep: f32, cu: f32, cu2: f32, cf: f32, m3uf: f32) {
-    let sym = base + 4.5 * cu2;
-    let anti = 3.0 * cu;
-    if (FORCED) {
-        let ssym = gw * (9.0 * cu * cf + m3uf);
-        let santi = gw * (3.0 * cf);
-        (*f)[i] = keep * (*f)[i] + a * (sym + anti) + (ssym + santi);
-        (*f)[o] = keep * (*f)[o] + a * (sym - anti) + (ssym - santi);
-    } else {
-        (*f)[i] = keep * (*f)[i] + a * (sym + anti);
-        (*f)[o] = keep * (*f)[o] + a * (sym - anti);
+// Shifted second-order equilibrium at density 1 + d: w_i [d (1 + X_i) + X_i].
+fn equilibrium_shifted(d: f32, ux: f32, uy: f32) -> array<f32, 9> {
+    let usq = 1.5 * (ux * ux + uy * uy);
+    var geq: array<f32, 9>;
+    for (var i = 0u; i < 9u; i++) {
+        let cu = 3.0 * (f32(CX[i]) * ux + f32(CY[i]) * uy);
+        let x = cu + 0.5 * cu * cu - usq;
+        geq[i] = W[i] * (d * (1.0 + x) + x);
     }
+    return geq;
 }
 
-fn relax_pairs(f: ptr<function, array<f32, 9>>, rho: f32, ux: f32, uy: f32, omega: f32) {
-    let uxx = ux * ux;
-    let uyy = uy * uy;
-    let base = 1.0 - 1.5 * (uxx + uyy);
-    let keep = 1.0 - omega;
-    let orho = omega * rho;
-    let a0 = orho * W0;
-    let a1 = orho * W1;
-    let a2 = orho * W5;
+// BGK relaxation of one opposite pair (`relax_pairs`): g <- g - omega (g - g_eq) + S.
+fn relax_pair(g: ptr<function, array<f32, 9>>, i: u32, o: u32, w: f32, a: f32, factor: f32,
+    omega: f32, d: f32, usq: f32, cu: f32, cf: f32, m3uf: f32) {
+    let e2 = 4.5 * cu * cu - usq;
+    // w_i [e2 + d (1 + e2)] +- 3 w_i c.u (1 + d)
+    let even = w * (e2 + d * (1.0 + e2));
+    let odd = a * cu * (1.0 + d);
+    let eq_i = even + odd;
+    let eq_o = even - odd;
+    var s_i = 0.0;
+    var s_o = 0.0;
+    if (FORCED) {
+        let ssym = factor * w * (9.0 * cu * cf + m3uf);
+        let santi = factor * a * cf;
+        s_i = ssym + santi;
+        s_o = ssym - santi;
+    }
+    // g - omega (g - g_eq): the non-equilibrium part, which carries the stress, is formed
+    // first; (1 - omega) g + omega g_eq rounds it to ulp(g) ~ 1e-3 of itself (measured: the f32
+    // Poiseuille profile off by 7.7e-5 of u_c that way, 1.2e-6 like f64 this way)
+    (*g)[i] = (*g)[i] - omega * ((*g)[i] - eq_i) + s_i;
+    (*g)[o] = (*g)[o] - omega * ((*g)[o] - eq_o) + s_o;
+}
+
+fn relax_pairs(g: ptr<function, array<f32, 9>>, d: f32, ux: f32, uy: f32, omega: f32) {
+    let usq = 1.5 * (ux * ux + uy * uy);
     let factor = 1.0 - 0.5 * omega;
-    let g0 = factor * W0;
-    let g1 = factor * W1;
-    let g2 = factor * W5;
     let m3uf = -(3.0 * (ux * P.fx + uy * P.fy));
+    var s0 = 0.0;
     if (FORCED) {
-        (*f)[0] = keep * (*f)[0] + a0 * base + g0 * m3uf;
-    } else {
-        (*f)[0] = keep * (*f)[0] + a0 * base;
+        s0 = factor * W0 * m3uf;
     }
-    relax_pair(f, 1u, 3u, a1, g1, base, keep, ux, uxx, P.fx, m3uf);
-    relax_pair(f, 2u, 4u, a1, g1, base, keep, uy, uyy, P.fy, m3uf);
-    let upv = ux + uy;
-    let umv = uy - ux;
-    relax_pair(f, 5u, 7u, a2, g2, base, keep, upv, upv * upv, P.fx + P.fy, m3uf);
-    relax_pair(f, 6u, 8u, a2, g2, base, keep, umv, umv * umv, P.fy - P.fx, m3uf);
+    (*g)[0] = (*g)[0] - omega * ((*g)[0] - W0 * (d * (1.0 - usq) - usq)) + s0;
+    relax_pair(g, 1u, 3u, W1, A1, factor, omega, d, usq, ux, P.fx, m3uf);
+    relax_pair(g, 2u, 4u, W1, A1, factor, omega, d, usq, uy, P.fy, m3uf);
+    relax_pair(g, 5u, 7u, W5, A5, factor, omega, d, usq, ux + uy, P.fx + P.fy, m3uf);
+    relax_pair(g, 6u, 8u, W5, A5, factor, omega, d, usq, uy - ux, P.fy - P.fx, m3uf);
 }
 
-fn collide_bgk(f: ptr<function, array<f32, 9>>) {
-    let p = pair_sums(*f);
-    let inv = 1.0 / p.rho;
-    var ux = p.jx * inv;
-    var uy = p.jy * inv;
+// j / (1 + d) as j - j d / (1 + d): the division's rounding (up to a few ulps on GPUs, the same
+// sign in every cell where rho ~ 1, so it accumulates like a force) then only touches the small
+// correction. A plain j / rho measured a relative 3e-5 drift of the Taylor-Green decay at
+// N = 128 on lavapipe.
+fn over_rho(j: f32, d: f32, d_over_rho: f32) -> f32 {
+    return j - j * d_over_rho;
+}
+
+fn collide_bgk(g: ptr<function, array<f32, 9>>) {
+    let p = pair_sums(*g);
+    let r = p.d / (1.0 + p.d);
+    var jx = p.jx;
+    var jy = p.jy;
     if (FORCED) {
-        ux = (p.jx + 0.5 * P.fx) * inv;
-        uy = (p.jy + 0.5 * P.fy) * inv;
+        jx = p.jx + 0.5 * P.fx;
+        jy = p.jy + 0.5 * P.fy;
     }
-    relax_pairs(f, p.rho, ux, uy, P.omega_plus);
+    relax_pairs(g, p.d, over_rho(jx, p.d, r), over_rho(jy, p.d, r), P.omega_plus);
 }
 
 // TRT (Ginzburg), towards the weakly compressible or He & Luo's incompressible equilibrium.
-fn collide_trt(f: ptr<function, array<f32, 9>>, incompressible: bool) {
-    let g = *f;
-    let rho = g[0] + g[1] + g[2] + g[3] + g[4] + g[5] + g[6] + g[7] + g[8];
-    var jx = g[1] - g[3] + g[5] - g[6] - g[7] + g[8];
-    var jy = g[2] - g[4] + g[5] + g[6] - g[7] - g[8];
+fn collide_trt(g: ptr<function, array<f32, 9>>, incompressible: bool) {
+    let h = *g;
+    let p = pair_sums(h);
+    let d = p.d;
+    let rho = 1.0 + d;
+    var jx = p.jx;
+    var jy = p.jy;
     if (FORCED) {
         jx += 0.5 * P.fx;
         jy += 0.5 * P.fy;
@@ -105,19 +140,20 @@ fn collide_trt(f: ptr<function, array<f32, 9>>, incompressible: bool) {
     var ux = jx;
     var uy = jy;
     if (!incompressible) {
-        let inv = 1.0 / rho;
-        ux = jx * inv;
-        uy = jy * inv;
+        let r = d / rho;
+        ux = over_rho(jx, d, r);
+        uy = over_rho(jy, d, r);
     }
     let usq = 1.5 * (ux * ux + uy * uy);
     let uf = ux * P.fx + uy * P.fy;
-    var feq0 = W0 * rho * (1.0 - usq);
+    // f_eq,0 - w_0: w_0 (rho (1 - 3/2 u^2) - 1), incompressible w_0 (d - 3/2 u^2)
+    var geq0 = W0 * (d * (1.0 - usq) - usq);
     if (incompressible) {
-        feq0 = W0 * (rho - usq);
+        geq0 = W0 * (d - usq);
     }
-    (*f)[0] = g[0] - P.omega_plus * (g[0] - feq0);
+    (*g)[0] = h[0] - P.omega_plus * (h[0] - geq0);
     if (FORCED) {
-        (*f)[0] += P.factor_plus * W0 * (-(3.0 * uf));
+        (*g)[0] += P.factor_plus * W0 * (-(3.0 * uf));
     }
     for (var k = 0u; k < 4u; k++) {
         // i in 1, 2, 5, 6
@@ -125,32 +161,36 @@ fn collide_trt(f: ptr<function, array<f32, 9>>, incompressible: bool) {
         let o = OPP[i];
         let cu = f32(CX[i]) * ux + f32(CY[i]) * uy;
         let cf = f32(CX[i]) * P.fx + f32(CY[i]) * P.fy;
-        let fp = 0.5 * (g[i] + g[o]);
-        let fm = 0.5 * (g[i] - g[o]);
-        var eqp = W[i] * rho * (1.0 + 4.5 * cu * cu - usq);
-        var eqm = W[i] * rho * 3.0 * cu;
+        let gp = 0.5 * (h[i] + h[o]);
+        let gm = 0.5 * (h[i] - h[o]);
+        let e2 = 4.5 * cu * cu - usq;
+        // even part of the equilibrium minus w_i, odd part
+        var eqp = W[i] * (d * (1.0 + e2) + e2);
+        var eqm = A[i] * rho * cu;
         if (incompressible) {
-            eqp = W[i] * (rho + 4.5 * cu * cu - usq);
-            eqm = W[i] * 3.0 * cu;
+            eqp = W[i] * (d + e2);
+            eqm = A[i] * cu;
         }
-        let dp = P.omega_plus * (fp - eqp);
-        let dm = P.omega_minus * (fm - eqm);
-        var out_i = g[i] - dp - dm;
-        var out_o = g[o] - dp + dm;
+        let dp = P.omega_plus * (gp - eqp);
+        let dm = P.omega_minus * (gm - eqm);
+        var out_i = h[i] - dp - dm;
+        var out_o = h[o] - dp + dm;
         if (FORCED) {
-            let sp = P.factor_plus * W[i] * (3.0 * 3.0 * cu * cf - 3.0 * uf);
-            let sm = P.factor_minus * W[i] * 3.0 * cf;
+            let sp = P.factor_plus * W[i] * (9.0 * cu * cf - 3.0 * uf);
+            let sm = P.factor_minus * A[i] * cf;
             out_i += sp + sm;
             out_o += sp - sm;
         }
-        (*f)[i] = out_i;
-        (*f)[o] = out_o;
+        (*g)[i] = out_i;
+        (*g)[o] = out_o;
     }
 }
 
-// Density, 1/rho, rho u (Guo: j + F/2), u, force-corrected Pi_neq (xx, yy, xy) and the
-// source's (u F + F u)/2 (`cell_moments`).
+// Density deviation, 1/rho, rho u (Guo: j + F/2), u, force-corrected Pi_neq (xx, yy, xy) and
+// the source's (u F + F u)/2 (`cell_moments`). With g: sum c_x^2 f = sum c_x^2 g + 1/3, so
+// Pi_neq,xx = sum c_x^2 g - d/3 - rho u_x u_x.
 struct CellMoments {
+    d: f32,
     rho: f32,
     inv_rho: f32,
     rux: f32,
@@ -161,28 +201,30 @@ struct CellMoments {
     s: vec3<f32>,
 }
 
-fn cell_moments(f: array<f32, 9>) -> CellMoments {
-    let p = pair_sums(f);
-    let inv_rho = 1.0 / p.rho;
+fn cell_moments(g: array<f32, 9>) -> CellMoments {
+    let p = pair_sums(g);
+    let rho = 1.0 + p.d;
+    let inv_rho = 1.0 / rho;
     var rux = p.jx;
     var ruy = p.jy;
     if (FORCED) {
         rux = p.jx + 0.5 * P.fx;
         ruy = p.jy + 0.5 * P.fy;
     }
-    let ux = rux * inv_rho;
-    let uy = ruy * inv_rho;
-    let pxx = p.s13 + p.diag;
-    let pyy = p.s24 + p.diag;
-    let pxy = p.s57 - p.s68;
-    let third_rho = 0.33333334 * p.rho;
-    var q = vec3<f32>(pxx - third_rho - rux * ux, pyy - third_rho - ruy * uy, pxy - rux * uy);
+    let r = p.d * inv_rho;
+    let ux = over_rho(rux, p.d, r);
+    let uy = over_rho(ruy, p.d, r);
+    let third_d = 0.33333334 * p.d;
+    var q = vec3<f32>(
+        (p.s13 + p.diag) - third_d - rux * ux,
+        (p.s24 + p.diag) - third_d - ruy * uy,
+        (p.s57 - p.s68) - rux * uy);
     var s = vec3<f32>(0.0);
     if (FORCED) {
         s = vec3<f32>(ux * P.fx, uy * P.fy, 0.5 * (ux * P.fy + uy * P.fx));
         q = q + s;
     }
-    return CellMoments(p.rho, inv_rho, rux, ruy, ux, uy, q, s);
+    return CellMoments(p.d, rho, inv_rho, rux, ruy, ux, uy, q, s);
 }
 
 // Smagorinsky rate 1/tau_eff = 2 / (tau + sqrt(tau^2 + 18 sqrt2 C_s^2 |Pi_neq| / rho)).
@@ -192,8 +234,9 @@ fn smagorinsky_omega(q: vec3<f32>, inv_rho: f32) -> f32 {
     return 2.0 / (P.tau + sqrt(s));
 }
 
-// Recursive-regularised collision from the Hermite coefficients (`regularized_collide`).
-fn regularized_collide(f: ptr<function, array<f32, 9>>, m: CellMoments, omega: f32) {
+// Recursive-regularised collision from the Hermite coefficients (`regularized_collide`); the
+// rest weights leave as w_i rho - w_i = w_i d.
+fn regularized_collide(g: ptr<function, array<f32, 9>>, m: CellMoments, omega: f32) {
     let keep = 1.0 - omega;
     let ux = m.ux;
     let uy = m.uy;
@@ -220,53 +263,53 @@ fn regularized_collide(f: ptr<function, array<f32, 9>>, m: CellMoments, omega: f
         jx = m.rux + 0.5 * P.fx;
         jy = m.ruy + 0.5 * P.fy;
     }
-    let rho = m.rho;
-    let third = 0.33333334;
+    let third = A1;
     let a = third * axx;
     let b = third * ayy;
     let t = a + b;
-    (*f)[0] = W0 * rho - 2.0 * t;
-    let r1 = W1 * rho;
-    let jx3 = third * jx;
-    let jy3 = third * jy;
+    (*g)[0] = W0 * m.d - 2.0 * t;
+    let r1 = W1 * m.d;
+    let jx3 = A1 * jx;
+    let jy3 = A1 * jy;
     let hxxy = 0.5 * bxxy;
     let hxyy = 0.5 * bxyy;
     var sym = r1 + a - 0.5 * b;
     var anti = jx3 - hxyy;
-    (*f)[1] = sym + anti;
-    (*f)[3] = sym - anti;
+    (*g)[1] = sym + anti;
+    (*g)[3] = sym - anti;
     sym = r1 + b - 0.5 * a;
     anti = jy3 - hxxy;
-    (*f)[2] = sym + anti;
-    (*f)[4] = sym - anti;
-    let d = W5 * rho + 0.25 * t;
+    (*g)[2] = sym + anti;
+    (*g)[4] = sym - anti;
+    let dd = W5 * m.d + 0.25 * t;
     let e = 0.25 * axy;
-    sym = d + e;
-    anti = 0.25 * (jx3 + jy3) + 0.5 * (hxxy + hxyy);
-    (*f)[5] = sym + anti;
-    (*f)[7] = sym - anti;
-    sym = d - e;
-    anti = 0.25 * (jy3 - jx3) + 0.5 * (hxxy - hxyy);
-    (*f)[6] = sym + anti;
-    (*f)[8] = sym - anti;
+    sym = dd + e;
+    // momentum exactly j: 2 A1 + 4 A5 = 1
+    anti = A5 * (jx + jy) + 0.5 * (hxxy + hxyy);
+    (*g)[5] = sym + anti;
+    (*g)[7] = sym - anti;
+    sym = dd - e;
+    anti = A5 * (jy - jx) + 0.5 * (hxxy - hxyy);
+    (*g)[6] = sym + anti;
+    (*g)[8] = sym - anti;
 }
 
 // The operator of this pipeline (`with_collider`).
-fn collide(f: ptr<function, array<f32, 9>>) {
+fn collide(g: ptr<function, array<f32, 9>>) {
     if (OPERATOR == OP_BGK) {
-        collide_bgk(f);
+        collide_bgk(g);
     } else if (OPERATOR == OP_TRT) {
-        collide_trt(f, false);
+        collide_trt(g, false);
     } else if (OPERATOR == OP_INCOMPRESSIBLE_TRT) {
-        collide_trt(f, true);
+        collide_trt(g, true);
     } else if (OPERATOR == OP_SMAGORINSKY) {
-        let m = cell_moments(*f);
-        relax_pairs(f, m.rho, m.ux, m.uy, smagorinsky_omega(m.q, m.inv_rho));
+        let m = cell_moments(*g);
+        relax_pairs(g, m.d, m.ux, m.uy, smagorinsky_omega(m.q, m.inv_rho));
     } else if (OPERATOR == OP_REGULARIZED) {
-        let m = cell_moments(*f);
-        regularized_collide(f, m, P.omega_plus);
+        let m = cell_moments(*g);
+        regularized_collide(g, m, P.omega_plus);
     } else {
-        let m = cell_moments(*f);
-        regularized_collide(f, m, smagorinsky_omega(m.q, m.inv_rho));
+        let m = cell_moments(*g);
+        regularized_collide(g, m, smagorinsky_omega(m.q, m.inv_rho));
     }
 }

@@ -70,11 +70,13 @@ struct Rule {
 // the cell index (x + y nx) of each boundary cell, and its nine rules
 @group(2) @binding(0) var<storage, read> boundary_cells: array<u32>;
 @group(2) @binding(1) var<storage, read> rules: array<Rule>;
-// inflow velocity of row y at batch slot s: inflow[s * ny + y]
+// inflow velocity at batch slot s (block of 2 ny + 1): of row y at [s (2 ny + 1) + y], at the
+// edge e between rows e - 1 and e (where a diagonal link crosses the inlet plane) at
+// [s (2 ny + 1) + ny + e]
 @group(2) @binding(2) var<storage, read> inflow: array<vec2<f32>>;
-// momentum exchanged on each link of each boundary cell (9 per cell), minus its rest part
+// momentum exchanged on each link of each boundary cell (9 per cell), minus its rest part 2 w_i c_i
 @group(2) @binding(3) var<storage, read_write> link_force: array<vec2<f32>>;
-// convective outlet: the incoming populations (3, 6, 7) of the last column, per row
+// convective outlet: the incoming (shifted) populations (3, 6, 7) of the last column, per row
 @group(2) @binding(4) var<storage, read_write> outlet_memory: array<f32>;
 // obstacle forces, ring of steps: forces[ring_slot * n_obstacles + k]
 @group(2) @binding(5) var<storage, read_write> forces: array<vec2<f32>>;
@@ -108,21 +110,15 @@ fn wrap_x(x: u32, dx: i32) -> u32 {
     return u32(select(select(s, s - n, s >= n), s + n, s < 0));
 }
 
-// The streamed population i of cell (x, y) under the bulk rule.
+// The streamed (shifted) population i of cell (x, y) under the bulk rule.
 fn pull(i: u32, x: u32, y: u32) -> f32 {
     let s = source(i, y);
     return src_load(u32(s.x), u32(s.y) * P.nx + wrap_x(x, s.z));
 }
 
-// Second-order equilibrium at density rho (as `lattice::equilibrium`).
-fn equilibrium(rho: f32, ux: f32, uy: f32) -> array<f32, 9> {
-    let usq = 1.5 * (ux * ux + uy * uy);
-    var feq: array<f32, 9>;
-    for (var i = 0u; i < 9u; i++) {
-        let cu = 3.0 * (f32(CX[i]) * ux + f32(CY[i]) * uy);
-        feq[i] = W[i] * rho * (1.0 + cu + 0.5 * cu * cu - usq);
-    }
-    return feq;
+// Start of this step's inflow block.
+fn inflow_base() -> u32 {
+    return P.slot * (2u * P.ny + 1u);
 }
 
 // Index of a linear invocation in a (possibly 2D) grid of 64-wide workgroups.

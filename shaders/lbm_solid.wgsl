@@ -1,4 +1,4 @@
-// Cells inside obstacles are reset to rest (f_i = w_i) after every step, as on the CPU.
+// Cells inside obstacles are reset to rest (f_i = w_i, g_i = 0) after every step, as on the CPU.
 
 @compute @workgroup_size(64, 1, 1)
 fn reset_solid(@builtin(global_invocation_id) gid: vec3<u32>,
@@ -7,5 +7,5 @@ fn reset_solid(@builtin(global_invocation_id) gid: vec3<u32>,
     if (k >= P.n_solid) {
         return;
     }
-    dst_store(solid_cells[k], W);
+    dst_store(solid_cells[k], array<f32, 9>());
 }

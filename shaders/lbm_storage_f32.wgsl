@@ -1,4 +1,4 @@
-// f32 population storage: one binding per plane (a 2048 x 2048 lattice is 16 MiB per plane,
+// f32 storage of the shifted populations g_i = f_i - w_i (see lbm_collision.wgsl): one binding per plane (a 2048 x 2048 lattice is 16 MiB per plane,
 // 144 MiB in all, more than one 128 MiB binding of lavapipe), source lattice read-only,
 // destination read-write (two-lattice pull, as fsi/src/lbm/storage.rs).
 

@@ -1,6 +1,7 @@
 //! Command-line interface: subcommands and their options.
 
 use clap::{Args, Parser, Subcommand};
+use flowtank_fsi::lbm::BackendChoice;
 use std::path::PathBuf;
 
 /// Simulate the soft robotic fish of the flow-tank study: its body, its controllers and the
@@ -113,6 +114,10 @@ pub struct RunArgs {
     /// Print the summary as one JSON document on stdout.
     #[arg(long)]
     pub json: bool,
+    /// Lattice-Boltzmann backend: `auto` (a hardware GPU if one exists, else the CPU), `cpu`,
+    /// `gpu` (default: the scenario's `flow.lbm.backend`, itself `auto`).
+    #[arg(long)]
+    pub backend: Option<BackendChoice>,
 }
 
 #[derive(Debug, Args)]
@@ -126,6 +131,9 @@ pub struct ValidateArgs {
     /// Print one JSON document on stdout instead of text.
     #[arg(long)]
     pub json: bool,
+    /// Backend of the lattice-Boltzmann suite: `cpu` (default), `gpu`, `auto`.
+    #[arg(long, default_value = "cpu")]
+    pub backend: BackendChoice,
 }
 
 #[derive(Debug, Args)]
@@ -140,4 +148,12 @@ pub struct BenchArgs {
     /// Print one JSON document on stdout instead of text.
     #[arg(long)]
     pub json: bool,
+    /// Backend of `bench lbm`: `cpu` (default: rayon kernel vs a STREAM copy), `gpu` (wgpu
+    /// kernels vs a device-to-device copy), `auto`.
+    #[arg(long, default_value = "cpu")]
+    pub backend: BackendChoice,
+    /// `bench lbm --backend gpu`: one small lattice per case instead of the full sizes (a
+    /// smoke test of the benchmark itself, e.g. on a software adapter in CI; not a figure).
+    #[arg(long)]
+    pub quick: bool,
 }

@@ -50,10 +50,17 @@ fn max_difference<A: Real, B: Real>(a: &Lbm<A>, b: &Lbm<B>) -> f64 {
         .fold(0.0, f64::max)
 }
 
-/// `(max |gpu - cpu32|, max |cpu32 - cpu64|)` over the populations.
+/// `(max |gpu - cpu32|, max |cpu32 - cpu64|)` over the populations; also checks that the GPU,
+/// which stores `f - w` (see `shaders/lbm_collision.wgsl`), is closer to the f64 run than the
+/// CPU's f32 path: `max |gpu - cpu64| <= max |cpu32 - cpu64| / 2` (measured: 0.01-0.2 of it;
+/// the host copy of the GPU state is itself rounded to f32 once).
 fn differences(cpu: &Lbm<f32>, cpu64: &Lbm<f64>, gpu: &mut GpuLbm) -> (f64, f64) {
     let host = gpu.download().expect("download");
-    (max_difference(cpu, host), max_difference(cpu, cpu64))
+    let (d_gpu, d_round) = (max_difference(cpu, host), max_difference(cpu, cpu64));
+    let d_exact = max_difference(host, cpu64);
+    eprintln!("  max |f_gpu - f_cpu64| = {d_exact:.2e}");
+    assert!(d_exact <= 0.5 * d_round, "{d_exact:e} vs {d_round:e}");
+    (d_gpu, d_round)
 }
 
 /// The agreement bound of the module docs.

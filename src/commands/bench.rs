@@ -237,6 +237,137 @@ const HIGH_RE_TARGET_ROOFLINE_FRACTION: f64 = 0.65;
 /// that configuration against [`HIGH_RE_TARGET_ROOFLINE_FRACTION`], and every high-Re
 /// operator's figures under `operators`. `--steps` sets the timed steps per case (default 40).
 fn lbm(args: &BenchArgs) -> anyhow::Result<ExitCode> {
+    use flowtank_fsi::lbm::BackendChoice;
+    use flowtank_fsi::lbm::gpu::{Selected, select_backend};
+    match args.backend {
+        BackendChoice::Cpu => lbm_cpu(args),
+        choice => match select_backend(choice)? {
+            Selected::Gpu(ctx) => lbm_gpu(args, &ctx),
+            Selected::Cpu { reason } => {
+                if !args.json {
+                    eprintln!("bench lbm --backend auto: {reason}; benchmarking the CPU path");
+                }
+                lbm_cpu(args)
+            }
+        },
+    }
+}
+
+/// `bench lbm --backend gpu`: the wgpu kernels against a device-to-device copy.
+fn lbm_gpu(
+    args: &BenchArgs,
+    ctx: &std::sync::Arc<flowtank_fsi::lbm::gpu::GpuContext>,
+) -> anyhow::Result<ExitCode> {
+    use flowtank_fsi::lbm::collision::{DEFAULT_SMAGORINSKY_CONSTANT, Operator};
+    use flowtank_fsi::lbm::gpu::DeviceStorage;
+    use flowtank_fsi::lbm::gpu::bench::{bench_gpu, time_case};
+    let steps = args.steps.unwrap_or(64).max(1) as u64;
+    let tau = 0.6;
+    let c = DEFAULT_SMAGORINSKY_CONSTANT;
+    let operators = [
+        Operator::Bgk { tau },
+        Operator::Trt { tau, magic: 0.25 },
+        Operator::SmagorinskyBgk {
+            tau,
+            smagorinsky_constant: c,
+        },
+        Operator::RegularizedBgk { tau },
+        Operator::RegularizedSmagorinskyBgk {
+            tau,
+            smagorinsky_constant: c,
+        },
+    ];
+    if !args.json {
+        eprintln!("GPU adapter: {}", ctx.adapter());
+    }
+    let (nx, ny) = if args.quick { (256, 128) } else { (2048, 1024) };
+    let sizes: &[(usize, usize)] = if args.quick {
+        &[(256, 128)]
+    } else {
+        &[(2048, 1024), (1024, 1024)]
+    };
+    let mut b = bench_gpu(
+        ctx,
+        sizes,
+        &operators,
+        &[DeviceStorage::F32, DeviceStorage::F16],
+        steps,
+    )?;
+    if !args.quick {
+        // a lattice larger than one 128 MiB binding (144 MiB in f32): the per-plane bindings
+        b.cases.push(time_case(
+            ctx,
+            2048,
+            2048,
+            Operator::Bgk { tau },
+            DeviceStorage::F32,
+            steps,
+            b.copy_gb_s,
+        )?);
+    }
+    let headline = b
+        .cases
+        .iter()
+        .find(|x| x.operator == "bgk" && x.storage == "f32" && x.nx == nx && x.ny == ny)
+        .cloned()
+        .context("the BGK f32 headline case ran")?;
+    let high_re = b
+        .cases
+        .iter()
+        .filter(|x| {
+            x.storage == "f32"
+                && x.nx == nx
+                && x.ny == ny
+                && ["smagorinsky-bgk", "regularized-bgk"].contains(&x.operator)
+        })
+        .min_by(|a, b| a.roofline_fraction.total_cmp(&b.roofline_fraction))
+        .cloned()
+        .context("a high-Re case ran")?;
+    let out = serde_json::json!({
+        "bench": "lbm",
+        "backend": "gpu",
+        "adapter": b.adapter,
+        "metric": "mlups",
+        "value": headline.mlups,
+        "unit": "MLUPS",
+        "mlups": headline.mlups,
+        "roofline_fraction": headline.roofline_fraction,
+        "bytes_per_update": headline.bytes_per_update,
+        "effective_gb_s": headline.effective_gb_s,
+        "copy_gb_s": b.copy_gb_s,
+        "copy": "device-to-device copy_buffer_to_buffer, 2 x 256 MiB, both buffers counted",
+        "target_roofline_fraction": 0.8,
+        "quick": args.quick,
+        "headline": format!("bgk f32 {nx}x{ny}"),
+        "high_re_operator": high_re,
+        "cases": b.cases,
+    });
+    if args.json {
+        print_json(&out)?;
+    } else {
+        for x in &b.cases {
+            println!(
+                "  {} {} {}x{}: {:.0} MLUPS, {} B/update, {:.1} GB/s effective, roofline fraction {:.2}",
+                x.operator,
+                x.storage,
+                x.nx,
+                x.ny,
+                x.mlups,
+                x.bytes_per_update,
+                x.effective_gb_s,
+                x.roofline_fraction
+            );
+        }
+        println!(
+            "lbm GPU bench on {} (headline BGK f32 {nx}x{ny}): {:.0} MLUPS, copy {:.1} GB/s, roofline fraction {:.2} (target 0.8)",
+            b.adapter.name, headline.mlups, b.copy_gb_s, headline.roofline_fraction
+        );
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// `bench lbm` on the CPU: the rayon kernel against a STREAM copy.
+fn lbm_cpu(args: &BenchArgs) -> anyhow::Result<ExitCode> {
     use flowtank_fsi::lbm::bench::{LbmBench, bench_lbm};
     use flowtank_fsi::lbm::collision::{DEFAULT_SMAGORINSKY_CONSTANT, Operator};
     use flowtank_fsi::lbm::storage::Precision;

@@ -12,7 +12,8 @@ use anyhow::Context;
 use flowtank::analysis::forces::{ForceSample, ForceStatistics, statistics};
 use flowtank::record::snapshots::{SnapshotGrid, SnapshotWriter};
 use flowtank::scenario::LoadedScenario;
-use flowtank_fsi::lbm::{ChannelFlow, LbmError};
+use flowtank_fsi::lbm::gpu::select_backend;
+use flowtank_fsi::lbm::{ChannelFlow, LbmError, Placement};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use serde::Serialize;
 use std::io::Write;
@@ -66,10 +67,21 @@ pub fn run(loaded: &LoadedScenario, args: &RunArgs, name: &str) -> anyhow::Resul
             .error_at("flow.speeds_cm_s", "give at least one flow speed")
             .into());
     }
+    // the backend once for the study: `--backend` over `flow.lbm.backend`
+    let choice = args.backend.unwrap_or(params.backend);
+    let selected = select_backend(choice).map_err(|e| {
+        anyhow::anyhow!("{e}").context(format!("backend `{}` was asked for", choice.name()))
+    })?;
+    let placement = selected
+        .placement(params.precision)
+        .map_err(|e| loaded.error_at("flow.lbm.precision", e.to_string()))?;
+    if !args.json {
+        eprintln!("lattice-Boltzmann backend: {}", selected.describe());
+    }
     // every speed is set up once before anything runs, so a bad parameter stops the study
     // before any time is spent
     for &v in &s.flow.speeds_cm_s {
-        ChannelFlow::new(params, v / 100.0, s.flow.water)
+        ChannelFlow::on(&placement, params, v / 100.0, s.flow.water)
             .map_err(|e| scenario_error(loaded, &e))?;
     }
     let out_dir = super::run::output_dir(args, name);
@@ -87,7 +99,8 @@ pub fn run(loaded: &LoadedScenario, args: &RunArgs, name: &str) -> anyhow::Resul
         if cancel.load(Ordering::Relaxed) {
             break;
         }
-        let r = pool.install(|| run_speed(loaded, args, v, &out_dir, &record_dir, &cancel))?;
+        let r = pool
+            .install(|| run_speed(loaded, args, &placement, v, &out_dir, &record_dir, &cancel))?;
         results.push(r);
     }
     let cancelled = cancel.load(Ordering::Relaxed);
@@ -96,6 +109,8 @@ pub fn run(loaded: &LoadedScenario, args: &RunArgs, name: &str) -> anyhow::Resul
         "kind": "lbm-channel",
         "incomplete": cancelled,
         "threads": threads,
+        "backend": selected.describe(),
+        "adapter": selected.adapter(),
         "speeds": results,
     });
     let summary_path = out_dir.join("summary.json");
@@ -162,13 +177,14 @@ fn scenario_error(loaded: &LoadedScenario, e: &LbmError) -> flowtank::scenario::
 fn run_speed(
     loaded: &LoadedScenario,
     args: &RunArgs,
+    placement: &Placement,
     speed_cm_s: f64,
     out_dir: &Path,
     record_dir: &Path,
     cancel: &AtomicBool,
 ) -> anyhow::Result<SpeedResult> {
     let s = &loaded.scenario;
-    let mut flow = ChannelFlow::new(&s.flow.lbm, speed_cm_s / 100.0, s.flow.water)
+    let mut flow = ChannelFlow::on(placement, &s.flow.lbm, speed_cm_s / 100.0, s.flow.water)
         .map_err(|e| scenario_error(loaded, &e))?;
     let u = *flow.units();
     let total = flow.total_steps();
@@ -228,9 +244,9 @@ fn run_speed(
     let mut status = "completed";
     let mut error = None;
     let write_snapshot =
-        |flow: &ChannelFlow, w: &mut Option<SnapshotWriter>| -> anyhow::Result<()> {
+        |flow: &mut ChannelFlow, w: &mut Option<SnapshotWriter>| -> anyhow::Result<()> {
             if let Some(w) = w {
-                let f = flow.snapshot();
+                let f = flow.snapshot()?;
                 w.write(
                     f.time_s,
                     &[&f.ux_m_s, &f.uy_m_s, &f.vorticity_1_s, &f.pressure_pa],
@@ -238,17 +254,31 @@ fn run_speed(
             }
             Ok(())
         };
-    write_snapshot(&flow, &mut snapshots)?;
+    write_snapshot(&mut flow, &mut snapshots)?;
+    // a device error ends this speed like a divergence: its record so far is kept
+    let fail = |status: &mut &'static str, error: &mut Option<String>, e: LbmError| {
+        *status = "failed";
+        *error = Some(e.to_string());
+    };
     while flow.steps() < total {
         if cancel.load(Ordering::Relaxed) {
             status = "cancelled";
             break;
         }
-        flow.advance_unchecked();
+        if let Err(e) = flow.advance_unchecked() {
+            fail(&mut status, &mut error, e);
+            break;
+        }
         let n = flow.steps();
         if n % force_every == 0 {
-            let f = flow.obstacle_force_n_per_m();
-            let (c_d, c_l) = flow.force_coefficients();
+            let f = match flow.obstacle_force_n_per_m() {
+                Ok(f) => f,
+                Err(e) => {
+                    fail(&mut status, &mut error, e);
+                    break;
+                }
+            };
+            let (c_d, c_l) = flow.coefficients_of(f);
             let sample = ForceSample {
                 t_s: flow.time_s(),
                 fx_n_per_m: f[0],
@@ -265,8 +295,7 @@ fn run_speed(
         }
         if n % 500 == 0 || n == total {
             if let Err(e) = flow.check_finite() {
-                status = "failed";
-                error = Some(e.to_string());
+                fail(&mut status, &mut error, e);
                 break;
             }
             bar.set_position(n);
@@ -275,7 +304,7 @@ fn run_speed(
             }
         }
         if flow.time_s() >= next_snapshot as f64 * snapshot_period_s - 0.5 * u.dt_s {
-            write_snapshot(&flow, &mut snapshots)?;
+            write_snapshot(&mut flow, &mut snapshots)?;
             next_snapshot += 1;
         }
     }

@@ -18,7 +18,25 @@ pub fn run(args: &ValidateArgs) -> anyhow::Result<ExitCode> {
         },
         None => SUITES.iter().collect(),
     };
-    let options = SuiteOptions { quick: args.quick };
+    use flowtank_fsi::lbm::gpu::{Selected, select_backend};
+    let gpu = match select_backend(args.backend)? {
+        Selected::Gpu(ctx) => {
+            if !args.json {
+                eprintln!("lattice-Boltzmann cases on the GPU: {}", ctx.adapter());
+            }
+            true
+        }
+        Selected::Cpu { reason } => {
+            if !args.json && args.backend != flowtank_fsi::lbm::BackendChoice::Cpu {
+                eprintln!("lattice-Boltzmann cases on the CPU: {reason}");
+            }
+            false
+        }
+    };
+    let options = SuiteOptions {
+        quick: args.quick,
+        gpu,
+    };
     let mut cases: Vec<Case> = Vec::new();
     for s in selected {
         if !args.json {

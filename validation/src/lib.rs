@@ -14,6 +14,8 @@ pub use case::{Case, CaseBuilder, Comparison};
 pub struct SuiteOptions {
     /// Run the quick subset (what CI runs) instead of the full suite.
     pub quick: bool,
+    /// Run the lattice-Boltzmann cases on the GPU path (f32 on the device) instead of the CPU.
+    pub gpu: bool,
 }
 
 /// A runnable suite.

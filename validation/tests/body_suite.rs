@@ -4,7 +4,10 @@ use flowtank_validation::{SuiteOptions, body};
 
 #[test]
 fn body_suite_passes_in_quick_mode() {
-    let cases = body::cases(SuiteOptions { quick: true });
+    let cases = body::cases(SuiteOptions {
+        quick: true,
+        gpu: false,
+    });
     for c in &cases {
         println!(
             "{:<36} {:<40} ref {:>14.6e} measured {:>14.6e} {}",

@@ -6,7 +6,10 @@ use flowtank_validation::{SuiteOptions, controller};
 
 #[test]
 fn controller_suite_passes_in_full() {
-    let cases = controller::cases(SuiteOptions { quick: false });
+    let cases = controller::cases(SuiteOptions {
+        quick: false,
+        gpu: false,
+    });
     assert!(cases.len() >= 25, "only {} cases", cases.len());
     let failed: Vec<_> = cases.iter().filter(|c| !c.pass).collect();
     for c in &cases {

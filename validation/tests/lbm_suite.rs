@@ -5,6 +5,7 @@
 
 use flowtank_fsi::lbm::Operator;
 use flowtank_fsi::lbm::collision::MAGIC_EXACT_WALL;
+use flowtank_validation::lbm::Backend;
 use flowtank_validation::lbm::analytic::{
     POISEUILLE_TOLERANCE, WomersleySetup, poiseuille_cases, womersley_order_cases,
 };
@@ -12,7 +13,10 @@ use flowtank_validation::{SuiteOptions, lbm, suite};
 
 #[test]
 fn lbm_suite_passes_in_quick_mode() {
-    let cases = lbm::cases(SuiteOptions { quick: true });
+    let cases = lbm::cases(SuiteOptions {
+        quick: true,
+        gpu: false,
+    });
     for c in &cases {
         println!(
             "{:<18} {:<52} ref {:>13.6e} measured {:>13.6e} {}",
@@ -48,7 +52,7 @@ fn lbm_suite_passes_in_quick_mode() {
 #[test]
 fn poiseuille_without_the_slip_term_fails() {
     // BGK at tau = 1.5: u_s / u_c = (16 Lambda - 3) / (3 H^2) = 0.0108, far above 1e-9
-    let cases = poiseuille_cases(Operator::Bgk { tau: 1.5 }, false);
+    let cases = poiseuille_cases(&Backend::cpu(), Operator::Bgk { tau: 1.5 }, false);
     assert_eq!(cases.len(), 2);
     for c in &cases {
         println!(
@@ -64,7 +68,7 @@ fn poiseuille_without_the_slip_term_fails() {
     );
     // and with the slip term the same set-up passes
     assert!(
-        poiseuille_cases(Operator::Bgk { tau: 1.5 }, true)
+        poiseuille_cases(&Backend::cpu(), Operator::Bgk { tau: 1.5 }, true)
             .iter()
             .all(|c| c.pass)
     );
@@ -81,7 +85,7 @@ fn womersley_against_walls_on_the_nodes_is_first_order() {
             magic: MAGIC_EXACT_WALL,
         })
     };
-    let cases = womersley_order_cases(&setup, &[16, 32, 64], false);
+    let cases = womersley_order_cases(&Backend::cpu(), &setup, &[16, 32, 64], false);
     assert_eq!(cases.len(), 4);
     for c in &cases {
         println!(
@@ -103,7 +107,7 @@ fn womersley_force_half_step_lag_fails_the_phase_bound() {
             magic: MAGIC_EXACT_WALL,
         })
     };
-    let cases = womersley_order_cases(&setup, &[16, 32, 64], true);
+    let cases = womersley_order_cases(&Backend::cpu(), &setup, &[16, 32, 64], true);
     for c in &cases {
         println!(
             "{} | measured {:.3e} | pass {}",

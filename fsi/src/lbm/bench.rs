@@ -105,6 +105,13 @@ pub fn bench_lbm(
         let (seconds, best, median) = match precision {
             Precision::F32 => time_kernel::<f32>(nx, ny, operator, steps)?,
             Precision::F64 => time_kernel::<f64>(nx, ny, operator, steps)?,
+            Precision::F16 => {
+                return Err(LbmError::InvalidParameter {
+                    name: "precision",
+                    value: 16.0,
+                    expected: "f32 or f64 on the CPU (f16 storage is GPU-only: --backend gpu)",
+                });
+            }
         };
         let copy_gb_s = copy_bandwidth_gb_s(COPY_ARRAY_BYTES, COPY_REPS);
         let cells = (nx * ny) as f64;

@@ -8,15 +8,17 @@
 //! top speed by default), so every flow speed of a campaign runs with the same `dx` and `dt`
 //! and lower speeds at a lower Mach number.
 
+use super::Fields;
 use super::LbmError;
+use super::backend::BackendChoice;
 use super::boundaries::Boundaries;
 use super::collision::DEFAULT_SMAGORINSKY_CONSTANT;
 use super::domain::{Channel, Outlet, Sponge, WallRule};
 use super::inlet::{Inlet, Profile, Turbulence};
 use super::obstacle::Shape;
-use super::storage::{Precision, Real};
+use super::solver::{LatticeSolver, Placement};
+use super::storage::Precision;
 use super::units::{LatticeUnits, OperatorKind, PhysicalChannel};
-use super::{Fields, Lbm};
 use crate::fluid::Water;
 use serde::{Deserialize, Serialize};
 
@@ -40,7 +42,7 @@ pub struct ChannelFlowParams {
     pub smagorinsky_constant: f64,
     /// TRT magic parameter (for `trt`).
     pub magic: f64,
-    /// Storage precision of the populations.
+    /// Storage precision of the populations: `f32`, `f64` (CPU only) or `f16` (GPU only).
     pub precision: Precision,
     /// Side walls.
     pub walls: WallChoice,
@@ -59,6 +61,9 @@ pub struct ChannelFlowParams {
     pub sponge_m: [f64; 2],
     /// Largest relaxation rate of the absorbing layers per step.
     pub sponge_strength: f64,
+    /// Where the lattice runs: `auto` (a hardware GPU if there is one), `cpu`, `gpu`
+    /// (overridden by `--backend`).
+    pub backend: BackendChoice,
 }
 
 impl Default for ChannelFlowParams {
@@ -81,6 +86,7 @@ impl Default for ChannelFlowParams {
             duration_s: 5.0,
             sponge_m: [0.05, 0.2],
             sponge_strength: 0.1,
+            backend: BackendChoice::Auto,
         }
     }
 }
@@ -161,13 +167,6 @@ pub enum ObstacleSpec {
     },
 }
 
-/// The channel's lattice, in the precision the scenario asks for.
-#[derive(Debug, Clone)]
-enum Lattice {
-    F32(Lbm<f32>),
-    F64(Lbm<f64>),
-}
-
 /// A velocity/vorticity snapshot in physical units (row-major, x fastest; zero in solids).
 #[derive(Debug, Clone, PartialEq)]
 pub struct FlowSnapshot {
@@ -189,14 +188,24 @@ pub struct FlowSnapshot {
     pub pressure_pa: Vec<f32>,
 }
 
-/// A running channel flow.
-#[derive(Debug, Clone)]
+/// A running channel flow, on the CPU or a GPU ([`Placement`]).
 pub struct ChannelFlow {
     params: ChannelFlowParams,
     units: LatticeUnits,
     water: Water,
     flow_speed_m_s: f64,
-    lattice: Lattice,
+    lattice: Box<dyn LatticeSolver>,
+}
+
+impl std::fmt::Debug for ChannelFlow {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("ChannelFlow")
+            .field("params", &self.params)
+            .field("units", &self.units)
+            .field("flow_speed_m_s", &self.flow_speed_m_s)
+            .field("lattice", &self.lattice.describe())
+            .finish_non_exhaustive()
+    }
 }
 
 fn check(
@@ -217,13 +226,31 @@ fn check(
 }
 
 impl ChannelFlow {
-    /// Sets the channel up for one flow speed, starting at rest (the inflow ramps up over
-    /// `ramp_s`).
+    /// Sets the channel up for one flow speed on the CPU, in `params.precision`, starting at
+    /// rest (the inflow ramps up over `ramp_s`).
     ///
     /// # Errors
     /// A named parameter out of range, the Mach/tau/resolution checks of the units, an
     /// obstacle outside the channel or too thin for the grid.
     pub fn new(
+        params: &ChannelFlowParams,
+        flow_speed_m_s: f64,
+        water: Water,
+    ) -> Result<Self, LbmError> {
+        Self::on(
+            &Placement::Cpu(params.precision),
+            params,
+            flow_speed_m_s,
+            water,
+        )
+    }
+
+    /// As [`Self::new`], on `placement` (the CPU, or a GPU device).
+    ///
+    /// # Errors
+    /// As [`Self::new`]; device errors.
+    pub fn on(
+        placement: &Placement,
         params: &ChannelFlowParams,
         flow_speed_m_s: f64,
         water: Water,
@@ -326,18 +353,9 @@ impl ChannelFlow {
         } else {
             units.velocity_to_lattice(flow_speed_m_s)
         };
-        let lattice = match params.precision {
-            Precision::F32 => {
-                let mut l = Lbm::channel(nx, ny, op, channel, [0.0; 2])?;
-                l.init_equilibrium(|_, _| (1.0, u0, 0.0));
-                Lattice::F32(l)
-            }
-            Precision::F64 => {
-                let mut l = Lbm::channel(nx, ny, op, channel, [0.0; 2])?;
-                l.init_equilibrium(|_, _| (1.0, u0, 0.0));
-                Lattice::F64(l)
-            }
-        };
+        let mut lattice = placement.channel(nx, ny, op, channel, [0.0; 2])?;
+        let rest_then_flow = move |_: usize, _: usize| super::lattice::equilibrium(1.0, u0, 0.0);
+        lattice.init_populations(&rest_then_flow)?;
         Ok(Self {
             params: params.clone(),
             units,
@@ -368,10 +386,13 @@ impl ChannelFlow {
     /// Steps taken.
     #[must_use]
     pub fn steps(&self) -> u64 {
-        match &self.lattice {
-            Lattice::F32(l) => l.steps(),
-            Lattice::F64(l) => l.steps(),
-        }
+        self.lattice.steps()
+    }
+
+    /// Which backend runs the lattice (`"cpu (f32)"`, `"gpu (f32) on <adapter>"`).
+    #[must_use]
+    pub fn backend(&self) -> String {
+        self.lattice.describe()
     }
 
     /// Simulated time [s].
@@ -392,31 +413,26 @@ impl ChannelFlow {
     /// [`LbmError::Diverged`] with the time and the likely fix; what the caller recorded
     /// before is not lost.
     pub fn advance(&mut self, n: u64) -> Result<(), LbmError> {
-        for _ in 0..n {
-            self.advance_unchecked();
-        }
+        self.lattice.run(n)?;
         self.check_finite()
     }
 
     /// One step without the divergence check (a full pass over the lattice); call
-    /// [`Self::check_finite`] every so often.
-    pub fn advance_unchecked(&mut self) {
-        match &mut self.lattice {
-            Lattice::F32(l) => l.step(),
-            Lattice::F64(l) => l.step(),
-        }
+    /// [`Self::check_finite`] every so often. On a GPU the step is queued (submitted in
+    /// batches), so this returns before it has run.
+    ///
+    /// # Errors
+    /// Device errors (GPU path).
+    pub fn advance_unchecked(&mut self) -> Result<(), LbmError> {
+        self.lattice.step()
     }
 
     /// Whether the populations are finite.
     ///
     /// # Errors
     /// [`LbmError::Diverged`] naming the operator and tau.
-    pub fn check_finite(&self) -> Result<(), LbmError> {
-        let finite = match &self.lattice {
-            Lattice::F32(l) => l.is_finite(),
-            Lattice::F64(l) => l.is_finite(),
-        };
-        if finite {
+    pub fn check_finite(&mut self) -> Result<(), LbmError> {
+        if self.lattice.is_finite()? {
             Ok(())
         } else {
             Err(LbmError::Diverged {
@@ -432,27 +448,38 @@ impl ChannelFlow {
 
     /// The force of the fluid on the obstacle per unit depth [N/m], the mean of the last two
     /// steps ([`super::Domain::mean_forces`]: without the period-2 oscillation of the momentum
-    /// exchange near tau = 1/2); zero without an obstacle.
-    #[must_use]
-    pub fn obstacle_force_n_per_m(&self) -> [f64; 2] {
-        let f = match &self.lattice {
-            Lattice::F32(l) => l.domain(),
-            Lattice::F64(l) => l.domain(),
-        }
-        .and_then(|d| d.mean_forces().first().copied())
-        .unwrap_or([0.0; 2]);
+    /// exchange near tau = 1/2); zero without an obstacle. On a GPU this waits for the queued
+    /// steps and reads the device-reduced forces back.
+    ///
+    /// # Errors
+    /// Device errors (GPU path).
+    pub fn obstacle_force_n_per_m(&mut self) -> Result<[f64; 2], LbmError> {
+        let f = self
+            .lattice
+            .mean_obstacle_forces()?
+            .first()
+            .copied()
+            .unwrap_or([0.0; 2]);
         let (dx, dt) = (self.units.dx_m, self.units.dt_s);
         let scale = self.water.density_kg_m3 * dx * dx * dx / (dt * dt);
-        [f[0] * scale, f[1] * scale]
+        Ok([f[0] * scale, f[1] * scale])
     }
 
     /// `(c_D, c_L)` of the obstacle on its frontal width: `2 F / (rho U^2 w)` (NaN at rest or
     /// without an obstacle).
+    ///
+    /// # Errors
+    /// Device errors (GPU path).
+    pub fn force_coefficients(&mut self) -> Result<(f64, f64), LbmError> {
+        let f = self.obstacle_force_n_per_m()?;
+        Ok(self.coefficients_of(f))
+    }
+
+    /// `(c_D, c_L)` of a force per unit depth [N/m] (see [`Self::force_coefficients`]).
     #[must_use]
-    pub fn force_coefficients(&self) -> (f64, f64) {
+    pub fn coefficients_of(&self, f: [f64; 2]) -> (f64, f64) {
         let w = self.obstacle_frontal_width_m();
         let q = 0.5 * self.water.density_kg_m3 * self.flow_speed_m_s * self.flow_speed_m_s * w;
-        let f = self.obstacle_force_n_per_m();
         if q > 0.0 {
             (f[0] / q, f[1] / q)
         } else {
@@ -463,32 +490,32 @@ impl ChannelFlow {
     /// The obstacle's frontal width across the flow [m] (0 without one).
     #[must_use]
     pub fn obstacle_frontal_width_m(&self) -> f64 {
-        match &self.lattice {
-            Lattice::F32(l) => l.domain(),
-            Lattice::F64(l) => l.domain(),
-        }
-        .and_then(|d| d.channel().obstacles.first())
-        .map_or(0.0, |s| s.frontal_width() * self.units.dx_m)
+        self.lattice
+            .domain()
+            .and_then(|d| d.channel().obstacles.first())
+            .map_or(0.0, |s| s.frontal_width() * self.units.dx_m)
     }
 
     /// The obstacle's reference length (plate length, cylinder diameter) [m] (0 without one).
     #[must_use]
     pub fn obstacle_length_m(&self) -> f64 {
-        match &self.lattice {
-            Lattice::F32(l) => l.domain(),
-            Lattice::F64(l) => l.domain(),
-        }
-        .and_then(|d| d.channel().obstacles.first())
-        .map_or(0.0, |s| s.reference_length() * self.units.dx_m)
+        self.lattice
+            .domain()
+            .and_then(|d| d.channel().obstacles.first())
+            .map_or(0.0, |s| s.reference_length() * self.units.dx_m)
     }
 
-    /// The velocity, vorticity and pressure fields now, in physical units.
-    #[must_use]
-    pub fn snapshot(&self) -> FlowSnapshot {
-        let (fields, solid): (Fields, Vec<bool>) = match &self.lattice {
-            Lattice::F32(l) => (l.macroscopic(), mask(l)),
-            Lattice::F64(l) => (l.macroscopic(), mask(l)),
-        };
+    /// The velocity, vorticity and pressure fields now, in physical units (on a GPU: after
+    /// downloading the populations; the moments are the CPU's).
+    ///
+    /// # Errors
+    /// Device errors (GPU path).
+    pub fn snapshot(&mut self) -> Result<FlowSnapshot, LbmError> {
+        let fields: Fields = self.lattice.macroscopic()?;
+        let solid = self.lattice.domain().map_or_else(
+            || vec![false; fields.nx * fields.ny],
+            |d| d.solid_mask().to_vec(),
+        );
         let (nx, ny) = (fields.nx, fields.ny);
         let (dx, dt) = (self.units.dx_m, self.units.dt_s);
         let v = dx / dt;
@@ -517,7 +544,7 @@ impl ChannelFlow {
             }
         }
         let f32s = |a: &[f64]| a.iter().map(|&v| v as f32).collect::<Vec<f32>>();
-        FlowSnapshot {
+        Ok(FlowSnapshot {
             time_s: self.time_s(),
             nx,
             ny,
@@ -530,13 +557,8 @@ impl ChannelFlow {
                 .iter()
                 .map(|r| ((r - 1.0) * p_scale) as f32)
                 .collect(),
-        }
+        })
     }
-}
-
-fn mask<T: Real>(l: &Lbm<T>) -> Vec<bool> {
-    l.domain()
-        .map_or_else(|| vec![false; l.nx() * l.ny()], |d| d.solid_mask().to_vec())
 }
 
 /// The obstacle in lattice coordinates, checked to lie inside the channel.

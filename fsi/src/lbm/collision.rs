@@ -400,7 +400,7 @@ impl<T: Real> Consts<T> {
 fn sqrt_t<T: Real>(x: T) -> T {
     match T::PRECISION {
         #[allow(clippy::cast_possible_truncation)]
-        Precision::F32 => T::from_f64(f64::from((x.to_f64() as f32).sqrt())),
+        Precision::F32 | Precision::F16 => T::from_f64(f64::from((x.to_f64() as f32).sqrt())),
         Precision::F64 => T::from_f64(x.to_f64().sqrt()),
     }
 }

@@ -8,7 +8,12 @@
 //! Each rule is precomputed once per geometry:
 //!
 //! - inlet (left edge, the wall half a cell before column 0): moving-wall bounce-back (Ladd,
-//!   J. Fluid Mech. 271, 285, 1994), `f_i = f*_opp(i) + 6 w_i rho c_i . u_in`;
+//!   J. Fluid Mech. 271, 285, 1994), `f_i = f*_opp(i) + 6 w_i rho c_i . u_in`, with `u_in`
+//!   taken where the link crosses the inlet plane, `x_f - c_i / 2` (Krüger et al. 2017, sec.
+//!   5.3.3): for the diagonal links half a row below or above the cell centre. The cell
+//!   centre's velocity there is an O(dx) error, `(c_i / 2) . grad u`, that injects a spurious
+//!   cross-flow towards the centre line of a parabolic inflow: it cost Schäfer-Turek 2D-1
+//!   4-13 % of its lift at 20-60 cells per diameter (first-order convergence of c_L);
 //! - outlet (right edge): anti-bounce-back at the reference density (Izquierdo & Fueyo, PRE
 //!   78, 046707, 2008; Krüger et al., "The Lattice Boltzmann Method", 2017, eq. 5.53),
 //!   `f_i = -f*_opp(i) + 2 w_i rho_0 [1 + 9/2 (c_i . u_w)^2 - 3/2 u_w^2]` with `u_w`
@@ -145,6 +150,9 @@ pub struct Domain {
     /// The inflow velocity of every row at step `inflow_step` (the turbulent modes cost 64
     /// sines per row: evaluated once per step for the inlet cells and the absorbing layers).
     inflow_rows: Vec<(f64, f64)>,
+    /// The inflow velocity at the row edges `y = 0, 1, ..., ny` at step `inflow_step`, where
+    /// the diagonal links cross the inlet plane.
+    inflow_edges: Vec<(f64, f64)>,
     inflow_step: Option<u64>,
     /// Absorbing-layer columns and their relaxation rates.
     sponge_columns: Vec<(usize, f64)>,
@@ -335,6 +343,7 @@ impl Domain {
         Ok(Self {
             incompressible: false,
             inflow_rows: vec![(0.0, 0.0); ny],
+            inflow_edges: vec![(0.0, 0.0); ny + 1],
             inflow_step: None,
             sponge_columns,
             index,
@@ -421,14 +430,39 @@ impl Domain {
             .map_or((0.0, 0.0), |s| s.velocity(y as f64 + 0.5, step))
     }
 
-    /// Evaluates the inflow of every row at `step` once.
+    /// The inflow velocity at the edge `y = edge` between rows `edge - 1` and `edge`.
+    fn inflow_at_edge(&self, edge: usize, step: u64) -> (f64, f64) {
+        if self.inflow_step == Some(step) {
+            return self.inflow_edges[edge];
+        }
+        self.inlet
+            .as_ref()
+            .map_or((0.0, 0.0), |s| s.velocity(edge as f64, step))
+    }
+
+    /// The inflow velocity for population `i` entering row `y` through the inlet: at the
+    /// point where its link crosses the inlet plane (the row's centre for `c_y = 0`, the edge
+    /// below it for `c_y = 1`, above it for `c_y = -1`).
+    fn inflow_on_link(&self, i: usize, y: usize, step: u64) -> (f64, f64) {
+        match CY[i] {
+            0 => self.inflow(y, step),
+            1 => self.inflow_at_edge(y, step),
+            _ => self.inflow_at_edge(y + 1, step),
+        }
+    }
+
+    /// Evaluates the inflow of every row and row edge at `step` once.
     fn refresh_inflow(&mut self, step: u64) {
         if self.inlet.is_none() || self.inflow_step == Some(step) {
             return;
         }
         self.inflow_step = None;
         let rows: Vec<(f64, f64)> = (0..self.ny).map(|y| self.inflow(y, step)).collect();
+        let edges: Vec<(f64, f64)> = (0..=self.ny)
+            .map(|e| self.inflow_at_edge(e, step))
+            .collect();
         self.inflow_rows = rows;
+        self.inflow_edges = edges;
         self.inflow_step = Some(step);
     }
 
@@ -460,7 +494,7 @@ impl Domain {
                     } else {
                         (0..Q).map(|k| star(k, here)).sum()
                     };
-                    let (ux, uy) = self.inflow(y, step);
+                    let (ux, uy) = self.inflow_on_link(i, y, step);
                     let cu = f64::from(CX[i]) * ux + f64::from(CY[i]) * uy;
                     star(OPP[i], here) + 6.0 * W[i] * rho * cu
                 }

@@ -30,6 +30,7 @@ pub mod kernel;
 pub mod lattice;
 pub mod obstacle;
 pub mod reference;
+pub mod solver;
 pub mod storage;
 pub mod units;
 
@@ -41,6 +42,7 @@ pub use collision::Operator;
 pub use domain::{Channel, Domain, Outlet};
 pub use inlet::{Inlet, Profile, Turbulence};
 pub use obstacle::Shape;
+pub use solver::{LatticeSolver, Placement};
 pub use storage::{Populations, Precision, Real};
 pub use units::{LatticeUnits, PhysicalChannel};
 
@@ -96,6 +98,9 @@ pub enum LbmError {
          (`smagorinsky-bgk`)"
     )]
     Diverged { time_s: f64, cause: String },
+    /// The GPU device failed (validation, memory, lost device) or lacks a limit.
+    #[error("{0}")]
+    Device(String),
     /// The thread pool could not be built.
     #[error("could not start {threads} worker threads: {cause}")]
     Threads { threads: usize, cause: String },
@@ -114,6 +119,61 @@ pub struct Fields {
     pub ux: Vec<f64>,
     /// Velocity y.
     pub uy: Vec<f64>,
+}
+
+/// Density and velocity (the Guo velocity) of the state `f` after `steps` steps: the streamed
+/// populations of every cell, through the channel's rules where it has them ([`Lbm::macroscopic`];
+/// also the GPU path's, from its downloaded state in f64).
+pub(crate) fn fields_of<T: Real>(
+    f: &Populations<T>,
+    domain: Option<&Domain>,
+    boundaries: Boundaries,
+    operator: Operator,
+    force: [f64; 2],
+    steps: u64,
+) -> Fields {
+    let (nx, ny) = (f.nx(), f.ny());
+    let planes = f.planes();
+    let mut out = Fields {
+        nx,
+        ny,
+        rho: vec![0.0; nx * ny],
+        ux: vec![0.0; nx * ny],
+        uy: vec![0.0; nx * ny],
+    };
+    for y in 0..ny {
+        for x in 0..nx {
+            let g: [f64; Q] = match domain {
+                None => kernel::gather(&planes, nx, ny, boundaries, x, y).map(T::to_f64),
+                Some(d) => match d.gather_cell(f, x, y, steps) {
+                    Some(g) => g,
+                    None => {
+                        // inside an obstacle: at rest
+                        out.rho[y * nx + x] = 1.0;
+                        continue;
+                    }
+                },
+            };
+            let (mut rho, mut jx, mut jy) = (0.0, 0.0, 0.0);
+            for i in 0..Q {
+                let v = g[i];
+                rho += v;
+                jx += v * f64::from(CX[i]);
+                jy += v * f64::from(CY[i]);
+            }
+            let c = y * nx + x;
+            // the incompressible equilibrium carries momentum rho_0 u, rho_0 = 1
+            let m = if operator.is_incompressible() {
+                1.0
+            } else {
+                rho
+            };
+            out.rho[c] = rho;
+            out.ux[c] = (jx + 0.5 * force[0]) / m;
+            out.uy[c] = (jy + 0.5 * force[1]) / m;
+        }
+    }
+    out
 }
 
 /// Cells per chunk of the deterministic mass reduction.
@@ -375,48 +435,14 @@ impl<T: Real> Lbm<T> {
     /// Density and velocity at the current time (the Guo velocity, `u = (j + F/2) / rho`).
     #[must_use]
     pub fn macroscopic(&self) -> Fields {
-        let (nx, ny) = (self.nx(), self.ny());
-        let planes = self.f.planes();
-        let mut out = Fields {
-            nx,
-            ny,
-            rho: vec![0.0; nx * ny],
-            ux: vec![0.0; nx * ny],
-            uy: vec![0.0; nx * ny],
-        };
-        for y in 0..ny {
-            for x in 0..nx {
-                let f: [f64; Q] = match self.domain.as_deref() {
-                    None => kernel::gather(&planes, nx, ny, self.boundaries, x, y).map(T::to_f64),
-                    Some(d) => match d.gather_cell(&self.f, x, y, self.steps) {
-                        Some(f) => f,
-                        None => {
-                            // inside an obstacle: at rest
-                            out.rho[y * nx + x] = 1.0;
-                            continue;
-                        }
-                    },
-                };
-                let (mut rho, mut jx, mut jy) = (0.0, 0.0, 0.0);
-                for i in 0..Q {
-                    let v = f[i];
-                    rho += v;
-                    jx += v * f64::from(CX[i]);
-                    jy += v * f64::from(CY[i]);
-                }
-                let c = y * nx + x;
-                // the incompressible equilibrium carries momentum rho_0 u, rho_0 = 1
-                let m = if self.operator.is_incompressible() {
-                    1.0
-                } else {
-                    rho
-                };
-                out.rho[c] = rho;
-                out.ux[c] = (jx + 0.5 * self.force[0]) / m;
-                out.uy[c] = (jy + 0.5 * self.force[1]) / m;
-            }
-        }
-        out
+        fields_of(
+            &self.f,
+            self.domain.as_deref(),
+            self.boundaries,
+            self.operator,
+            self.force,
+            self.steps,
+        )
     }
 
     /// Total mass `sum_cells sum_i f_i`, in f64, reduced deterministically: fixed chunks of

@@ -7,7 +7,7 @@
 //! `p = -u0^2/4 (cos 2kx + cos 2ky) e^{-4 nu k^2 t}`, `k = 2 pi / n`.
 
 use super::lattice::{CX, CY, Q, W, equilibrium};
-use super::{Boundaries, Lbm, LbmError, Operator};
+use super::{Boundaries, LbmError, Operator, Placement, Precision};
 use core::f64::consts::PI;
 
 /// The Taylor-Green vortex of amplitude `u0` on an `n` x `n` periodic lattice.
@@ -70,16 +70,44 @@ impl TaylorGreen {
 /// # Errors
 /// The solver's refusal of the operator.
 pub fn taylor_green_error(n: usize, operator: Operator) -> Result<f64, LbmError> {
+    taylor_green_error_on(&Placement::Cpu(Precision::F64), n, operator)
+}
+
+/// [`taylor_green_error`] on `placement` (the CPU in a precision, or a GPU).
+///
+/// # Errors
+/// The solver's refusal of the operator; device errors.
+pub fn taylor_green_error_on(
+    placement: &Placement,
+    n: usize,
+    operator: Operator,
+) -> Result<f64, LbmError> {
+    taylor_green_error_scaled(placement, n, operator, 0.01)
+}
+
+/// [`taylor_green_error_on`] with the amplitude `u0 = u0_at_32 * 32 / n` (diffusive scaling:
+/// the Mach number falls as 1/n, its O(Ma^2) error as the discretisation's 1/n^2). f32
+/// populations need a larger amplitude than f64 ones: the velocity is carried by deviations
+/// `~3 w u` of populations `~w`, so f32 round-off is `~1e-8 / u` relative per step.
+///
+/// # Errors
+/// The solver's refusal of the operator; device errors.
+pub fn taylor_green_error_scaled(
+    placement: &Placement,
+    n: usize,
+    operator: Operator,
+    u0_at_32: f64,
+) -> Result<f64, LbmError> {
     let nu = operator.viscosity();
     let tg = TaylorGreen {
         n,
-        u0: 0.01 * 32.0 / n as f64,
+        u0: u0_at_32 * 32.0 / n as f64,
     };
-    let mut lbm = Lbm::<f64>::new(n, n, operator, Boundaries::Periodic, [0.0, 0.0])?;
-    lbm.init_populations(|x, y| tg.populations(x, y, operator.tau()));
+    let mut lbm = placement.lattice(n, n, operator, Boundaries::Periodic, [0.0, 0.0])?;
+    lbm.init_populations(&|x, y| tg.populations(x, y, operator.tau()))?;
     let steps = (n as f64 * n as f64 / (8.0 * PI * PI * nu)).round() as u64;
-    lbm.run(steps);
-    let fields = lbm.macroscopic();
+    lbm.run(steps)?;
+    let fields = lbm.macroscopic()?;
     let (mut num, mut den) = (0.0, 0.0);
     for y in 0..n {
         for x in 0..n {

@@ -74,6 +74,8 @@ pub enum Precision {
     F32,
     /// 8-byte IEEE double.
     F64,
+    /// 2-byte IEEE half: GPU storage only (`f_i - w_i` packed in pairs, arithmetic in f32).
+    F16,
 }
 
 impl Precision {
@@ -81,6 +83,7 @@ impl Precision {
     #[must_use]
     pub const fn bytes(self) -> usize {
         match self {
+            Self::F16 => 2,
             Self::F32 => 4,
             Self::F64 => 8,
         }

@@ -516,7 +516,10 @@ mod tests {
 
     #[test]
     fn every_actuation_case_passes_in_the_quick_suite() {
-        let cases = cases(SuiteOptions { quick: true });
+        let cases = cases(SuiteOptions {
+            quick: true,
+            gpu: false,
+        });
         assert!(cases.len() >= 20);
         for c in &cases {
             assert!(

@@ -647,7 +647,10 @@ mod tests {
 
     #[test]
     fn every_rod_case_passes() {
-        let cases = cases(SuiteOptions { quick: true });
+        let cases = cases(SuiteOptions {
+            quick: true,
+            gpu: false,
+        });
         for c in &cases {
             eprintln!(
                 "{} | {} | ref {:.6e} | measured {:.6e} | pass {}",

@@ -10,24 +10,32 @@ use std::f64::consts::PI;
 
 use flowtank_fsi::lbm::collision::MAGIC_EXACT_WALL;
 use flowtank_fsi::lbm::lattice::{CX, CY, W, equilibrium};
-use flowtank_fsi::lbm::{Boundaries, Lbm, LbmError, Operator};
+use flowtank_fsi::lbm::{Boundaries, LbmError, Operator};
+
+use super::Backend;
 use num_complex::Complex64;
 
 use crate::{Case, CaseBuilder, SuiteOptions};
 /// The Taylor-Green reference (Taylor & Green 1937): one implementation, in `flowtank-fsi`.
-pub use flowtank_fsi::lbm::reference::taylor_green_error;
+pub use flowtank_fsi::lbm::reference::{
+    taylor_green_error, taylor_green_error_on, taylor_green_error_scaled,
+};
 
 const SUITE: &str = "lbm";
 
 /// All analytic lbm cases.
 pub fn cases(options: SuiteOptions) -> Vec<Case> {
+    let backend = match Backend::of(options) {
+        Ok(b) => b,
+        Err(e) => return vec![failed("backend", "GPU device", 1.0, "-", &e)],
+    };
     let mut out = Vec::new();
     for operator in POISEUILLE_OPERATORS {
-        out.extend(poiseuille_cases(operator, true));
+        out.extend(poiseuille_cases(&backend, operator, true));
     }
-    out.extend(taylor_green(options));
-    out.extend(womersley(options));
-    out.extend(mass_conservation());
+    out.extend(taylor_green(options, &backend));
+    out.extend(womersley(options, &backend));
+    out.extend(mass_conservation(&backend));
     out
 }
 
@@ -79,6 +87,15 @@ pub const POISEUILLE_FORCE: f64 = 1e-6;
 /// Tolerance on the Poiseuille errors, relative to the centreline velocity `g H^2 / (8 nu)`.
 pub const POISEUILLE_TOLERANCE: f64 = 1e-9;
 
+/// The same on the GPU path (f32 populations, f ~ 0.1 resolved to ~1e-8): the force is raised
+/// to give `u_c = 0.02` ([`POISEUILLE_CENTRE_VELOCITY_F32`]), and the tolerance is the f32
+/// round-off of the steady state (measured 0.8e-4 to 5e-4 on lavapipe and in the CPU's own
+/// f32 path).
+pub const POISEUILLE_TOLERANCE_F32: f64 = 2e-3;
+
+/// Centreline velocity of the f32 Poiseuille runs.
+pub const POISEUILLE_CENTRE_VELOCITY_F32: f64 = 0.02;
+
 /// The Poiseuille operators: BGK at four tau (Lambda = (tau - 1/2)^2 = 0.01 .. 1), TRT at the
 /// exact-wall Lambda = 3/16 and at Lambda = 1/4 and 1/12.
 pub const POISEUILLE_OPERATORS: [Operator; 8] = [
@@ -129,16 +146,22 @@ pub fn bounce_back_slip(force: f64, operator: Operator) -> f64 {
 ///
 /// # Errors
 /// The solver's refusal of the operator.
-pub fn poiseuille_errors(operator: Operator, with_slip: bool) -> Result<(f64, f64, f64), LbmError> {
+pub fn poiseuille_errors(
+    backend: &Backend,
+    operator: Operator,
+    with_slip: bool,
+) -> Result<(f64, f64, f64), LbmError> {
     let (nx, ny) = (4, POISEUILLE_HEIGHT);
-    let g = POISEUILLE_FORCE;
     let nu = operator.viscosity();
+    let g = poiseuille_force(backend, operator);
     // Start at rest; the slowest transient decays as exp(-nu pi^2 t / H^2): run 35 of its
     // e-folding times (exp(-35) ~ 6e-16).
     let steps = (35.0 * (ny * ny) as f64 / (PI * PI * nu)).ceil() as u64;
-    let mut lbm = Lbm::<f64>::new(nx, ny, operator, Boundaries::ChannelWalls, [g, 0.0])?;
-    lbm.run(steps);
-    let fields = lbm.macroscopic();
+    let mut lbm = backend
+        .exact
+        .lattice(nx, ny, operator, Boundaries::ChannelWalls, [g, 0.0])?;
+    lbm.run(steps)?;
+    let fields = lbm.macroscopic()?;
     let h = ny as f64;
     let u_c = g * h * h / (8.0 * nu);
     let slip = if with_slip {
@@ -161,22 +184,41 @@ pub fn poiseuille_errors(operator: Operator, with_slip: bool) -> Result<(f64, f6
     Ok((worst, slip_sum / ((nx * ny) as f64 * u_c), drho))
 }
 
+/// The driving force of the Poiseuille runs: [`POISEUILLE_FORCE`] in f64, the force of
+/// `u_c =` [`POISEUILLE_CENTRE_VELOCITY_F32`] in f32.
+#[must_use]
+pub fn poiseuille_force(backend: &Backend, operator: Operator) -> f64 {
+    if backend.f32_only {
+        let h = POISEUILLE_HEIGHT as f64;
+        POISEUILLE_CENTRE_VELOCITY_F32 * 8.0 * operator.viscosity() / (h * h)
+    } else {
+        POISEUILLE_FORCE
+    }
+}
+
 /// The `poiseuille` quantities of one operator: the largest velocity error against the
 /// parabola (with the bounce-back slip when `with_slip`; without it the comparison fails
 /// wherever Lambda is far from 3/16, which is what the deliberately broken test uses), and the
 /// measured slip against [`bounce_back_slip`], both relative to the centreline velocity.
 #[must_use]
-pub fn poiseuille_cases(operator: Operator, with_slip: bool) -> Vec<Case> {
+pub fn poiseuille_cases(backend: &Backend, operator: Operator, with_slip: bool) -> Vec<Case> {
     const CASE: &str = "poiseuille";
+    let g = poiseuille_force(backend, operator);
+    let tolerance = if backend.f32_only {
+        POISEUILLE_TOLERANCE_F32
+    } else {
+        POISEUILLE_TOLERANCE
+    };
     let source = format!(
-        "Steady channel flow, {POISEUILLE_HEIGHT} cells, half-way bounce-back walls, Guo force g = {POISEUILLE_FORCE:e}: \
+        "{} path: steady channel flow, {POISEUILLE_HEIGHT} cells, half-way bounce-back walls, Guo force g = {g:e}: \
          exact parabola u = g/(2 nu) (y + 1/2)(H - 1/2 - y) {} (Ginzburg & d'Humieres, PRE 68, 066614, 2003; \
          BGK: He, Zou, Luo & Dembo, J. Stat. Phys. 87, 1997); errors relative to u_c = g H^2/(8 nu)",
         if with_slip {
             "plus the slip u_s = g (16 Lambda - 3)/(24 nu)"
         } else {
             "without the slip term (deliberately incomplete reference)"
-        }
+        },
+        backend.name()
     );
     let b = CaseBuilder {
         suite: SUITE,
@@ -191,18 +233,18 @@ pub fn poiseuille_cases(operator: Operator, with_slip: bool) -> Vec<Case> {
         0.0
     };
     let error_quantity = format!("max |u - u_ref| / u_c, {name}");
-    match on_one_thread(|| poiseuille_errors(operator, with_slip)) {
+    match on_one_thread(|| poiseuille_errors(backend, operator, with_slip)) {
         Ok((worst, slip, _)) => vec![
-            b.at_most(&error_quantity, POISEUILLE_TOLERANCE, worst, "-"),
+            b.at_most(&error_quantity, tolerance, worst, "-"),
             b.absolute(
                 &format!("slip u_s / u_c, {name}"),
                 slip_ref,
                 slip,
-                POISEUILLE_TOLERANCE,
+                tolerance,
                 "-",
             ),
         ],
-        Err(e) => vec![failed(CASE, &error_quantity, POISEUILLE_TOLERANCE, "-", &e)],
+        Err(e) => vec![failed(CASE, &error_quantity, tolerance, "-", &e)],
     }
 }
 
@@ -228,16 +270,27 @@ fn list(ns: &[usize]) -> String {
         .join("/")
 }
 
-fn taylor_green(options: SuiteOptions) -> Vec<Case> {
+/// Taylor-Green amplitude at 32 cells (`u0 = a 32 / N`): 0.01 in f64; 0.02 on the GPU's f32,
+/// whose velocities are resolved to ~1e-8 absolute (its error at N = 128 and a = 0.01 is
+/// 7e-8, so f32 round-off moved the 64 -> 128 order by 0.17 for BGK; at 0.02 the f64 orders are
+/// 1.99/2.06 (BGK) and 1.97/2.05 (TRT), the GPU's 1.99/1.97 and 1.97/2.07).
+#[must_use]
+pub fn tg_amplitude(backend: &Backend) -> f64 {
+    if backend.f32_only { 0.02 } else { 0.01 }
+}
+
+fn taylor_green(options: SuiteOptions, backend: &Backend) -> Vec<Case> {
     const CASE: &str = "taylor-green";
     let ns = resolutions(options);
     let finest = ns[ns.len() - 1];
     // a second-order scheme with an O(1) error constant: e <~ (k dx)^2 at the finest grid
     let bound = (2.0 * PI / finest as f64).powi(2);
     let source = format!(
-        "Taylor & Green, Proc. R. Soc. Lond. A 158, 1937: decaying vortex, relative L2 velocity error at 2 nu k^2 t = 1, \
-         diffusive scaling (tau fixed, u0 = 0.32/N) over N = {}; observed order log2(e_N / e_2N), expected 2; \
+        "{} path: Taylor & Green, Proc. R. Soc. Lond. A 158, 1937: decaying vortex, relative L2 velocity error at 2 nu k^2 t = 1, \
+         diffusive scaling (tau fixed, u0 = {} x 32/N) over N = {}; observed order log2(e_N / e_2N), expected 2; \
          error bound (2 pi / N)^2 at the finest N",
+        backend.name(),
+        tg_amplitude(backend),
         list(ns)
     );
     let b = CaseBuilder {
@@ -256,7 +309,7 @@ fn taylor_green(options: SuiteOptions) -> Vec<Case> {
         let name = label(operator);
         let errors: Result<Vec<f64>, LbmError> = ns
             .iter()
-            .map(|&n| taylor_green_error(n, operator))
+            .map(|&n| taylor_green_error_scaled(&backend.exact, n, operator, tg_amplitude(backend)))
             .collect();
         match errors {
             Ok(e) => {
@@ -277,7 +330,8 @@ fn taylor_green(options: SuiteOptions) -> Vec<Case> {
 /// Tolerance on an observed order of convergence: [1.9, 2.1] for second order.
 pub const ORDER_TOLERANCE: f64 = 0.1;
 
-/// `observed order N_i -> N_{i+1}` = `log2(e_i / e_{i+1})` against 2 +- [`ORDER_TOLERANCE`].
+/// `observed order N_i -> N_{i+1}` = `ln(e_i / e_{i+1}) / ln(N_{i+1} / N_i)` (`log2` of the
+/// error ratio for the doubling sequences) against 2 +- [`ORDER_TOLERANCE`].
 fn order_cases(b: &CaseBuilder<'_>, ns: &[usize], errors: &[f64], name: &str) -> Vec<Case> {
     errors
         .windows(2)
@@ -286,7 +340,7 @@ fn order_cases(b: &CaseBuilder<'_>, ns: &[usize], errors: &[f64], name: &str) ->
             b.absolute(
                 &format!("order N={}->{}, {name}", n[0], n[1]),
                 2.0,
-                (e[0] / e[1]).log2(),
+                (e[0] / e[1]).ln() / (n[1] as f64 / n[0] as f64).ln(),
                 ORDER_TOLERANCE,
                 "-",
             )
@@ -377,7 +431,11 @@ pub struct WomersleyErrors {
 ///
 /// # Errors
 /// The solver's refusal of the operator or of the force.
-pub fn womersley_errors(setup: &WomersleySetup, ny: usize) -> Result<WomersleyErrors, LbmError> {
+pub fn womersley_errors(
+    backend: &Backend,
+    setup: &WomersleySetup,
+    ny: usize,
+) -> Result<WomersleyErrors, LbmError> {
     let nx = 4;
     let operator = setup.operator;
     let nu = operator.viscosity();
@@ -414,15 +472,17 @@ pub fn womersley_errors(setup: &WomersleySetup, ny: usize) -> Result<WomersleyEr
             0.0,
         ]
     };
-    let mut lbm = Lbm::<f64>::new(nx, ny, operator, Boundaries::ChannelWalls, force(0))?;
-    lbm.init_populations(|_, y| {
+    let mut lbm = backend
+        .exact
+        .lattice(nx, ny, operator, Boundaries::ChannelWalls, force(0))?;
+    lbm.init_populations(&|_, y| {
         let (u, du) = start_state[y];
         let mut f = equilibrium(1.0, u, 0.0);
         for (i, fi) in f.iter_mut().enumerate() {
             *fi -= 3.0 * tau * W[i] * f64::from(CX[i] * CY[i]) * du;
         }
         f
-    });
+    })?;
     let start = (f64::from(setup.warm_up_periods) * period).round() as u64;
     let samples: Vec<u64> = (0..setup.samples)
         .map(|j| start + (j as f64 * period / setup.samples as f64).round() as u64)
@@ -432,11 +492,11 @@ pub fn womersley_errors(setup: &WomersleySetup, ny: usize) -> Result<WomersleyEr
     for &sample in &samples {
         while n < sample {
             lbm.set_force(force(n))?;
-            lbm.step();
+            lbm.step()?;
             n += 1;
         }
         lbm.set_force(force(n))?;
-        let fields = lbm.macroscopic();
+        let fields = lbm.macroscopic()?;
         let (c, s) = ((omega * n as f64).cos(), (omega * n as f64).sin());
         for (y, a) in reference.iter().enumerate() {
             let exact = a.re * c - a.im * s;
@@ -464,13 +524,19 @@ pub fn womersley_errors(setup: &WomersleySetup, ny: usize) -> Result<WomersleyEr
 /// the bound does, where the scheme's own error is well below it (TRT with Lambda = 3/16:
 /// 7e-6 against the bound 6e-5 at 128 cells; a half-step lag gives 1.1e-4).
 #[must_use]
-pub fn womersley_order_cases(setup: &WomersleySetup, ns: &[usize], phase_bound: bool) -> Vec<Case> {
+pub fn womersley_order_cases(
+    backend: &Backend,
+    setup: &WomersleySetup,
+    ns: &[usize],
+    phase_bound: bool,
+) -> Vec<Case> {
     const CASE: &str = "womersley";
     let source = format!(
-        "Womersley, J. Physiol. 127, 553-563, 1955 (plane channel): u = Re{{F0/(i omega) [1 - cosh(k eta)/cosh(k H/2)] e^{{i omega t}}}}, \
+        "{} path: Womersley, J. Physiol. 127, 553-563, 1955 (plane channel): u = Re{{F0/(i omega) [1 - cosh(k eta)/cosh(k H/2)] e^{{i omega t}}}}, \
          k = sqrt(i omega/nu), Womersley number alpha = {}, half-way bounce-back walls, Guo force F0 cos(omega t); \
          diffusive scaling (tau fixed, omega = 4 alpha^2 nu / N^2, u ~ 1/N) over N = {}; errors over y and {} phases of the \
-         period after {} periods; observed order log2(e_N / e_2N), expected 2; L2 bound omega/4 (a half-step force lag gives omega/2)",
+         period after {} periods; observed order ln(e_i / e_i+1) / ln(N_i+1 / N_i), expected 2; L2 bound omega/4 (a half-step force lag gives omega/2)",
+        backend.name(),
         setup.alpha,
         list(ns),
         setup.samples,
@@ -484,7 +550,7 @@ pub fn womersley_order_cases(setup: &WomersleySetup, ns: &[usize], phase_bound: 
     let name = label(setup.operator);
     let errors: Result<Vec<WomersleyErrors>, LbmError> = on_one_thread(|| {
         ns.iter()
-            .map(|&n| womersley_errors(setup, n))
+            .map(|&n| womersley_errors(backend, setup, n))
             .collect::<Result<Vec<_>, _>>()
     });
     match errors {
@@ -515,15 +581,27 @@ pub fn womersley_order_cases(setup: &WomersleySetup, ns: &[usize], phase_bound: 
 /// larger constant; its max-norm order approaches 2 from below (1.88, 1.93, 1.97, 1.98 from
 /// 16 -> 32 to 128 -> 256 cells). It gets no phase bound: its own error (6.7e-5 at 128 cells,
 /// the slip's share included) is above `omega / 4`.
-fn womersley(options: SuiteOptions) -> Vec<Case> {
-    let ns = resolutions(options);
+fn womersley(options: SuiteOptions, backend: &Backend) -> Vec<Case> {
+    // f32 (the GPU): the oscillating flow's round-off floor is ~1.5e-5 of the amplitude
+    // (measured at N = 96: 2.1e-5 against f64's 1.3e-5), above the TRT error at N = 128 (7e-6):
+    // 32/48/64 cells there (GPU orders 1.99/2.07 TRT, 1.98/1.97 BGK; f64 2.00/2.01)
+    let ns: &[usize] = if backend.f32_only {
+        &[32, 48, 64]
+    } else {
+        resolutions(options)
+    };
     let trt = Operator::Trt {
         tau: 0.8,
         magic: MAGIC_EXACT_WALL,
     };
-    let mut out = womersley_order_cases(&WomersleySetup::new(trt), ns, true);
+    let mut out = womersley_order_cases(backend, &WomersleySetup::new(trt), ns, true);
     let bgk = Operator::Bgk { tau: 0.8 };
-    out.extend(womersley_order_cases(&WomersleySetup::new(bgk), ns, false));
+    out.extend(womersley_order_cases(
+        backend,
+        &WomersleySetup::new(bgk),
+        ns,
+        false,
+    ));
     out
 }
 
@@ -533,6 +611,10 @@ fn womersley(options: SuiteOptions) -> Vec<Case> {
 /// Bound on the relative mass change in f64.
 pub const MASS_TOLERANCE: f64 = 1e-12;
 
+/// The same in f32 (the GPU path): at most one f32 rounding of the total, 2^-24, per step, over
+/// the 1000 steps of the case.
+pub const MASS_TOLERANCE_F32: f64 = 1000.0 * 5.96e-8;
+
 /// Largest relative change of the total mass, sampled every 50 steps over `steps` steps, on a
 /// 67 x 45 channel started from a wavy non-uniform state (density 1 +- 0.01, velocities up to
 /// 0.05) under the force `force(n)` of step `n`.
@@ -540,41 +622,50 @@ pub const MASS_TOLERANCE: f64 = 1e-12;
 /// # Errors
 /// The solver's refusal of the operator or of the force.
 pub fn mass_drift(
+    backend: &Backend,
     operator: Operator,
     boundaries: Boundaries,
     steps: u64,
     force: impl Fn(u64) -> [f64; 2],
 ) -> Result<f64, LbmError> {
     let (nx, ny) = (67, 45);
-    let mut lbm = Lbm::<f64>::new(nx, ny, operator, boundaries, force(0))?;
+    let mut lbm = backend
+        .exact
+        .lattice(nx, ny, operator, boundaries, force(0))?;
     let (lx, ly) = (nx as f64, ny as f64);
-    lbm.init_equilibrium(|x, y| {
+    lbm.init_populations(&|x, y| {
         let (x, y) = (x as f64, y as f64);
-        (
+        equilibrium(
             1.0 + 0.01 * (2.0 * PI * (x / lx + 2.0 * y / ly)).sin(),
             0.05 * (2.0 * PI * 3.0 * y / ly).sin(),
             0.03 * (2.0 * PI * 2.0 * x / lx).cos(),
         )
-    });
-    let m0 = lbm.total_mass();
+    })?;
+    let m0 = lbm.total_mass()?;
     let mut worst = 0.0_f64;
     for n in 0..steps {
         lbm.set_force(force(n))?;
-        lbm.step();
+        lbm.step()?;
         if (n + 1) % 50 == 0 || n + 1 == steps {
-            worst = worst.max((lbm.total_mass() - m0).abs() / m0);
+            worst = worst.max((lbm.total_mass()? - m0).abs() / m0);
         }
     }
-    Ok(if lbm.is_finite() { worst } else { f64::NAN })
+    Ok(if lbm.is_finite()? { worst } else { f64::NAN })
 }
 
-fn mass_conservation() -> Vec<Case> {
+fn mass_conservation(backend: &Backend) -> Vec<Case> {
     const CASE: &str = "mass-conservation";
     let steps = 1000;
+    let (precision, tolerance) = if backend.f32_only {
+        ("f32", MASS_TOLERANCE_F32)
+    } else {
+        ("f64", MASS_TOLERANCE)
+    };
     let source = format!(
-        "Exact mass conservation of the stream-collide update (collision and Guo source conserve mass locally, \
-         half-way bounce-back returns every population): relative change of sum f_i in f64 over {steps} steps \
-         on 67 x 45 cells from a wavy start, bound {MASS_TOLERANCE:e} (round-off)"
+        "{} path: exact mass conservation of the stream-collide update (collision and Guo source conserve mass locally, \
+         half-way bounce-back returns every population): relative change of sum f_i in {precision} over {steps} steps \
+         on 67 x 45 cells from a wavy start, bound {tolerance:e} (round-off)",
+        backend.name()
     );
     let b = CaseBuilder {
         suite: SUITE,
@@ -612,9 +703,9 @@ fn mass_conservation() -> Vec<Case> {
     runs.into_iter()
         .map(|(operator, boundaries, what, force)| {
             let quantity = format!("max |dM|/M0, {}, {what}", label(operator));
-            match mass_drift(operator, boundaries, steps, force) {
-                Ok(d) => b.at_most(&quantity, MASS_TOLERANCE, d, "-"),
-                Err(e) => failed(CASE, &quantity, MASS_TOLERANCE, "-", &e),
+            match mass_drift(backend, operator, boundaries, steps, force) {
+                Ok(d) => b.at_most(&quantity, tolerance, d, "-"),
+                Err(e) => failed(CASE, &quantity, tolerance, "-", &e),
             }
         })
         .collect()

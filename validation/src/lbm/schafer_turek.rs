@@ -7,14 +7,16 @@
 //! `c_D = 2 F_x / (rho U_mean^2 D)`, `c_L = 2 F_y / (rho U_mean^2 D)`, `St = D f / U_mean`,
 //! and `delta_p = p(0.15, 0.2) - p(0.25, 0.2)` in Pa.
 //!
-//! Set-up here: D2Q9, incompressible TRT (He & Luo 1997) with Lambda = 3/16, the parabolic velocity inlet (moving-wall bounce-back), the
-//! anti-bounce-back pressure outlet, half-way bounce-back channel walls, Bouzidi interpolated
-//! bounce-back on the cylinder and momentum-exchange forces (see `flowtank_fsi::lbm::domain`).
+//! Set-up here: D2Q9, incompressible TRT (He & Luo 1997) with Lambda = 1/4, the parabolic
+//! velocity inlet (moving-wall bounce-back with the wall velocity where each link crosses the
+//! inlet), the anti-bounce-back pressure outlet (2D-1) or the convective outlet (2D-2),
+//! half-way bounce-back channel walls, Bouzidi interpolated bounce-back on the cylinder and
+//! momentum-exchange forces (see `flowtank_fsi::lbm::domain`).
 
 use flowtank_fsi::lbm::domain::WallRule;
 use flowtank_fsi::lbm::{
-    Channel, Inlet, Lbm, LbmError, Operator, Outlet, Profile, Real, Shape, boundaries::Boundaries,
-    lattice,
+    Channel, Fields, Inlet, LatticeSolver, LbmError, Operator, Outlet, Placement, Profile, Shape,
+    boundaries::Boundaries, lattice,
 };
 
 /// Channel length [m].
@@ -39,6 +41,8 @@ pub struct Setup {
     pub trt_magic: Option<f64>,
     /// Reynolds number (20 or 100).
     pub reynolds: f64,
+    /// The outflow condition at x = 2.2 m.
+    pub outlet: Outlet,
 }
 
 impl Setup {
@@ -82,7 +86,7 @@ impl Setup {
     ///
     /// # Errors
     /// The solver's set-up checks.
-    pub fn build<T: Real>(&self) -> Result<Lbm<T>, LbmError> {
+    pub fn build(&self, placement: &Placement) -> Result<Box<dyn LatticeSolver>, LbmError> {
         let dx = self.dx_m();
         let nx = (LENGTH_M / dx).round() as usize;
         let ny = (HEIGHT_M / dx).round() as usize;
@@ -96,7 +100,7 @@ impl Setup {
                 ramp_steps: 0,
                 turbulence: None,
             }),
-            outlet: Outlet::Pressure,
+            outlet: self.outlet,
             sponge: None,
             wall_rule: WallRule::Bouzidi,
             obstacles: vec![Shape::Circle {
@@ -104,9 +108,11 @@ impl Setup {
                 radius: 0.5 * DIAMETER_M / dx,
             }],
         };
-        let mut lbm = Lbm::<T>::channel(nx, ny, self.operator(), channel, [0.0, 0.0])?;
+        let mut lbm = placement.channel(nx, ny, self.operator(), channel, [0.0, 0.0])?;
         let h = ny as f64;
-        lbm.init_equilibrium(|_, y| (1.0, profile.at(y as f64 + 0.5, h), 0.0));
+        lbm.init_populations(&|_, y| {
+            flowtank_fsi::lbm::lattice::equilibrium(1.0, profile.at(y as f64 + 0.5, h), 0.0)
+        })?;
         Ok(lbm)
     }
 
@@ -124,8 +130,7 @@ impl Setup {
     /// two rows around y = 0.2); `p = c_s^2 rho` in lattice units scaled by `(dx/dt)^2`
     /// (rho = 1 kg/m^3).
     #[must_use]
-    pub fn pressure_difference_pa<T: Real>(&self, lbm: &Lbm<T>) -> f64 {
-        let f = lbm.macroscopic();
+    pub fn pressure_difference_pa(&self, f: &Fields) -> f64 {
         let dx = self.dx_m();
         let yl = CENTER_M[1] / dx - 0.5;
         let j = yl.floor() as usize;
@@ -158,8 +163,7 @@ impl Setup {
 impl Setup {
     /// Mean density of the fluid cells within one diameter of the cylinder's centre.
     #[must_use]
-    pub fn density_near<T: Real>(&self, lbm: &Lbm<T>) -> f64 {
-        let f = lbm.macroscopic();
+    pub fn density_near(&self, f: &Fields) -> f64 {
         let dx = self.dx_m();
         let (cx, cy) = (CENTER_M[0] / dx, CENTER_M[1] / dx);
         let (r0, r1) = (0.5 * self.diameter_lattice(), self.diameter_lattice());
@@ -215,37 +219,43 @@ pub struct Steady {
 ///
 /// # Errors
 /// The solver's set-up checks; a diverged run.
-pub fn run_steady<T: Real>(
+pub fn run_steady(
+    placement: &Placement,
     setup: &Setup,
     tolerance: f64,
     max_steps: u64,
 ) -> Result<Steady, LbmError> {
-    let mut lbm = setup.build::<T>()?;
+    let mut lbm = setup.build(placement)?;
     let interval = (setup.diameter_lattice() / setup.mean_velocity_lattice()).ceil() as u64;
     let mut last = f64::NAN;
     let mut residual = f64::INFINITY;
     while lbm.steps() < max_steps {
-        lbm.run(interval);
-        if !lbm.is_finite() {
+        lbm.run(interval)?;
+        if !lbm.is_finite()? {
             return Err(diverged(lbm.steps()));
         }
-        let (c_d, _) = setup.coefficients(lbm.obstacle_forces()[0]);
+        let (c_d, _) = setup.coefficients(first(&lbm.obstacle_forces()?));
         residual = ((c_d - last) / c_d).abs();
         last = c_d;
         if residual < tolerance {
             break;
         }
     }
-    let (c_d, c_l) = setup.coefficients(lbm.obstacle_forces()[0]);
-    let rho_near = setup.density_near(&lbm);
+    let (c_d, c_l) = setup.coefficients(first(&lbm.obstacle_forces()?));
+    let fields = lbm.macroscopic()?;
     Ok(Steady {
-        rho_near,
+        rho_near: setup.density_near(&fields),
         c_d,
         c_l,
-        delta_p_pa: setup.pressure_difference_pa(&lbm),
+        delta_p_pa: setup.pressure_difference_pa(&fields),
         steps: lbm.steps(),
         residual,
     })
+}
+
+/// The cylinder's force (the channel's only obstacle).
+fn first(forces: &[[f64; 2]]) -> [f64; 2] {
+    forces.first().copied().unwrap_or([f64::NAN; 2])
 }
 
 fn diverged(step: u64) -> LbmError {
@@ -276,22 +286,23 @@ pub struct Periodic {
 ///
 /// # Errors
 /// The solver's set-up checks; a diverged run; no periodic shedding found.
-pub fn run_periodic<T: Real>(
+pub fn run_periodic(
+    placement: &Placement,
     setup: &Setup,
     duration_s: f64,
     periods: usize,
 ) -> Result<Periodic, LbmError> {
-    let mut lbm = setup.build::<T>()?;
+    let mut lbm = setup.build(placement)?;
     let steps = (duration_s / setup.dt_s()).round() as u64;
     let mut history: Vec<(f64, f64)> = Vec::with_capacity(steps as usize);
-    for n in 0..steps {
-        lbm.step();
+    while lbm.steps() < steps {
         // the two-step mean, as the channel studies use (identical here to 1e-5: at tau = 0.54
         // there is no period-2 oscillation to remove)
-        let force = lbm.domain().map_or([0.0; 2], |d| d.mean_forces()[0]);
-        let (c_d, c_l) = setup.coefficients(force);
-        history.push((c_d, c_l));
-        if n % 1000 == 999 && !lbm.is_finite() {
+        let block = 1000.min(steps - lbm.steps());
+        for f in lbm.run_recording_forces(block)? {
+            history.push(setup.coefficients(first(&f)));
+        }
+        if !lbm.is_finite()? {
             return Err(diverged(lbm.steps()));
         }
     }
@@ -345,11 +356,22 @@ pub const BOUNDS_2D_2: [(&str, f64, f64); 3] = [
 const SOURCE: &str = "Schäfer, Turek et al., Notes Numer. Fluid Mech. 52, 547-566 (1996): the \
      published interval of the benchmark (reference = its centre, tolerance = half its width)";
 
-/// The set-ups of the suite, at 60 cells per diameter (dx = D/60; 1320 x 246 cells): 2D-1 at
-/// u_max = 0.1 (steady, so only the Mach number's O(Ma^2) bias matters: measured 5.593 vs
-/// 5.594 at 0.05, 40 cells), 2D-2 at u_max = 0.05 (its lift peak moved from 1.050 to 1.004
-/// going from 0.1 to 0.05 at 40 cells). Lambda = 1/4: at 40 cells delta_p was 0.11742 with it,
-/// 0.11774 with 3/16 and 0.11813 with 1/12 (c_D within 0.1 % of each other).
+/// The set-ups of the suite, at 60 cells per diameter (dx = D/60; 1320 x 246 cells).
+///
+/// 2D-1 at u_max = 0.1 with the pressure outlet (steady, so only the Mach number's O(Ma^2)
+/// bias matters: measured c_D 5.593 vs 5.594 at 0.05, 40 cells). Lambda = 1/4 (at 40 cells
+/// delta_p was 0.11742 with it, 0.11774 with 3/16 and 0.11813 with 1/12, c_D within 0.1 %).
+///
+/// 2D-2 at u_max = 1/30 with the convective outlet. The anti-bounce-back outlet reflects
+/// sound (p fixed) and the velocity inlet reflects it back: the channel is a quarter-wave
+/// resonator with modes at (2n + 1) c_s / 4L, and the drag's oscillation at twice the shedding
+/// frequency sits at `2 f / (c_s / 4L) = 61 u_max` (St 0.3, L = 22 D) of the lowest mode in
+/// lattice units, independent of the resolution: at u_max = 0.05 that is 3.05, on the third
+/// mode, and c_D,max came out 3.283 with it against 3.258 with the convective outlet (40 cells,
+/// the same mean c_D 3.2255). u_max = 1/30 puts it at 2, between modes; the peak of c_L also
+/// carries an O(Ma^2) error (1.046, 1.000, 0.990 at u_max = 0.1, 0.05, 0.025, 40 cells).
+/// With the inlet fix, at 40 / 60 cells: c_D,max 3.242 / 3.239, c_L,max 0.981 / 0.993, St
+/// 0.301 / 0.301 (per-period scatter of the maxima 3e-4 over the last periods).
 #[must_use]
 pub fn setups() -> (Setup, Setup) {
     (
@@ -358,26 +380,44 @@ pub fn setups() -> (Setup, Setup) {
             max_velocity_lattice: 0.1,
             trt_magic: Some(0.25),
             reynolds: 20.0,
+            outlet: Outlet::Pressure,
         },
         Setup {
             cells_per_diameter: 60,
-            max_velocity_lattice: 0.05,
+            max_velocity_lattice: 1.0 / 30.0,
             trt_magic: Some(0.25),
             reynolds: 100.0,
+            outlet: Outlet::Convective,
         },
     )
 }
 
 /// The Schäfer-Turek cases. The quick suite (CI) runs 2D-1 and checks `c_d` and `delta_p`;
-/// the full suite adds 2D-1's `c_l` and 2D-2 (10 s of physical time). Measured at 60 cells
-/// per diameter, outside their intervals and therefore failing in the full suite: `c_l` =
-/// 0.01018 (converging at second order from 0.00928, 0.01005 at 20 and 40 cells towards
-/// about 0.0103: a bias of ~3 % that neither Lambda, the Mach number, f32/f64 nor the central
-/// linear wall rule removes), 2D-2 `c_d_max` 3.27 and `c_l_max` 1.011 (`st` 0.301 passes).
+/// the full suite adds 2D-1's `c_l` and 2D-2 (10 s of physical time: at 60 cells the peaks
+/// settle to 3e-4 only after about 6.5 s). Measured at 60 cells per diameter: 2D-1 c_D
+/// 5.5789, c_L 0.01054, delta_p 0.11727. c_L settles (0.01019, 0.01052, 0.01054, 0.01054 at
+/// 20, 30, 40, 60 cells) since the inlet takes the wall velocity where each diagonal link
+/// crosses it; with the cell centre's velocity it converged at first order, 0.00918, 0.00984,
+/// 0.01002, 0.01018, 0.01032 at 20, 30, 40, 60, 80 cells (a spurious cross-flow of O(dx)).
 pub fn cases(options: crate::SuiteOptions) -> Vec<crate::Case> {
     use crate::{Case, CaseBuilder};
     let (s1, s2) = setups();
     let mut out = Vec::new();
+    let backend = match super::Backend::of(options) {
+        Ok(b) => b,
+        Err(e) => {
+            return vec![Case::failed(
+                "lbm",
+                "schafer-turek-2d-1",
+                "GPU device",
+                1.0,
+                "-",
+                &e.to_string(),
+            )];
+        }
+    };
+    // f32 on either backend (on the GPU the only storage with the accuracy)
+    let placement = &backend.single;
     let interval = |b: &CaseBuilder<'_>, q: &str, lo: f64, hi: f64, v: f64, unit: &str| {
         b.absolute(q, 0.5 * (lo + hi), v, 0.5 * (hi - lo), unit)
     };
@@ -388,7 +428,7 @@ pub fn cases(options: crate::SuiteOptions) -> Vec<crate::Case> {
     };
     // f32 storage, twice as fast: at 40 cells c_D, c_L and delta_p agreed with f64 to 2e-5,
     // 5e-4 and 3e-5 (relative)
-    match run_steady::<f32>(&s1, 1e-6, 2_000_000) {
+    match run_steady(placement, &s1, 1e-6, 2_000_000) {
         Ok(r) => {
             let [(q0, a0, b0), (q1, a1, b1_), (q2, a2, b2)] = BOUNDS_2D_1;
             out.push(interval(&b1, q0, a0, b0, r.c_d, "1"));
@@ -412,7 +452,7 @@ pub fn cases(options: crate::SuiteOptions) -> Vec<crate::Case> {
             case: "schafer-turek-2d-2",
             source: SOURCE,
         };
-        match run_periodic::<f32>(&s2, 10.0, 3) {
+        match run_periodic(placement, &s2, 10.0, 3) {
             Ok(r) => {
                 let [(q0, a0, b0), (q1, a1, b1_), (q2, a2, b2)] = BOUNDS_2D_2;
                 out.push(interval(&b2c, q0, a0, b0, r.c_d_max, "1"));

@@ -12,10 +12,10 @@
 //! the span.
 
 use flowtank_fsi::Water;
-use flowtank_fsi::lbm::LbmError;
 use flowtank_fsi::lbm::channel_flow::{
     ChannelFlow, ChannelFlowParams, ObstacleSpec, OperatorChoice, TurbulenceSpec,
 };
+use flowtank_fsi::lbm::{LbmError, Placement};
 
 /// The tank's top speed [m/s].
 pub const TOP_SPEED_M_S: f64 = 0.326;
@@ -68,8 +68,8 @@ pub struct PlateRun {
 ///
 /// # Errors
 /// A set-up error (a divergence is reported in [`PlateRun::diverged`] instead).
-pub fn run(params: &ChannelFlowParams) -> Result<PlateRun, LbmError> {
-    let mut flow = ChannelFlow::new(params, TOP_SPEED_M_S, Water::default())?;
+pub fn run(placement: &Placement, params: &ChannelFlowParams) -> Result<PlateRun, LbmError> {
+    let mut flow = ChannelFlow::on(placement, params, TOP_SPEED_M_S, Water::default())?;
     let total = flow.total_steps();
     let from = flow.units().steps_for(1.0);
     let (mut sum_d, mut sum_l2, mut n) = (0.0, 0.0, 0.0);
@@ -78,9 +78,9 @@ pub fn run(params: &ChannelFlowParams) -> Result<PlateRun, LbmError> {
         let block = 200.min(total - flow.steps());
         for _ in 0..block {
             // the divergence check is cheap relative to a step only every block
-            flow.advance_unchecked();
+            flow.advance_unchecked()?;
             if flow.steps() >= from {
-                let (c_d, c_l) = flow.force_coefficients();
+                let (c_d, c_l) = flow.force_coefficients()?;
                 sum_d += c_d;
                 sum_l2 += c_l * c_l;
                 n += 1.0;
@@ -130,9 +130,30 @@ pub fn cases(options: crate::SuiteOptions) -> Vec<crate::Case> {
         source: SOURCE,
     };
     let mut out = Vec::new();
-    match run(&params(cells, OperatorChoice::SmagorinskyBgk, 5.0)) {
+    let backend = match super::Backend::of(options) {
+        Ok(b) => b,
+        Err(e) => {
+            return vec![Case::failed(
+                "lbm",
+                CASE,
+                "GPU device",
+                1.0,
+                "-",
+                &e.to_string(),
+            )];
+        }
+    };
+    let placement = &backend.single;
+    match run(
+        placement,
+        &params(cells, OperatorChoice::SmagorinskyBgk, 5.0),
+    ) {
         Ok(r) => {
-            let label = format!("smagorinsky-bgk, {cells} cells across, tau={:.6}", r.tau);
+            let label = format!(
+                "smagorinsky-bgk, {cells} cells across, tau={:.6}, {}",
+                r.tau,
+                backend.name()
+            );
             out.push(b.at_least(
                 &format!("simulated time without blow-up ({label})"),
                 5.0 - 1e-9,
@@ -168,7 +189,7 @@ pub fn cases(options: crate::SuiteOptions) -> Vec<crate::Case> {
             ("regularized-bgk", OperatorChoice::RegularizedBgk),
             ("trt", OperatorChoice::Trt),
         ] {
-            match run(&params(cells, op, 5.0)) {
+            match run(placement, &params(cells, op, 5.0)) {
                 Ok(r) => out.push(b.at_most(
                     &format!(
                         "{name} (no subgrid model) blows up before 5 s, {cells} cells: time reached"

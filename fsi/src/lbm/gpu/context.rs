@@ -289,3 +289,52 @@ pub fn select_backend(choice: BackendChoice) -> Result<Selected, GpuError> {
         }),
     }
 }
+
+impl Selected {
+    /// Where a lattice of storage `precision` runs on this backend.
+    ///
+    /// # Errors
+    /// [`LbmError::InvalidParameter`](crate::lbm::LbmError) naming `precision` for f64 on a GPU
+    /// (WGSL has no f64) or f16 on the CPU.
+    pub fn placement(
+        &self,
+        precision: crate::lbm::Precision,
+    ) -> Result<crate::lbm::Placement, crate::lbm::LbmError> {
+        use crate::lbm::{LbmError, Placement, Precision};
+        match (self, precision) {
+            (Self::Cpu { .. }, Precision::F16) => Err(LbmError::InvalidParameter {
+                name: "precision",
+                value: 16.0,
+                expected: "f32 or f64 on the CPU backend (f16 is a GPU storage format)",
+            }),
+            (Self::Cpu { .. }, p) => Ok(Placement::Cpu(p)),
+            (Self::Gpu(_), Precision::F64) => Err(LbmError::InvalidParameter {
+                name: "precision",
+                value: 64.0,
+                expected: "f32 or f16 on the GPU backend (WGSL has no f64; use --backend cpu for f64)",
+            }),
+            (Self::Gpu(c), Precision::F16) => {
+                Ok(Placement::Gpu(Arc::clone(c), super::DeviceStorage::F16))
+            }
+            (Self::Gpu(c), _) => Ok(Placement::Gpu(Arc::clone(c), super::DeviceStorage::F32)),
+        }
+    }
+
+    /// `"gpu: <adapter>"` or `"cpu (<why>)"`, for the run's first line and summary.
+    #[must_use]
+    pub fn describe(&self) -> String {
+        match self {
+            Self::Cpu { reason } => format!("cpu ({reason})"),
+            Self::Gpu(c) => format!("gpu: {}", c.adapter()),
+        }
+    }
+
+    /// The adapter, on the GPU backend.
+    #[must_use]
+    pub fn adapter(&self) -> Option<&AdapterSummary> {
+        match self {
+            Self::Cpu { .. } => None,
+            Self::Gpu(c) => Some(c.adapter()),
+        }
+    }
+}

@@ -9,7 +9,7 @@
 //!   from the CPU code, so both paths share one geometry);
 //! - [`bench`](mod@bench): MLUPS against a device-to-device copy measured in the same run.
 
-// pub mod bench;
+pub mod bench;
 pub mod context;
 pub mod shaders;
 pub mod solver;

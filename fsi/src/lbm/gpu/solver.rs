@@ -5,7 +5,8 @@
 //! the populations are downloaded for snapshots and references, so the moments of a snapshot are
 //! computed by the one CPU implementation. Per step the device runs, in the CPU's order: the bulk
 //! stream-collide, the boundary pass, the per-obstacle force reduction, the absorbing layers and
-//! the solid reset (`shaders/`). Steps are recorded in batches of [`BATCH`] into one command
+//! the solid reset (`shaders/`). The device holds the shifted populations `g_i = f_i - w_i`
+//! (see `shaders/lbm_collision.wgsl`); the host mirror holds `f_i`. Steps are recorded in batches of [`BATCH`] into one command
 //! buffer; the per-step data (the inflow of every row, the parameters slot) are uploaded with
 //! it. Nothing is read back per step: the forces stay in a device ring of [`FORCE_RING`] steps
 //! and are read when asked for.
@@ -14,8 +15,9 @@ use super::context::{GpuContext, GpuError};
 use super::shaders::{DeviceStorage, KERNELS, Specialization, compose};
 use crate::lbm::boundaries::Boundaries;
 use crate::lbm::domain::{Channel, DeviceTables, Domain};
+use crate::lbm::inlet::InletState;
 use crate::lbm::lattice::{Q, W};
-use crate::lbm::{Fields, Lbm, Operator};
+use crate::lbm::{Fields, Lbm, LbmError, Operator};
 use bytemuck::{Pod, Zeroable};
 use std::sync::Arc;
 
@@ -62,6 +64,34 @@ struct Pipelines {
     check_finite: wgpu::ComputePipeline,
 }
 
+impl Pipelines {
+    fn build(device: &wgpu::Device, layout: &wgpu::PipelineLayout, spec: Specialization) -> Self {
+        let pipeline = |k: usize| {
+            let kernel = &KERNELS[k];
+            let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+                label: Some(kernel.file),
+                source: wgpu::ShaderSource::Wgsl(compose(kernel, spec).into()),
+            });
+            device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                label: Some(kernel.entry),
+                layout: Some(layout),
+                module: &module,
+                entry_point: Some(kernel.entry),
+                compilation_options: wgpu::PipelineCompilationOptions::default(),
+                cache: None,
+            })
+        };
+        Self {
+            stream_collide: pipeline(0),
+            boundary: pipeline(1),
+            reduce_forces: pipeline(2),
+            sponge: pipeline(3),
+            reset_solid: pipeline(4),
+            check_finite: pipeline(5),
+        }
+    }
+}
+
 #[derive(Debug)]
 struct Aux {
     inflow: wgpu::Buffer,
@@ -85,6 +115,8 @@ pub struct GpuLbm {
     params_bind: wgpu::BindGroup,
     aux: Aux,
     pipelines: Pipelines,
+    layout: wgpu::PipelineLayout,
+    spec: Specialization,
     /// The lattice holding the current state.
     current: usize,
     /// Steps the device has been given (recorded or submitted).
@@ -92,6 +124,8 @@ pub struct GpuLbm {
     /// Inflow rows of the steps recorded but not yet submitted.
     pending: Vec<(Params, Vec<[f32; 2]>)>,
     has_inlet: bool,
+    /// The inflow (the CPU's [`InletState`], evaluated per step on the host).
+    inlet: Option<InletState>,
     rest_momentum: Vec<[f64; 2]>,
     /// The host mirror's populations are those of the device at this step.
     host_synced: Option<u64>,
@@ -352,7 +386,7 @@ impl GpuLbm {
             .collect();
         let cells_buf = upload("boundary cells", bytemuck::cast_slice(&tables.cells), ro);
         let rules_buf = upload("rules", &rules_bytes, ro);
-        let inflow = mk("inflow", (BATCH * ny * 8) as u64, ro);
+        let inflow = mk("inflow", (BATCH * (2 * ny + 1) * 8) as u64, ro);
         let link_force = mk("link force", (tables.cells.len() * Q * 8) as u64, rw);
         let outlet_memory = mk("outlet memory", (ny * 3 * 4) as u64, rw);
         let forces = mk("forces", (FORCE_RING * n_obstacles.max(1) * 8) as u64, rw);
@@ -396,30 +430,13 @@ impl GpuLbm {
             bind_group_layouts: &[Some(&pop_layout), Some(&params_layout), Some(&aux_layout)],
             immediate_size: 0,
         });
-        let pipeline = |k: usize| {
-            let kernel = &KERNELS[k];
-            let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-                label: Some(kernel.file),
-                source: wgpu::ShaderSource::Wgsl(compose(kernel, spec).into()),
-            });
-            device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                label: Some(kernel.entry),
-                layout: Some(&layout),
-                module: &module,
-                entry_point: Some(kernel.entry),
-                compilation_options: wgpu::PipelineCompilationOptions::default(),
-                cache: None,
-            })
-        };
-        let pipelines = Pipelines {
-            stream_collide: pipeline(0),
-            boundary: pipeline(1),
-            reduce_forces: pipeline(2),
-            sponge: pipeline(3),
-            reset_solid: pipeline(4),
-            check_finite: pipeline(5),
-        };
+        let pipelines = Pipelines::build(device, &layout, spec);
         ctx.take_error()?;
+        let inlet = host
+            .domain()
+            .and_then(|d| d.channel().inlet)
+            .map(|i| InletState::new(i, ny as f64))
+            .transpose()?;
         let mut gpu = Self {
             ctx: Arc::clone(ctx),
             host,
@@ -437,10 +454,13 @@ impl GpuLbm {
                 bind: aux_bind,
             },
             pipelines,
+            layout,
+            spec,
             current: 0,
             steps: 0,
             pending: Vec::new(),
             has_inlet: tables.has_inlet,
+            inlet,
             rest_momentum: tables.rest_momentum,
             host_synced: None,
         };
@@ -540,7 +560,14 @@ impl GpuLbm {
             let mem: Vec<f32> = d
                 .outlet_memory()
                 .iter()
-                .flat_map(|m| m.map(|v| v as f32))
+                .flat_map(|m| {
+                    // the incoming directions 3, 6, 7, shifted by their weights
+                    [
+                        (m[0] - W[3]) as f32,
+                        (m[1] - W[6]) as f32,
+                        (m[2] - W[7]) as f32,
+                    ]
+                })
                 .collect();
             self.ctx
                 .queue
@@ -555,6 +582,32 @@ impl GpuLbm {
         self.ctx.wait()
     }
 
+    /// The uniform body-force density (lattice units).
+    #[must_use]
+    pub fn force(&self) -> [f64; 2] {
+        [f64::from(self.base.fx), f64::from(self.base.fy)]
+    }
+
+    /// Changes the uniform body-force density from the next step (see [`Lbm::set_force`]).
+    /// The first non-zero force rebuilds the kernels with Guo forcing (which with a zero
+    /// force gives the unforced result exactly: every source term is `+ 0`).
+    ///
+    /// # Errors
+    /// [`LbmError::InvalidParameter`](crate::lbm::LbmError) for a non-finite component;
+    /// device errors.
+    pub fn set_force(&mut self, force: [f64; 2]) -> Result<(), GpuError> {
+        self.host.set_force(force)?;
+        if force != [0.0, 0.0] && !self.spec.forced {
+            self.flush()?;
+            self.spec.forced = true;
+            self.pipelines = Pipelines::build(&self.ctx.device, &self.layout, self.spec);
+            self.ctx.take_error()?;
+        }
+        self.base.fx = force[0] as f32;
+        self.base.fy = force[1] as f32;
+        Ok(())
+    }
+
     /// One step (recorded; submitted with the batch).
     ///
     /// # Errors
@@ -564,14 +617,21 @@ impl GpuLbm {
         let mut p = self.base;
         p.slot = self.pending.len() as u32;
         p.ring_slot = (s % FORCE_RING as u64) as u32;
-        let inflow = match (self.has_inlet, self.host.domain()) {
-            (true, Some(d)) => (0..self.ny())
-                .map(|y| {
-                    let (ux, uy) = d.inflow(y, s);
+        // the inflow of every row centre (as `Domain::inflow`) and row edge (where diagonal
+        // links cross the inlet plane), from the same inlet state as the CPU
+        let inflow = match &self.inlet {
+            Some(state) => {
+                let ny = self.ny();
+                let at = |y: f64| {
+                    let (ux, uy) = state.velocity(y, s);
                     [ux as f32, uy as f32]
-                })
-                .collect(),
-            _ => Vec::new(),
+                };
+                (0..ny)
+                    .map(|y| at(y as f64 + 0.5))
+                    .chain((0..=ny).map(|e| at(e as f64)))
+                    .collect()
+            }
+            None => Vec::new(),
         };
         self.pending.push((p, inflow));
         self.steps += 1;
@@ -768,15 +828,7 @@ impl GpuLbm {
         if self.host_synced == Some(self.steps) {
             return Ok(&self.host);
         }
-        let n = self.nx() * self.ny();
-        let words: Vec<Vec<u32>> = self.lattices[self.current]
-            .iter()
-            .map(|b| {
-                self.ctx
-                    .read(b, 0, (n * 4) as u64)
-                    .map(|v| bytemuck::cast_slice::<u8, u32>(&v).to_vec())
-            })
-            .collect::<Result<_, _>>()?;
+        let words = self.download_words()?;
         let forces = self.force_history(2)?;
         let memory = if self.host.domain().is_some() {
             let bytes = self
@@ -784,13 +836,18 @@ impl GpuLbm {
                 .read(&self.aux.outlet_memory, 0, (self.ny() * 12) as u64)?;
             let v: &[f32] = bytemuck::cast_slice(&bytes);
             v.chunks_exact(3)
-                .map(|c| [f64::from(c[0]), f64::from(c[1]), f64::from(c[2])])
+                .map(|c| {
+                    [
+                        f64::from(c[0]) + W[3],
+                        f64::from(c[1]) + W[6],
+                        f64::from(c[2]) + W[7],
+                    ]
+                })
                 .collect()
         } else {
             Vec::new()
         };
-        let storage = self.storage;
-        let steps = self.steps;
+        let (n, storage, steps) = (self.nx() * self.ny(), self.storage, self.steps);
         {
             let (pops, host_steps) = self.host.state_mut();
             let mut planes = pops.planes_mut();
@@ -811,12 +868,43 @@ impl GpuLbm {
         Ok(&self.host)
     }
 
+    /// The raw device words of the current lattice.
+    fn download_words(&self) -> Result<Vec<Vec<u32>>, GpuError> {
+        let n = self.nx() * self.ny();
+        self.lattices[self.current]
+            .iter()
+            .map(|b| {
+                self.ctx
+                    .read(b, 0, (n * 4) as u64)
+                    .map(|v| bytemuck::cast_slice::<u8, u32>(&v).to_vec())
+            })
+            .collect()
+    }
+
     /// Density and velocity now (downloaded; the CPU's [`Lbm::macroscopic`]).
     ///
     /// # Errors
     /// Device errors.
     pub fn macroscopic(&mut self) -> Result<Fields, GpuError> {
-        Ok(self.download()?.macroscopic())
+        // the host mirror's state (outlet memory, step) for the channel's rules
+        self.download()?;
+        // the moments from the device's g in f64: f = g + w is exact in f64, where the f32
+        // mirror would round f (~0.1) to 7e-9, i.e. a velocity read-out error of ~1e-8
+        let words = self.download_words()?;
+        let (nx, ny) = (self.nx(), self.ny());
+        let mut exact = crate::lbm::Populations::<f64>::new(nx, ny);
+        {
+            let mut planes = exact.planes_mut();
+            decode_planes_f64(self.storage, &words, &mut planes, nx * ny);
+        }
+        Ok(crate::lbm::fields_of(
+            &exact,
+            self.host.domain(),
+            self.host.boundaries(),
+            self.host.operator(),
+            self.host.force(),
+            self.steps,
+        ))
     }
 
     /// Total mass (downloaded; [`Lbm::total_mass`]).
@@ -858,21 +946,32 @@ const F16_PAIRS: [(usize, Option<usize>); 5] = [
     (0, None),
 ];
 
-/// Host planes to device words.
+/// `f_i - w_i`, the shifted population the device stores (difference taken in f64).
+fn shifted(f: f32, i: usize) -> f32 {
+    (f64::from(f) - W[i]) as f32
+}
+
+/// `g_i + w_i` back in the host's f32.
+fn unshifted(g: f32, i: usize) -> f32 {
+    (f64::from(g) + W[i]) as f32
+}
+
+/// Host planes (`f`) to device words (`g = f - w`).
 fn encode_planes(storage: DeviceStorage, planes: &[&[f32]; Q], n: usize) -> Vec<Vec<u32>> {
     match storage {
         DeviceStorage::F32 => planes
             .iter()
-            .map(|p| p[..n].iter().map(|v| v.to_bits()).collect())
+            .enumerate()
+            .map(|(i, p)| p[..n].iter().map(|&v| shifted(v, i).to_bits()).collect())
             .collect(),
         DeviceStorage::F16 => F16_PAIRS
             .iter()
             .map(|&(lo, hi)| {
                 (0..n)
                     .map(|c| {
-                        let a = half::f16::from_f32(planes[lo][c] - W[lo] as f32).to_bits();
+                        let a = half::f16::from_f32(shifted(planes[lo][c], lo)).to_bits();
                         let b = hi.map_or(0, |h| {
-                            half::f16::from_f32(planes[h][c] - W[h] as f32).to_bits()
+                            half::f16::from_f32(shifted(planes[h][c], h)).to_bits()
                         });
                         u32::from(a) | (u32::from(b) << 16)
                     })
@@ -882,7 +981,37 @@ fn encode_planes(storage: DeviceStorage, planes: &[&[f32]; Q], n: usize) -> Vec<
     }
 }
 
-/// Device words to host planes.
+/// Device words (`g`) to f64 planes (`f = g + w`, exact).
+fn decode_planes_f64(
+    storage: DeviceStorage,
+    words: &[Vec<u32>],
+    planes: &mut [&mut [f64]; Q],
+    n: usize,
+) {
+    match storage {
+        DeviceStorage::F32 => {
+            for (i, (p, w)) in planes.iter_mut().zip(words).enumerate() {
+                for c in 0..n {
+                    p[c] = f64::from(f32::from_bits(w[c])) + W[i];
+                }
+            }
+        }
+        DeviceStorage::F16 => {
+            for (&(lo, hi), w) in F16_PAIRS.iter().zip(words) {
+                for c in 0..n {
+                    let a = half::f16::from_bits((w[c] & 0xffff) as u16).to_f32();
+                    planes[lo][c] = f64::from(a) + W[lo];
+                    if let Some(h) = hi {
+                        let b = half::f16::from_bits((w[c] >> 16) as u16).to_f32();
+                        planes[h][c] = f64::from(b) + W[h];
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// Device words (`g`) to host planes (`f = g + w`).
 fn decode_planes(
     storage: DeviceStorage,
     words: &[Vec<u32>],
@@ -891,9 +1020,9 @@ fn decode_planes(
 ) {
     match storage {
         DeviceStorage::F32 => {
-            for (p, w) in planes.iter_mut().zip(words) {
+            for (i, (p, w)) in planes.iter_mut().zip(words).enumerate() {
                 for c in 0..n {
-                    p[c] = f32::from_bits(w[c]);
+                    p[c] = unshifted(f32::from_bits(w[c]), i);
                 }
             }
         }
@@ -901,13 +1030,105 @@ fn decode_planes(
             for (&(lo, hi), w) in F16_PAIRS.iter().zip(words) {
                 for c in 0..n {
                     let a = half::f16::from_bits((w[c] & 0xffff) as u16).to_f32();
-                    planes[lo][c] = a + W[lo] as f32;
+                    planes[lo][c] = unshifted(a, lo);
                     if let Some(h) = hi {
                         let b = half::f16::from_bits((w[c] >> 16) as u16).to_f32();
-                        planes[h][c] = b + W[h] as f32;
+                        planes[h][c] = unshifted(b, h);
                     }
                 }
             }
         }
+    }
+}
+
+impl From<GpuError> for LbmError {
+    fn from(e: GpuError) -> Self {
+        match e {
+            GpuError::Lbm(inner) => inner,
+            other => Self::Device(other.to_string()),
+        }
+    }
+}
+
+impl crate::lbm::LatticeSolver for GpuLbm {
+    fn nx(&self) -> usize {
+        Self::nx(self)
+    }
+    fn ny(&self) -> usize {
+        Self::ny(self)
+    }
+    fn steps(&self) -> u64 {
+        Self::steps(self)
+    }
+    fn operator(&self) -> Operator {
+        Self::operator(self)
+    }
+    fn domain(&self) -> Option<&Domain> {
+        Self::domain(self)
+    }
+    fn describe(&self) -> String {
+        format!("gpu ({}) on {}", self.storage.name(), self.ctx.adapter())
+    }
+    fn init_populations(
+        &mut self,
+        init: &dyn Fn(usize, usize) -> [f64; Q],
+    ) -> Result<(), LbmError> {
+        Ok(Self::init_populations(self, init)?)
+    }
+    fn step(&mut self) -> Result<(), LbmError> {
+        Ok(Self::step(self)?)
+    }
+    fn run(&mut self, n: u64) -> Result<(), LbmError> {
+        Self::run(self, n)?;
+        Ok(self.finish()?)
+    }
+    fn set_force(&mut self, force: [f64; 2]) -> Result<(), LbmError> {
+        Ok(Self::set_force(self, force)?)
+    }
+    fn macroscopic(&mut self) -> Result<Fields, LbmError> {
+        Ok(Self::macroscopic(self)?)
+    }
+    fn obstacle_forces(&mut self) -> Result<Vec<[f64; 2]>, LbmError> {
+        Ok(Self::obstacle_forces(self)?)
+    }
+    fn mean_obstacle_forces(&mut self) -> Result<Vec<[f64; 2]>, LbmError> {
+        Ok(Self::mean_obstacle_forces(self)?)
+    }
+    fn run_recording_forces(&mut self, n: u64) -> Result<Vec<Vec<[f64; 2]>>, LbmError> {
+        let mut out = Vec::with_capacity(n as usize);
+        let mut left = n;
+        while left > 0 {
+            // the ring keeps FORCE_RING steps: a block and the step before it
+            let block = left.min(FORCE_RING as u64 - 1);
+            for _ in 0..block {
+                Self::step(self)?;
+            }
+            let h = self.force_history(block as usize + 1)?;
+            let k = self.rest_momentum.len();
+            let start = if h.len() as u64 > block { 1 } else { 0 };
+            for j in start..h.len() {
+                out.push(if j == 0 {
+                    // the very first step: the step before was at rest
+                    h[0].iter().map(|f| [0.5 * f[0], 0.5 * f[1]]).collect()
+                } else {
+                    (0..k)
+                        .map(|o| {
+                            [
+                                0.5 * (h[j][o][0] + h[j - 1][o][0]),
+                                0.5 * (h[j][o][1] + h[j - 1][o][1]),
+                            ]
+                        })
+                        .collect()
+                });
+            }
+            left -= block;
+        }
+        Ok(out)
+    }
+    fn is_finite(&mut self) -> Result<bool, LbmError> {
+        Ok(Self::is_finite(self)?)
+    }
+    fn total_mass(&mut self) -> Result<f64, LbmError> {
+        Ok(Self::total_mass(self)?)
     }
 }
