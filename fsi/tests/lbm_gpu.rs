@@ -516,3 +516,36 @@ fn a_lattice_beyond_the_adapter_limits_is_refused_by_name() {
     );
     assert!(matches!(bad, Err(GpuError::Lbm(_))));
 }
+
+/// A 2048 x 2048 f32 lattice is 144 MiB, more than one 128 MiB storage binding of lavapipe:
+/// each plane is its own binding, so it runs, and gives the CPU's answer.
+#[test]
+fn a_lattice_larger_than_one_binding_runs() {
+    let Some(ctx) = device() else { return };
+    let n = 2048;
+    let bytes = (n * n * 9 * 4) as u64;
+    assert!(bytes > 128 << 20);
+    let op = Operator::Bgk { tau: 0.7 };
+    let mut cpu = Lbm::<f32>::new(n, n, op, Boundaries::Periodic, [0.0; 2]).expect("cpu");
+    cpu.init_equilibrium(shear_wave(n));
+    let mut cpu64 = Lbm::<f64>::new(n, n, op, Boundaries::Periodic, [0.0; 2]).expect("cpu");
+    cpu64.init_equilibrium(shear_wave(n));
+    let mut gpu = GpuLbm::new(
+        &ctx,
+        n,
+        n,
+        op,
+        Boundaries::Periodic,
+        [0.0; 2],
+        DeviceStorage::F32,
+    )
+    .expect("a lattice above one binding's size");
+    gpu.init_equilibrium(shear_wave(n)).expect("init");
+    cpu.run(3);
+    cpu64.run(3);
+    gpu.run(3).expect("run");
+    assert_within_rounding(
+        &format!("2048 x 2048 ({} MiB), 3 steps", bytes >> 20),
+        differences(&cpu, &cpu64, &mut gpu),
+    );
+}
