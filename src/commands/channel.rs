@@ -260,27 +260,43 @@ fn run_speed(
         *status = "failed";
         *error = Some(e.to_string());
     };
+    // steps run in blocks up to the next event (the divergence check every 500 steps, the next
+    // snapshot, the end), their forces recorded per step: on a GPU that is one read-back per
+    // block instead of one per force sample
+    let snapshot_step = |k: u64| -> u64 {
+        let t = k as f64 * snapshot_period_s - 0.5 * u.dt_s;
+        if t.is_finite() {
+            (t / u.dt_s).ceil().max(1.0) as u64
+        } else {
+            u64::MAX
+        }
+    };
     while flow.steps() < total {
         if cancel.load(Ordering::Relaxed) {
             status = "cancelled";
             break;
         }
-        if let Err(e) = flow.advance_unchecked() {
-            fail(&mut status, &mut error, e);
-            break;
-        }
-        let n = flow.steps();
-        if n % force_every == 0 {
-            let f = match flow.obstacle_force_n_per_m() {
-                Ok(f) => f,
-                Err(e) => {
-                    fail(&mut status, &mut error, e);
-                    break;
-                }
-            };
-            let (c_d, c_l) = flow.coefficients_of(f);
+        let n0 = flow.steps();
+        let next_check = (n0 / 500 + 1) * 500;
+        let block = total
+            .min(next_check)
+            .min(snapshot_step(next_snapshot).max(n0 + 1))
+            - n0;
+        let forces = match flow.advance_recording_forces(block) {
+            Ok(f) => f,
+            Err(e) => {
+                fail(&mut status, &mut error, e);
+                break;
+            }
+        };
+        for (k, f) in forces.iter().enumerate() {
+            let n = n0 + k as u64 + 1;
+            if n % force_every != 0 {
+                continue;
+            }
+            let (c_d, c_l) = flow.coefficients_of(*f);
             let sample = ForceSample {
-                t_s: flow.time_s(),
+                t_s: n as f64 * u.dt_s,
                 fx_n_per_m: f[0],
                 fy_n_per_m: f[1],
                 c_d,
@@ -293,6 +309,7 @@ fn run_speed(
             )?;
             samples.push(sample);
         }
+        let n = flow.steps();
         if n % 500 == 0 || n == total {
             if let Err(e) = flow.check_finite() {
                 fail(&mut status, &mut error, e);
@@ -303,7 +320,7 @@ fn run_speed(
                 bar.set_message(format!("t = {:.2} s, c_D = {:.3}", last.t_s, last.c_d));
             }
         }
-        if flow.time_s() >= next_snapshot as f64 * snapshot_period_s - 0.5 * u.dt_s {
+        if n >= snapshot_step(next_snapshot) {
             write_snapshot(&mut flow, &mut snapshots)?;
             next_snapshot += 1;
         }

@@ -465,6 +465,26 @@ impl ChannelFlow {
         Ok([f[0] * scale, f[1] * scale])
     }
 
+    /// Advances `n` steps and returns the obstacle force of each (the two-step mean, as
+    /// [`Self::obstacle_force_n_per_m`]) [N/m]; on a GPU the forces come back from the
+    /// device's ring in blocks, not once per step.
+    ///
+    /// # Errors
+    /// Device errors (GPU path).
+    pub fn advance_recording_forces(&mut self, n: u64) -> Result<Vec<[f64; 2]>, LbmError> {
+        let (dx, dt) = (self.units.dx_m, self.units.dt_s);
+        let scale = self.water.density_kg_m3 * dx * dx * dx / (dt * dt);
+        Ok(self
+            .lattice
+            .run_recording_forces(n)?
+            .into_iter()
+            .map(|f| {
+                let f = f.first().copied().unwrap_or([0.0; 2]);
+                [f[0] * scale, f[1] * scale]
+            })
+            .collect())
+    }
+
     /// `(c_D, c_L)` of the obstacle on its frontal width: `2 F / (rho U^2 w)` (NaN at rest or
     /// without an obstacle).
     ///
