@@ -379,6 +379,13 @@ impl Domain {
         self.solid[y * self.nx + x]
     }
 
+    /// Whether cell (`x`, `y`) is recomputed by the boundary pass (next to the inlet, the
+    /// outlet or an obstacle).
+    #[must_use]
+    pub fn is_boundary_cell(&self, x: usize, y: usize) -> bool {
+        self.index[y * self.nx + x] != u32::MAX
+    }
+
     /// The solid mask, row-major.
     #[must_use]
     pub fn solid_mask(&self) -> &[bool] {

@@ -189,6 +189,9 @@ pub struct Lbm<T: Real> {
     force: [f64; 2],
     steps: u64,
     domain: Option<Box<Domain>>,
+    /// Local force densities added to `force` at a few cells (row-major index, sorted): the
+    /// immersed boundary's spread forces.
+    local_force: Vec<(usize, [f64; 2])>,
 }
 
 impl<T: Real> Lbm<T> {
@@ -236,6 +239,7 @@ impl<T: Real> Lbm<T> {
             force,
             steps: 0,
             domain: None,
+            local_force: Vec::new(),
         };
         lbm.init_equilibrium(|_, _| (1.0, 0.0, 0.0));
         Ok(lbm)
@@ -412,6 +416,7 @@ impl<T: Real> Lbm<T> {
             boundaries: self.boundaries,
         };
         with_collider(self.operator, self.force, sweep);
+        self.apply_local_forces();
         if let Some(d) = self.domain.as_mut() {
             d.apply(
                 &self.f,
@@ -425,6 +430,126 @@ impl<T: Real> Lbm<T> {
         self.steps += 1;
     }
 
+    /// Sets local force densities (lattice units) added to the uniform one at the given cells
+    /// (`(x, y)`) from the next step on, replacing the previous set; an empty list removes them.
+    /// Each such cell is recomputed after the bulk sweep from the same pulled populations,
+    /// collided with Guo forcing under its own total force (the one collision implementation,
+    /// built per cell): its momentum gains exactly the local force per step. This is how the
+    /// immersed boundary's spread forces enter the lattice.
+    ///
+    /// # Errors
+    /// [`LbmError::InvalidParameter`] for a cell outside the lattice, a non-finite force, or a
+    /// cell inside an obstacle or next to the inlet, the outlet or an obstacle (whose rules the
+    /// boundary pass applies without the local force); nothing is changed then.
+    pub fn set_local_forces(
+        &mut self,
+        forces: &[((usize, usize), [f64; 2])],
+    ) -> Result<(), LbmError> {
+        let (nx, ny) = (self.nx(), self.ny());
+        let mut cells = Vec::with_capacity(forces.len());
+        for &((x, y), f) in forces {
+            if x >= nx || y >= ny {
+                return Err(LbmError::InvalidParameter {
+                    name: "local force cell",
+                    value: (y * nx + x) as f64,
+                    expected: "a cell inside the lattice",
+                });
+            }
+            for (name, v) in [("local force x", f[0]), ("local force y", f[1])] {
+                if !v.is_finite() {
+                    return Err(LbmError::InvalidParameter {
+                        name,
+                        value: v,
+                        expected: "finite",
+                    });
+                }
+            }
+            if let Some(d) = self.domain.as_deref()
+                && (d.is_solid(x, y) || d.is_boundary_cell(x, y))
+            {
+                return Err(LbmError::InvalidParameter {
+                    name: "local force cell",
+                    value: (y * nx + x) as f64,
+                    expected: "a fluid cell at least one cell away from the inlet, the outlet \
+                               and obstacles (keep the immersed body clear of them)",
+                });
+            }
+            cells.push((y * nx + x, f));
+        }
+        cells.sort_by_key(|c| c.0);
+        // one entry per cell: forces on the same cell add up
+        let mut merged: Vec<(usize, [f64; 2])> = Vec::with_capacity(cells.len());
+        for (c, f) in cells {
+            match merged.last_mut() {
+                Some(last) if last.0 == c => {
+                    last.1[0] += f[0];
+                    last.1[1] += f[1];
+                }
+                _ => merged.push((c, f)),
+            }
+        }
+        self.local_force = merged;
+        Ok(())
+    }
+
+    /// The local force densities set by [`Self::set_local_forces`] (row-major cell, force).
+    #[must_use]
+    pub fn local_forces(&self) -> &[(usize, [f64; 2])] {
+        &self.local_force
+    }
+
+    /// Recomputes the cells with a local force: pull as the bulk did, collide with the total
+    /// force.
+    fn apply_local_forces(&mut self) {
+        struct Cell<'a, T> {
+            src: &'a [&'a [T]; Q],
+            out: &'a mut [T; Q],
+            nx: usize,
+            ny: usize,
+            x: usize,
+            y: usize,
+            boundaries: Boundaries,
+        }
+        impl<T: Real> WithCollider<T> for Cell<'_, T> {
+            type Output = ();
+            fn apply<C: Collide<T>>(self, c: &C) {
+                let mut f =
+                    kernel::gather(self.src, self.nx, self.ny, self.boundaries, self.x, self.y);
+                c.collide(&mut f);
+                *self.out = f;
+            }
+        }
+        if self.local_force.is_empty() {
+            return;
+        }
+        let (nx, ny) = (self.nx(), self.ny());
+        let planes = self.f.planes();
+        let mut results = Vec::with_capacity(self.local_force.len());
+        for &(c, lf) in &self.local_force {
+            let mut out = [T::ZERO; Q];
+            let total = [self.force[0] + lf[0], self.force[1] + lf[1]];
+            with_collider(
+                self.operator,
+                total,
+                Cell {
+                    src: &planes,
+                    out: &mut out,
+                    nx,
+                    ny,
+                    x: c % nx,
+                    y: c / nx,
+                    boundaries: self.boundaries,
+                },
+            );
+            results.push((c, out));
+        }
+        for (c, out) in results {
+            for (i, v) in out.iter().enumerate() {
+                self.scratch.set(i, c % nx, c / nx, *v);
+            }
+        }
+    }
+
     /// `n` time steps.
     pub fn run(&mut self, n: u64) {
         for _ in 0..n {
@@ -435,14 +560,27 @@ impl<T: Real> Lbm<T> {
     /// Density and velocity at the current time (the Guo velocity, `u = (j + F/2) / rho`).
     #[must_use]
     pub fn macroscopic(&self) -> Fields {
-        fields_of(
+        let mut out = fields_of(
             &self.f,
             self.domain.as_deref(),
             self.boundaries,
             self.operator,
             self.force,
             self.steps,
-        )
+        );
+        self.add_local_half_force(&mut out);
+        out
+    }
+
+    /// The Guo velocity's `F/2` of the local forces (`u = (j + F/2)/rho` with the cell's total
+    /// force).
+    pub(crate) fn add_local_half_force(&self, out: &mut Fields) {
+        let incompressible = self.operator.is_incompressible();
+        for &(c, f) in &self.local_force {
+            let m = if incompressible { 1.0 } else { out.rho[c] };
+            out.ux[c] += 0.5 * f[0] / m;
+            out.uy[c] += 0.5 * f[1] / m;
+        }
     }
 
     /// Total mass `sum_cells sum_i f_i`, in f64, reduced deterministically: fixed chunks of
