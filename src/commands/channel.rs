@@ -291,7 +291,7 @@ fn run_speed(
         };
         for (k, f) in forces.iter().enumerate() {
             let n = n0 + k as u64 + 1;
-            if n % force_every != 0 {
+            if !n.is_multiple_of(force_every) {
                 continue;
             }
             let (c_d, c_l) = flow.coefficients_of(*f);
