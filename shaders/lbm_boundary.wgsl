@@ -44,6 +44,8 @@ fn boundary(@builtin(global_invocation_id) gid: vec3<u32>,
     let here = boundary_cells[k];
     let x = here % P.nx;
     let y = here / P.nx;
+    FX = P.fx;
+    FY = P.fy;
     var f: array<f32, 9>;
     var outlet_u = vec2<f32>(0.0);
     var have_outlet_u = false;

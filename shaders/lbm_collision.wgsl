@@ -10,7 +10,10 @@
 //
 // OPERATOR and FORCED are specialisation constants: 0 BGK, 1 TRT, 2 Smagorinsky-BGK,
 // 3 recursive-regularised BGK, 4 regularised + Smagorinsky, 5 TRT towards He & Luo's
-// incompressible equilibrium. Guo forcing with the uniform force density (P.fx, P.fy).
+// incompressible equilibrium. Guo forcing with the uniform force density (FX, FY).
+
+var<private> FX: f32;
+var<private> FY: f32;
 
 const OP_BGK: u32 = 0u;
 const OP_TRT: u32 = 1u;
@@ -93,16 +96,16 @@ fn relax_pair(g: ptr<function, array<f32, 9>>, i: u32, o: u32, w: f32, a: f32, f
 fn relax_pairs(g: ptr<function, array<f32, 9>>, d: f32, ux: f32, uy: f32, omega: f32) {
     let usq = 1.5 * (ux * ux + uy * uy);
     let factor = 1.0 - 0.5 * omega;
-    let m3uf = -(3.0 * (ux * P.fx + uy * P.fy));
+    let m3uf = -(3.0 * (ux * FX + uy * FY));
     var s0 = 0.0;
     if (FORCED) {
         s0 = factor * W0 * m3uf;
     }
     (*g)[0] = (*g)[0] - omega * ((*g)[0] - W0 * (d * (1.0 - usq) - usq)) + s0;
-    relax_pair(g, 1u, 3u, W1, A1, factor, omega, d, usq, ux, P.fx, m3uf);
-    relax_pair(g, 2u, 4u, W1, A1, factor, omega, d, usq, uy, P.fy, m3uf);
-    relax_pair(g, 5u, 7u, W5, A5, factor, omega, d, usq, ux + uy, P.fx + P.fy, m3uf);
-    relax_pair(g, 6u, 8u, W5, A5, factor, omega, d, usq, uy - ux, P.fy - P.fx, m3uf);
+    relax_pair(g, 1u, 3u, W1, A1, factor, omega, d, usq, ux, FX, m3uf);
+    relax_pair(g, 2u, 4u, W1, A1, factor, omega, d, usq, uy, FY, m3uf);
+    relax_pair(g, 5u, 7u, W5, A5, factor, omega, d, usq, ux + uy, FX + FY, m3uf);
+    relax_pair(g, 6u, 8u, W5, A5, factor, omega, d, usq, uy - ux, FY - FX, m3uf);
 }
 
 // j / (1 + d) as j - j d / (1 + d): the division's rounding (up to a few ulps on GPUs, the same
@@ -119,8 +122,8 @@ fn collide_bgk(g: ptr<function, array<f32, 9>>) {
     var jx = p.jx;
     var jy = p.jy;
     if (FORCED) {
-        jx = p.jx + 0.5 * P.fx;
-        jy = p.jy + 0.5 * P.fy;
+        jx = p.jx + 0.5 * FX;
+        jy = p.jy + 0.5 * FY;
     }
     relax_pairs(g, p.d, over_rho(jx, p.d, r), over_rho(jy, p.d, r), P.omega_plus);
 }
@@ -134,8 +137,8 @@ fn collide_trt(g: ptr<function, array<f32, 9>>, incompressible: bool) {
     var jx = p.jx;
     var jy = p.jy;
     if (FORCED) {
-        jx += 0.5 * P.fx;
-        jy += 0.5 * P.fy;
+        jx += 0.5 * FX;
+        jy += 0.5 * FY;
     }
     var ux = jx;
     var uy = jy;
@@ -145,7 +148,7 @@ fn collide_trt(g: ptr<function, array<f32, 9>>, incompressible: bool) {
         uy = over_rho(jy, d, r);
     }
     let usq = 1.5 * (ux * ux + uy * uy);
-    let uf = ux * P.fx + uy * P.fy;
+    let uf = ux * FX + uy * FY;
     // f_eq,0 - w_0: w_0 (rho (1 - 3/2 u^2) - 1), incompressible w_0 (d - 3/2 u^2)
     var geq0 = W0 * (d * (1.0 - usq) - usq);
     if (incompressible) {
@@ -160,7 +163,7 @@ fn collide_trt(g: ptr<function, array<f32, 9>>, incompressible: bool) {
         let i = select(k + 1u, k + 3u, k >= 2u);
         let o = OPP[i];
         let cu = f32(CX[i]) * ux + f32(CY[i]) * uy;
-        let cf = f32(CX[i]) * P.fx + f32(CY[i]) * P.fy;
+        let cf = f32(CX[i]) * FX + f32(CY[i]) * FY;
         let gp = 0.5 * (h[i] + h[o]);
         let gm = 0.5 * (h[i] - h[o]);
         let e2 = 4.5 * cu * cu - usq;
@@ -208,8 +211,8 @@ fn cell_moments(g: array<f32, 9>) -> CellMoments {
     var rux = p.jx;
     var ruy = p.jy;
     if (FORCED) {
-        rux = p.jx + 0.5 * P.fx;
-        ruy = p.jy + 0.5 * P.fy;
+        rux = p.jx + 0.5 * FX;
+        ruy = p.jy + 0.5 * FY;
     }
     let r = p.d * inv_rho;
     let ux = over_rho(rux, p.d, r);
@@ -221,7 +224,7 @@ fn cell_moments(g: array<f32, 9>) -> CellMoments {
         (p.s57 - p.s68) - rux * uy);
     var s = vec3<f32>(0.0);
     if (FORCED) {
-        s = vec3<f32>(ux * P.fx, uy * P.fy, 0.5 * (ux * P.fy + uy * P.fx));
+        s = vec3<f32>(ux * FX, uy * FY, 0.5 * (ux * FY + uy * FX));
         q = q + s;
     }
     return CellMoments(p.d, rho, inv_rho, rux, ruy, ux, uy, q, s);
@@ -260,8 +263,8 @@ fn regularized_collide(g: ptr<function, array<f32, 9>>, m: CellMoments, omega: f
     var jx = m.rux;
     var jy = m.ruy;
     if (FORCED) {
-        jx = m.rux + 0.5 * P.fx;
-        jy = m.ruy + 0.5 * P.fy;
+        jx = m.rux + 0.5 * FX;
+        jy = m.ruy + 0.5 * FY;
     }
     let third = A1;
     let a = third * axx;

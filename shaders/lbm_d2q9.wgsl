@@ -33,6 +33,10 @@ struct Params {
     n_sponge: u32,
     n_solid: u32,
     n_obstacles: u32,
+    n_local: u32,
+    pad0: u32,
+    pad1: u32,
+    pad2: u32,
     omega_plus: f32,
     omega_minus: f32,
     factor_plus: f32,
@@ -85,6 +89,8 @@ struct Rule {
 // cells inside obstacles (reset to rest every step); flags[0] != 0: a non-finite population
 @group(2) @binding(7) var<storage, read> solid_cells: array<u32>;
 @group(2) @binding(8) var<storage, read_write> flags: array<atomic<u32>>;
+// local force densities (the immersed boundary's): (cell bits, f_x, f_y, unused)
+@group(2) @binding(9) var<storage, read> local_forces: array<vec4<f32>>;
 
 // Where the bulk pulls population i of a cell in row y from: (plane, row, dx), as
 // `Boundaries::source` (half-way bounce-back at no-slip walls, mirrored at free-slip walls).

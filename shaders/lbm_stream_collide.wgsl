@@ -9,6 +9,8 @@ fn stream_collide(@builtin(global_invocation_id) gid: vec3<u32>) {
     if (x >= P.nx || y >= P.ny) {
         return;
     }
+    FX = P.fx;
+    FY = P.fy;
     var f: array<f32, 9>;
     f[0] = pull(0u, x, y);
     f[1] = pull(1u, x, y);

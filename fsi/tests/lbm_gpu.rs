@@ -549,3 +549,53 @@ fn a_lattice_larger_than_one_binding_runs() {
         differences(&cpu, &cpu64, &mut gpu),
     );
 }
+
+/// Local force densities (the immersed boundary's entry point) on both paths: the same
+/// populations to f32 rounding, and the device's momentum gain is the local force.
+#[test]
+fn local_forces_match_the_cpu() {
+    let Some(ctx) = device() else { return };
+    let (nx, ny) = (40, 30);
+    let op = Operator::Trt {
+        tau: 0.6,
+        magic: 0.25,
+    };
+    let forces: Vec<((usize, usize), [f64; 2])> = (10..20)
+        .map(|x| ((x, 15), [2e-5, -1e-5 * (x as f64 - 15.0) / 5.0]))
+        .collect();
+    let mut cpu = Lbm::<f32>::new(nx, ny, op, Boundaries::FreeSlipWalls, [0.0; 2]).expect("cpu");
+    let mut cpu64 = Lbm::<f64>::new(nx, ny, op, Boundaries::FreeSlipWalls, [0.0; 2]).expect("cpu");
+    let mut gpu = GpuLbm::new(
+        &ctx,
+        nx,
+        ny,
+        op,
+        Boundaries::FreeSlipWalls,
+        [0.0; 2],
+        DeviceStorage::F32,
+    )
+    .expect("gpu");
+    cpu.set_local_forces(&forces).expect("cpu forces");
+    cpu64.set_local_forces(&forces).expect("cpu forces");
+    gpu.set_local_forces(&forces).expect("gpu forces");
+    cpu.run(300);
+    cpu64.run(300);
+    gpu.run(300).expect("run");
+    assert_within_rounding("local forces", differences(&cpu, &cpu64, &mut gpu));
+    let (a, b) = (cpu64.macroscopic(), gpu.macroscopic().expect("fields"));
+    let du =
+        a.ux.iter()
+            .zip(&b.ux)
+            .chain(a.uy.iter().zip(&b.uy))
+            .map(|(p, q)| (p - q).abs())
+            .fold(0.0, f64::max);
+    eprintln!("local forces: max |u_gpu - u_cpu64| = {du:.2e}");
+    assert!(du < 1e-8, "{du:e}");
+    // removing them stops the forcing on the device too
+    gpu.set_local_forces(&[]).expect("clear");
+    cpu64.set_local_forces(&[]).expect("clear");
+    cpu64.run(10);
+    gpu.run(10).expect("run");
+    let (a, b) = (cpu64.macroscopic(), gpu.macroscopic().expect("fields"));
+    assert!(a.ux.iter().zip(&b.ux).all(|(p, q)| (p - q).abs() < 1e-8));
+}

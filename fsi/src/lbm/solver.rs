@@ -38,6 +38,11 @@ pub trait LatticeSolver: Send {
     /// # Errors
     /// Device errors.
     fn run(&mut self, n: u64) -> Result<(), LbmError>;
+    /// Local force densities at cells ([`Lbm::set_local_forces`]).
+    ///
+    /// # Errors
+    /// A cell outside the fluid interior, a non-finite force; device errors.
+    fn set_local_forces(&mut self, forces: &[((usize, usize), [f64; 2])]) -> Result<(), LbmError>;
     /// Changes the uniform body-force density.
     ///
     /// # Errors
@@ -126,6 +131,9 @@ impl<T: Real> LatticeSolver for Lbm<T> {
     }
     fn set_force(&mut self, force: [f64; 2]) -> Result<(), LbmError> {
         Self::set_force(self, force)
+    }
+    fn set_local_forces(&mut self, forces: &[((usize, usize), [f64; 2])]) -> Result<(), LbmError> {
+        Self::set_local_forces(self, forces)
     }
     fn macroscopic(&mut self) -> Result<Fields, LbmError> {
         Ok(Self::macroscopic(self))

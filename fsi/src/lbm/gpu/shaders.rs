@@ -25,9 +25,9 @@ pub struct Kernel {
     pub entry: &'static str,
 }
 
-/// The kernels of one lattice-Boltzmann step, in the order a step runs them, plus the
-/// divergence check.
-pub const KERNELS: [Kernel; 6] = [
+/// The kernels of one lattice-Boltzmann step (the divergence check sixth, the local-force pass,
+/// which runs right after the bulk step, seventh).
+pub const KERNELS: [Kernel; 7] = [
     Kernel {
         file: "lbm_stream_collide.wgsl",
         source: include_str!("../../../../shaders/lbm_stream_collide.wgsl"),
@@ -57,6 +57,11 @@ pub const KERNELS: [Kernel; 6] = [
         file: "lbm_finite.wgsl",
         source: include_str!("../../../../shaders/lbm_finite.wgsl"),
         entry: "check_finite",
+    },
+    Kernel {
+        file: "lbm_local_force.wgsl",
+        source: include_str!("../../../../shaders/lbm_local_force.wgsl"),
+        entry: "local_force",
     },
 ];
 

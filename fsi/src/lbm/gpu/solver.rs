@@ -40,6 +40,10 @@ struct Params {
     n_sponge: u32,
     n_solid: u32,
     n_obstacles: u32,
+    n_local: u32,
+    pad0: u32,
+    pad1: u32,
+    pad2: u32,
     omega_plus: f32,
     omega_minus: f32,
     factor_plus: f32,
@@ -62,11 +66,13 @@ struct Pipelines {
     sponge: wgpu::ComputePipeline,
     reset_solid: wgpu::ComputePipeline,
     check_finite: wgpu::ComputePipeline,
+    /// Always with Guo forcing (the local force).
+    local_force: wgpu::ComputePipeline,
 }
 
 impl Pipelines {
     fn build(device: &wgpu::Device, layout: &wgpu::PipelineLayout, spec: Specialization) -> Self {
-        let pipeline = |k: usize| {
+        let pipeline_with = |k: usize, spec: Specialization| {
             let kernel = &KERNELS[k];
             let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
                 label: Some(kernel.file),
@@ -81,6 +87,7 @@ impl Pipelines {
                 cache: None,
             })
         };
+        let pipeline = |k: usize| pipeline_with(k, spec);
         Self {
             stream_collide: pipeline(0),
             boundary: pipeline(1),
@@ -88,17 +95,56 @@ impl Pipelines {
             sponge: pipeline(3),
             reset_solid: pipeline(4),
             check_finite: pipeline(5),
+            local_force: pipeline_with(
+                6,
+                Specialization {
+                    forced: true,
+                    ..spec
+                },
+            ),
         }
     }
 }
 
 #[derive(Debug)]
 struct Aux {
-    inflow: wgpu::Buffer,
-    outlet_memory: wgpu::Buffer,
-    forces: wgpu::Buffer,
-    flags: wgpu::Buffer,
+    /// Every auxiliary buffer in binding order (the bind group is rebuilt when the local-force
+    /// buffer grows).
+    buffers: Vec<wgpu::Buffer>,
+    layout: wgpu::BindGroupLayout,
     bind: wgpu::BindGroup,
+}
+
+/// Binding of each auxiliary buffer (`@group(2)` in `shaders/lbm_d2q9.wgsl`).
+const AUX_INFLOW: usize = 2;
+const AUX_OUTLET_MEMORY: usize = 4;
+const AUX_FORCES: usize = 5;
+const AUX_FLAGS: usize = 8;
+const AUX_LOCAL_FORCES: usize = 9;
+
+impl Aux {
+    fn buffer(&self, binding: usize) -> &wgpu::Buffer {
+        &self.buffers[binding]
+    }
+
+    fn bind_group(
+        device: &wgpu::Device,
+        layout: &wgpu::BindGroupLayout,
+        buffers: &[wgpu::Buffer],
+    ) -> wgpu::BindGroup {
+        device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("aux"),
+            layout,
+            entries: &buffers
+                .iter()
+                .enumerate()
+                .map(|(b, buf)| wgpu::BindGroupEntry {
+                    binding: b as u32,
+                    resource: buf.as_entire_binding(),
+                })
+                .collect::<Vec<_>>(),
+        })
+    }
 }
 
 /// A D2Q9 lattice-Boltzmann flow on the GPU (f32 arithmetic; f32 or f16 storage).
@@ -234,7 +280,7 @@ impl GpuLbm {
         )?;
         check(
             "max_storage_buffers_per_shader_stage",
-            (2 * storage.bindings() + 8) as u64,
+            (2 * storage.bindings() + 10) as u64,
             u64::from(limits.max_storage_buffers_per_shader_stage),
         )?;
         let op = host.operator();
@@ -264,6 +310,10 @@ impl GpuLbm {
             n_sponge: tables.sponge.len() as u32,
             n_solid: tables.solid_cells.len() as u32,
             n_obstacles: n_obstacles as u32,
+            n_local: 0,
+            pad0: 0,
+            pad1: 0,
+            pad2: 0,
             omega_plus: omega_plus as f32,
             omega_minus: omega_minus as f32,
             factor_plus: (1.0 - 0.5 * omega_plus) as f32,
@@ -393,38 +443,31 @@ impl GpuLbm {
         let sponge_buf = upload("sponge", bytemuck::cast_slice(&tables.sponge), ro);
         let solid_buf = upload("solid", bytemuck::cast_slice(&tables.solid_cells), ro);
         let flags = mk("flags", 16, rw);
-        let aux_entries: Vec<wgpu::BindGroupLayoutEntry> =
-            [true, true, true, false, false, false, true, true, false]
-                .iter()
-                .enumerate()
-                .map(|(b, &ro)| storage_entry(b as u32, ro))
-                .collect();
+        let local_forces = mk("local forces", 16 * 64, ro);
+        let aux_entries: Vec<wgpu::BindGroupLayoutEntry> = [
+            true, true, true, false, false, false, true, true, false, true,
+        ]
+        .iter()
+        .enumerate()
+        .map(|(b, &ro)| storage_entry(b as u32, ro))
+        .collect();
         let aux_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("aux"),
             entries: &aux_entries,
         });
-        let aux_bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("aux"),
-            layout: &aux_layout,
-            entries: &[
-                &cells_buf,
-                &rules_buf,
-                &inflow,
-                &link_force,
-                &outlet_memory,
-                &forces,
-                &sponge_buf,
-                &solid_buf,
-                &flags,
-            ]
-            .iter()
-            .enumerate()
-            .map(|(b, buf)| wgpu::BindGroupEntry {
-                binding: b as u32,
-                resource: buf.as_entire_binding(),
-            })
-            .collect::<Vec<_>>(),
-        });
+        let aux_buffers = vec![
+            cells_buf,
+            rules_buf,
+            inflow,
+            link_force,
+            outlet_memory,
+            forces,
+            sponge_buf,
+            solid_buf,
+            flags,
+            local_forces,
+        ];
+        let aux_bind = Aux::bind_group(device, &aux_layout, &aux_buffers);
         let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("lbm"),
             bind_group_layouts: &[Some(&pop_layout), Some(&params_layout), Some(&aux_layout)],
@@ -447,10 +490,8 @@ impl GpuLbm {
             params,
             params_bind,
             aux: Aux {
-                inflow,
-                outlet_memory,
-                forces,
-                flags,
+                buffers: aux_buffers,
+                layout: aux_layout,
                 bind: aux_bind,
             },
             pipelines,
@@ -569,12 +610,16 @@ impl GpuLbm {
                     ]
                 })
                 .collect();
-            self.ctx
-                .queue
-                .write_buffer(&self.aux.outlet_memory, 0, bytemuck::cast_slice(&mem));
+            self.ctx.queue.write_buffer(
+                self.aux.buffer(AUX_OUTLET_MEMORY),
+                0,
+                bytemuck::cast_slice(&mem),
+            );
         }
         let zero = vec![0_u8; FORCE_RING * self.rest_momentum.len().max(1) * 8];
-        self.ctx.queue.write_buffer(&self.aux.forces, 0, &zero);
+        self.ctx
+            .queue
+            .write_buffer(self.aux.buffer(AUX_FORCES), 0, &zero);
         self.ctx
             .queue
             .write_buffer(&self.params, 0, bytemuck::bytes_of(&self.base));
@@ -606,6 +651,46 @@ impl GpuLbm {
         self.base.fx = force[0] as f32;
         self.base.fy = force[1] as f32;
         Ok(())
+    }
+
+    /// Local force densities at cells, as [`Lbm::set_local_forces`] (the same checks; the
+    /// list is uploaded once and applied from the next step on, after the steps already
+    /// recorded).
+    ///
+    /// # Errors
+    /// The CPU's refusals; device errors.
+    pub fn set_local_forces(
+        &mut self,
+        forces: &[((usize, usize), [f64; 2])],
+    ) -> Result<(), GpuError> {
+        self.flush()?;
+        self.host.set_local_forces(forces)?;
+        let list: Vec<[f32; 4]> = self
+            .host
+            .local_forces()
+            .iter()
+            .map(|&(c, f)| [f32::from_bits(c as u32), f[0] as f32, f[1] as f32, 0.0])
+            .collect();
+        let bytes = (list.len() * 16) as u64;
+        if bytes > self.aux.buffer(AUX_LOCAL_FORCES).size() {
+            let grown = self.ctx.device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("local forces"),
+                size: bytes.next_power_of_two(),
+                usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            });
+            self.aux.buffers[AUX_LOCAL_FORCES] = grown;
+            self.aux.bind = Aux::bind_group(&self.ctx.device, &self.aux.layout, &self.aux.buffers);
+        }
+        if !list.is_empty() {
+            self.ctx.queue.write_buffer(
+                self.aux.buffer(AUX_LOCAL_FORCES),
+                0,
+                bytemuck::cast_slice(&list),
+            );
+        }
+        self.base.n_local = list.len() as u32;
+        self.ctx.take_error()
     }
 
     /// One step (recorded; submitted with the batch).
@@ -673,7 +758,7 @@ impl GpuLbm {
                 .iter()
                 .flat_map(|(_, r)| r.iter().copied())
                 .collect();
-            q.write_buffer(&self.aux.inflow, 0, bytemuck::cast_slice(&rows));
+            q.write_buffer(self.aux.buffer(AUX_INFLOW), 0, bytemuck::cast_slice(&rows));
         }
         let mut enc = self
             .ctx
@@ -695,6 +780,11 @@ impl GpuLbm {
                 pass.set_bind_group(1, &self.params_bind, &[(k as u64 * PARAM_SLOT) as u32]);
                 pass.set_pipeline(&self.pipelines.stream_collide);
                 pass.dispatch_workgroups(nx.div_ceil(64), ny, 1);
+                if b.n_local > 0 {
+                    pass.set_pipeline(&self.pipelines.local_force);
+                    let (gx, gy) = linear_groups(b.n_local, max);
+                    pass.dispatch_workgroups(gx, gy, 1);
+                }
                 if b.n_boundary > 0 {
                     pass.set_pipeline(&self.pipelines.boundary);
                     let (gx, gy) = linear_groups(b.n_boundary, max);
@@ -745,7 +835,7 @@ impl GpuLbm {
         }
         let bytes = self
             .ctx
-            .read(&self.aux.forces, 0, (FORCE_RING * k * 8) as u64)?;
+            .read(self.aux.buffer(AUX_FORCES), 0, (FORCE_RING * k * 8) as u64)?;
         let ring: &[[f32; 2]] = bytemuck::cast_slice(&bytes);
         Ok((0..n)
             .map(|j| {
@@ -796,7 +886,7 @@ impl GpuLbm {
     pub fn is_finite(&mut self) -> Result<bool, GpuError> {
         self.flush()?;
         let q = &self.ctx.queue;
-        q.write_buffer(&self.aux.flags, 0, &[0_u8; 16]);
+        q.write_buffer(self.aux.buffer(AUX_FLAGS), 0, &[0_u8; 16]);
         q.write_buffer(&self.params, 0, bytemuck::bytes_of(&self.base));
         let mut enc = self
             .ctx
@@ -814,7 +904,7 @@ impl GpuLbm {
             pass.dispatch_workgroups((self.nx() as u32).div_ceil(64), self.ny() as u32, 1);
         }
         q.submit([enc.finish()]);
-        let bytes = self.ctx.read(&self.aux.flags, 0, 16)?;
+        let bytes = self.ctx.read(self.aux.buffer(AUX_FLAGS), 0, 16)?;
         Ok(bytes[..4] == [0, 0, 0, 0])
     }
 
@@ -831,9 +921,11 @@ impl GpuLbm {
         let words = self.download_words()?;
         let forces = self.force_history(2)?;
         let memory = if self.host.domain().is_some() {
-            let bytes = self
-                .ctx
-                .read(&self.aux.outlet_memory, 0, (self.ny() * 12) as u64)?;
+            let bytes = self.ctx.read(
+                self.aux.buffer(AUX_OUTLET_MEMORY),
+                0,
+                (self.ny() * 12) as u64,
+            )?;
             let v: &[f32] = bytemuck::cast_slice(&bytes);
             v.chunks_exact(3)
                 .map(|c| {
@@ -897,14 +989,16 @@ impl GpuLbm {
             let mut planes = exact.planes_mut();
             decode_planes_f64(self.storage, &words, &mut planes, nx * ny);
         }
-        Ok(crate::lbm::fields_of(
+        let mut fields = crate::lbm::fields_of(
             &exact,
             self.host.domain(),
             self.host.boundaries(),
             self.host.operator(),
             self.host.force(),
             self.steps,
-        ))
+        );
+        self.host.add_local_half_force(&mut fields);
+        Ok(fields)
     }
 
     /// Total mass (downloaded; [`Lbm::total_mass`]).
@@ -1077,6 +1171,9 @@ impl crate::lbm::LatticeSolver for GpuLbm {
     }
     fn step(&mut self) -> Result<(), LbmError> {
         Ok(Self::step(self)?)
+    }
+    fn set_local_forces(&mut self, forces: &[((usize, usize), [f64; 2])]) -> Result<(), LbmError> {
+        Ok(Self::set_local_forces(self, forces)?)
     }
     fn run(&mut self, n: u64) -> Result<(), LbmError> {
         Self::run(self, n)?;
