@@ -8,6 +8,8 @@
 
 pub mod flow;
 pub mod fluid;
+/// The immersed-boundary core: markers, delta kernels, interpolation/spreading, multi-direct forcing.
+pub mod ibm;
 pub mod lbm;
 pub mod rom;
 
