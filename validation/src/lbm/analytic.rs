@@ -584,7 +584,7 @@ pub fn womersley_order_cases(
 fn womersley(options: SuiteOptions, backend: &Backend) -> Vec<Case> {
     // f32 (the GPU): the oscillating flow's round-off floor is ~1.5e-5 of the amplitude
     // (measured at N = 96: 2.1e-5 against f64's 1.3e-5), above the TRT error at N = 128 (7e-6):
-    // 32/48/64 cells there (GPU orders 1.99/2.07 TRT, 1.98/1.97 BGK; f64 2.00/2.01)
+    // 32/48/64 cells there (GPU L2 orders 1.99/2.07 TRT, 2.00/2.00 BGK on lavapipe)
     let ns: &[usize] = if backend.f32_only {
         &[32, 48, 64]
     } else {
