@@ -915,10 +915,15 @@ impl GpuLbm {
     /// Device errors.
     pub fn download(&mut self) -> Result<&Lbm<f32>, GpuError> {
         self.flush()?;
-        if self.host_synced == Some(self.steps) {
-            return Ok(&self.host);
+        if self.host_synced != Some(self.steps) {
+            let words = self.download_words()?;
+            self.sync_host(&words)?;
         }
-        let words = self.download_words()?;
+        Ok(&self.host)
+    }
+
+    /// Copies downloaded words, the outlet memory and the last two forces into the host mirror.
+    fn sync_host(&mut self, words: &[Vec<u32>]) -> Result<(), GpuError> {
         let forces = self.force_history(2)?;
         let memory = if self.host.domain().is_some() {
             let bytes = self.ctx.read(
@@ -943,7 +948,7 @@ impl GpuLbm {
         {
             let (pops, host_steps) = self.host.state_mut();
             let mut planes = pops.planes_mut();
-            decode_planes(storage, &words, &mut planes, n);
+            decode_planes(storage, words, &mut planes, n);
             *host_steps = steps;
         }
         if let Some(d) = self.host.domain_mut() {
@@ -957,7 +962,7 @@ impl GpuLbm {
             d.set_device_state(&memory, &last, &prev);
         }
         self.host_synced = Some(self.steps);
-        Ok(&self.host)
+        Ok(())
     }
 
     /// The raw device words of the current lattice.
@@ -978,11 +983,14 @@ impl GpuLbm {
     /// # Errors
     /// Device errors.
     pub fn macroscopic(&mut self) -> Result<Fields, GpuError> {
-        // the host mirror's state (outlet memory, step) for the channel's rules
-        self.download()?;
-        // the moments from the device's g in f64: f = g + w is exact in f64, where the f32
-        // mirror would round f (~0.1) to 7e-9, i.e. a velocity read-out error of ~1e-8
+        // one download: the host mirror's state (outlet memory, step) for the channel's rules,
+        // and the moments from the device's g in f64 (f = g + w is exact in f64, where the f32
+        // mirror would round f ~ 0.1 to 7e-9, a velocity read-out error of ~1e-8)
+        self.flush()?;
         let words = self.download_words()?;
+        if self.host_synced != Some(self.steps) {
+            self.sync_host(&words)?;
+        }
         let (nx, ny) = (self.nx(), self.ny());
         let mut exact = crate::lbm::Populations::<f64>::new(nx, ny);
         {
