@@ -6,6 +6,8 @@
 //!   resistive drag and friction, free stream, seeded inflow turbulence): the fast default for
 //!   sweeps, gain checks and CI.
 
+/// Bodies coupled to the lattice-Boltzmann flow (immersed boundary).
+pub mod coupling;
 pub mod flow;
 pub mod fluid;
 /// The immersed-boundary core: markers, delta kernels, interpolation/spreading, multi-direct forcing.

@@ -1,0 +1,102 @@
+//! One lattice step with an immersed body: the velocity before forcing is read from the lattice
+//! (its local forces of the previous step removed: `u* = (j + F_uniform / 2) / rho`),
+//! multi-direct forcing finds the force density that brings the markers to their velocities
+//! (Wang, Fan & Luo, J. Comput. Phys. 227, 2008; with Guo's `u = u* + f / (2 rho)`), the lattice
+//! takes it as local force densities for the step, and the body receives the opposite force
+//! (Newton's third law, exact: the fluid's total force is minus the markers').
+//!
+//! Lattice units; the body must stay at least one cell clear of the inlet, the outlet and any
+//! Bouzidi obstacle (their boundary cells take no local force).
+
+use crate::ibm::{
+    DeltaKernel, ForcingScheme, Grid, IbmError, Markers, Transfer, multi_direct_forcing,
+};
+use crate::lbm::{LatticeSolver, LbmError};
+
+/// Why a coupled step failed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum CouplingError {
+    /// The lattice refused or diverged.
+    #[error(transparent)]
+    Lattice(#[from] LbmError),
+    /// The immersed boundary refused its input.
+    #[error(transparent)]
+    Ibm(#[from] IbmError),
+}
+
+/// An immersed body: its markers and how it is forced.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ImmersedBody {
+    /// Markers (positions in lattice units, about a cell apart).
+    pub markers: Markers,
+    /// Interpolation and spreading kernel.
+    pub kernel: DeltaKernel,
+    /// Forcing iterations per step.
+    pub iterations: usize,
+    /// Forcing scheme.
+    pub scheme: ForcingScheme,
+}
+
+/// What one coupled step gave.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ImmersedStep {
+    /// Hydrodynamic force on the body (lattice units, per unit depth): minus the fluid's.
+    pub force_on_body: [f64; 2],
+    /// Hydrodynamic force per unit length at each marker.
+    pub force_per_length: Vec<[f64; 2]>,
+    /// Largest no-slip error `|U - I u|` at the markers after the forcing.
+    pub no_slip_error: f64,
+}
+
+/// One lattice step with `body` moving at `marker_velocities` (one per marker).
+///
+/// # Errors
+/// [`CouplingError`] from the lattice (a refused force cell, a device error) or the immersed
+/// boundary (a marker outside the grid, wrong lengths).
+pub fn step_with_body(
+    lattice: &mut dyn LatticeSolver,
+    body: &ImmersedBody,
+    marker_velocities: &[[f64; 2]],
+) -> Result<ImmersedStep, CouplingError> {
+    let (nx, ny) = (lattice.nx(), lattice.ny());
+    let walls = lattice
+        .domain()
+        .map_or(crate::lbm::Boundaries::Periodic, |d| d.channel().walls);
+    let grid = Grid::for_boundaries(nx, ny, walls)?;
+    let transfer = Transfer::new(body.kernel, grid, &body.markers)?;
+    // the velocity before this step's forcing: without the previous step's local forces
+    lattice.set_local_forces(&[])?;
+    let fields = lattice.macroscopic()?;
+    let forcing = multi_direct_forcing(
+        &transfer,
+        &fields.ux,
+        &fields.uy,
+        crate::ibm::Density::Field(&fields.rho),
+        marker_velocities,
+        body.iterations,
+        body.scheme,
+    )?;
+    let cells: Vec<((usize, usize), [f64; 2])> = forcing
+        .fluid_force_density
+        .iter()
+        .enumerate()
+        .filter(|(_, f)| f[0] != 0.0 || f[1] != 0.0)
+        .map(|(c, &f)| ((c % nx, c / nx), f))
+        .collect();
+    let mut total = [0.0; 2];
+    for (_, f) in &cells {
+        total[0] += f[0];
+        total[1] += f[1];
+    }
+    lattice.set_local_forces(&cells)?;
+    lattice.step()?;
+    Ok(ImmersedStep {
+        force_on_body: [-total[0], -total[1]],
+        force_per_length: forcing.body_force_per_length,
+        no_slip_error: forcing
+            .no_slip_error
+            .last()
+            .copied()
+            .unwrap_or(forcing.initial_no_slip_error),
+    })
+}
