@@ -253,18 +253,15 @@ fn lbm(args: &BenchArgs) -> anyhow::Result<ExitCode> {
     }
 }
 
-/// `bench lbm --backend gpu`: the wgpu kernels against a device-to-device copy.
-fn lbm_gpu(
-    args: &BenchArgs,
-    ctx: &std::sync::Arc<flowtank_fsi::lbm::gpu::GpuContext>,
-) -> anyhow::Result<ExitCode> {
-    use flowtank_fsi::lbm::collision::{DEFAULT_SMAGORINSKY_CONSTANT, Operator};
-    use flowtank_fsi::lbm::gpu::DeviceStorage;
-    use flowtank_fsi::lbm::gpu::bench::{bench_gpu, time_case};
-    let steps = args.steps.unwrap_or(64).max(1) as u64;
-    let tau = 0.6;
-    let c = DEFAULT_SMAGORINSKY_CONSTANT;
-    let operators = [
+/// Relaxation time of the benchmark lattices.
+const LBM_BENCH_TAU: f64 = 0.6;
+
+/// The operators both lbm benchmarks time: BGK, TRT and the three high-Re ones.
+fn lbm_bench_operators() -> [flowtank_fsi::lbm::Operator; 5] {
+    use flowtank_fsi::lbm::Operator;
+    use flowtank_fsi::lbm::collision::DEFAULT_SMAGORINSKY_CONSTANT;
+    let (tau, c) = (LBM_BENCH_TAU, DEFAULT_SMAGORINSKY_CONSTANT);
+    [
         Operator::Bgk { tau },
         Operator::Trt { tau, magic: 0.25 },
         Operator::SmagorinskyBgk {
@@ -276,7 +273,20 @@ fn lbm_gpu(
             tau,
             smagorinsky_constant: c,
         },
-    ];
+    ]
+}
+
+/// `bench lbm --backend gpu`: the wgpu kernels against a device-to-device copy.
+fn lbm_gpu(
+    args: &BenchArgs,
+    ctx: &std::sync::Arc<flowtank_fsi::lbm::gpu::GpuContext>,
+) -> anyhow::Result<ExitCode> {
+    use flowtank_fsi::lbm::collision::Operator;
+    use flowtank_fsi::lbm::gpu::DeviceStorage;
+    use flowtank_fsi::lbm::gpu::bench::{bench_gpu, time_case};
+    let steps = args.steps.unwrap_or(64).max(1) as u64;
+    let tau = LBM_BENCH_TAU;
+    let operators = lbm_bench_operators();
     if !args.json {
         eprintln!("GPU adapter: {}", ctx.adapter());
     }
@@ -369,27 +379,12 @@ fn lbm_gpu(
 /// `bench lbm` on the CPU: the rayon kernel against a STREAM copy.
 fn lbm_cpu(args: &BenchArgs) -> anyhow::Result<ExitCode> {
     use flowtank_fsi::lbm::bench::{LbmBench, bench_lbm};
-    use flowtank_fsi::lbm::collision::{DEFAULT_SMAGORINSKY_CONSTANT, Operator};
     use flowtank_fsi::lbm::storage::Precision;
     let steps = args.steps.unwrap_or(40).max(1) as u64;
     let threads = std::thread::available_parallelism()
         .map_or(1, |n| n.get())
         .min(2);
-    let tau = 0.6;
-    let c = DEFAULT_SMAGORINSKY_CONSTANT;
-    let operators = [
-        Operator::Bgk { tau },
-        Operator::Trt { tau, magic: 0.25 },
-        Operator::SmagorinskyBgk {
-            tau,
-            smagorinsky_constant: c,
-        },
-        Operator::RegularizedBgk { tau },
-        Operator::RegularizedSmagorinskyBgk {
-            tau,
-            smagorinsky_constant: c,
-        },
-    ];
+    let operators = lbm_bench_operators();
     let high_re = ["smagorinsky-bgk", "regularized-bgk"];
     let load_before = load_average();
     let mut cases: Vec<LbmBench> = Vec::new();
