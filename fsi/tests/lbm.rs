@@ -2,7 +2,7 @@
 #![allow(clippy::unwrap_used)] // tests may panic on what they check
 
 use flowtank_fsi::lbm::collision::MAGIC_EXACT_WALL;
-use flowtank_fsi::lbm::reference::{TaylorGreen, taylor_green_error};
+use flowtank_fsi::lbm::reference::{ShearLayer, TaylorGreen, taylor_green_error};
 use flowtank_fsi::lbm::units::{MACH_MAX, OperatorKind};
 use flowtank_fsi::lbm::{
     Boundaries, Lbm, LbmError, Operator, PhysicalChannel, Precision, bench_lbm,
@@ -398,17 +398,8 @@ fn smagorinsky_stabilises_under_resolved_shear_layer() {
             smagorinsky_constant: c,
         };
         let mut lbm = Lbm::<f64>::new(n, n, op, Boundaries::Periodic, [0.0, 0.0]).unwrap();
-        let l = n as f64;
-        lbm.init_equilibrium(|x, y| {
-            let (xs, ys) = (x as f64 / l, y as f64 / l);
-            let ux = if ys <= 0.5 {
-                u0 * (80.0 * (ys - 0.25)).tanh()
-            } else {
-                u0 * (80.0 * (0.75 - ys)).tanh()
-            };
-            let uy = 0.05 * u0 * (2.0 * PI * (xs + 0.25)).sin();
-            (1.0, ux, uy)
-        });
+        let layer = ShearLayer { n, u0 };
+        lbm.init_equilibrium(|x, y| layer.initial(x, y));
         let e0 = kinetic_energy(&lbm);
         let mut e_max = 0.0_f64;
         for s in 1..=steps {

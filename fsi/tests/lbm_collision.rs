@@ -6,7 +6,7 @@ use flowtank_fsi::lbm::collision::{
     Bgk, Collide, RegularizedBgk, RegularizedSmagorinskyBgk, SmagorinskyBgk,
 };
 use flowtank_fsi::lbm::lattice::{CX, CY, Q, W, equilibrium};
-use flowtank_fsi::lbm::reference::taylor_green_error;
+use flowtank_fsi::lbm::reference::{ShearLayer, taylor_green_error};
 use flowtank_fsi::lbm::units::OperatorKind;
 use flowtank_fsi::lbm::{Boundaries, Lbm, LbmError, Operator, PhysicalChannel};
 use std::f64::consts::PI;
@@ -326,17 +326,8 @@ fn kinetic_energy(lbm: &Lbm<f64>) -> f64 {
 fn shear_layer(op: Operator, u0: f64, steps: u64) -> (f64, f64, u64) {
     let n = 64;
     let mut lbm = Lbm::<f64>::new(n, n, op, Boundaries::Periodic, [0.0, 0.0]).unwrap();
-    let l = n as f64;
-    lbm.init_equilibrium(|x, y| {
-        let (xs, ys) = (x as f64 / l, y as f64 / l);
-        let ux = if ys <= 0.5 {
-            u0 * (80.0 * (ys - 0.25)).tanh()
-        } else {
-            u0 * (80.0 * (0.75 - ys)).tanh()
-        };
-        let uy = 0.05 * u0 * (2.0 * PI * (xs + 0.25)).sin();
-        (1.0, ux, uy)
-    });
+    let layer = ShearLayer { n, u0 };
+    lbm.init_equilibrium(|x, y| layer.initial(x, y));
     let e0 = kinetic_energy(&lbm);
     let mut e_max = 0.0_f64;
     for s in 1..=steps {

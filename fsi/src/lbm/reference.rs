@@ -10,6 +10,33 @@ use super::lattice::{CX, CY, Q, W, equilibrium};
 use super::{Boundaries, LbmError, Operator, Placement, Precision};
 use core::f64::consts::PI;
 
+/// The doubly periodic shear layer of Minion & Brown (J. Comput. Phys. 138, 734, 1997):
+/// thickness parameter 80, transverse perturbation 0.05 `u0`, on an `n` x `n` periodic lattice;
+/// under-resolved at small `n`, the classic stability test of high-Re collision operators.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ShearLayer {
+    /// Cells per side.
+    pub n: usize,
+    /// Velocity of the two streams (lattice units).
+    pub u0: f64,
+}
+
+impl ShearLayer {
+    /// `(rho, ux, uy)` at cell (`x`, `y`) at time 0.
+    #[must_use]
+    pub fn initial(&self, x: usize, y: usize) -> (f64, f64, f64) {
+        let l = self.n as f64;
+        let (xs, ys) = (x as f64 / l, y as f64 / l);
+        let ux = if ys <= 0.5 {
+            self.u0 * (80.0 * (ys - 0.25)).tanh()
+        } else {
+            self.u0 * (80.0 * (0.75 - ys)).tanh()
+        };
+        let uy = 0.05 * self.u0 * (2.0 * PI * (xs + 0.25)).sin();
+        (1.0, ux, uy)
+    }
+}
+
 /// The Taylor-Green vortex of amplitude `u0` on an `n` x `n` periodic lattice.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TaylorGreen {

@@ -169,7 +169,6 @@ pub struct GpuLbm {
     steps: u64,
     /// Inflow rows of the steps recorded but not yet submitted.
     pending: Vec<(Params, Vec<[f32; 2]>)>,
-    has_inlet: bool,
     /// The inflow (the CPU's [`InletState`], evaluated per step on the host).
     inlet: Option<InletState>,
     rest_momentum: Vec<[f64; 2]>,
@@ -500,7 +499,6 @@ impl GpuLbm {
             current: 0,
             steps: 0,
             pending: Vec::new(),
-            has_inlet: tables.has_inlet,
             inlet,
             rest_momentum: tables.rest_momentum,
             host_synced: None,
@@ -752,7 +750,7 @@ impl GpuLbm {
             slots[o..o + size_of::<Params>()].copy_from_slice(bytemuck::bytes_of(p));
         }
         q.write_buffer(&self.params, 0, &slots);
-        if self.has_inlet {
+        if self.inlet.is_some() {
             let rows: Vec<[f32; 2]> = self
                 .pending
                 .iter()
