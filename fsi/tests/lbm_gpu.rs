@@ -952,3 +952,49 @@ fn cpu_macroscopic_at_is_the_full_read_out_bit_for_bit() {
         }
     }
 }
+
+/// The GPU's boundary kernel collides under the uniform force only, so a local force at a cell
+/// next to an obstacle is refused by name (the CPU path takes it: `lbm_local_force.rs`), and
+/// the solver says so to the immersed boundary, which keeps its markers clear of those cells.
+#[test]
+fn gpu_refuses_a_local_force_at_a_boundary_cell_by_name() {
+    let Some(ctx) = device() else { return };
+    let channel = Channel {
+        walls: Boundaries::ChannelWalls,
+        inlet: None,
+        outlet: Outlet::Pressure,
+        obstacles: vec![Shape::Circle {
+            center: [20.0, 10.0],
+            radius: 4.0,
+        }],
+        sponge: None,
+        wall_rule: WallRule::Bouzidi,
+    };
+    let op = Operator::Bgk { tau: 0.8 };
+    let mut gpu = GpuLbm::channel(
+        &ctx,
+        40,
+        20,
+        op,
+        channel.clone(),
+        [0.0; 2],
+        DeviceStorage::F32,
+    )
+    .expect("gpu");
+    let mut cpu = Lbm::<f64>::channel(40, 20, op, channel, [0.0; 2]).expect("cpu");
+    assert!(!LatticeSolver::forces_boundary_cells(&gpu));
+    assert!(LatticeSolver::forces_boundary_cells(&cpu));
+    let at_cylinder = [((24, 9), [1e-5, 0.0])];
+    cpu.set_local_forces(&at_cylinder)
+        .expect("the cpu forces boundary cells");
+    match gpu.set_local_forces(&at_cylinder) {
+        Err(GpuError::Lbm(LbmError::InvalidParameter { name, expected, .. })) => {
+            assert_eq!(name, "local force cell");
+            assert!(expected.contains("CPU-only"), "{expected}");
+        }
+        other => panic!("expected a refusal, got {other:?}"),
+    }
+    // a cell clear of the cylinder is still taken
+    gpu.set_local_forces(&[((5, 5), [1e-5, 0.0])])
+        .expect("an interior cell");
+}

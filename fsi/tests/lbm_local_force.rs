@@ -128,9 +128,51 @@ fn bad_local_forces_are_refused_by_cause_and_change_nothing() {
     };
     refuse(&mut l, (40, 3), [1e-5, 0.0], "inside the lattice");
     refuse(&mut l, (7, 3), [f64::NAN, 0.0], "finite");
-    refuse(&mut l, (20, 10), [1e-5, 0.0], "away from");
-    // the cell just outside the cylinder (radius 4 about (20, 10)): a boundary-pass cell
-    refuse(&mut l, (24, 9), [1e-5, 0.0], "away from");
+    refuse(&mut l, (20, 10), [1e-5, 0.0], "not inside an obstacle");
     // the earlier set stays
     assert_eq!(l.local_forces(), &[(5 * 40 + 5, [1e-5, 0.0])]);
+}
+
+/// A cell next to a Bouzidi cylinder takes its local force in the boundary pass (what keeps a
+/// beam clamped to the cylinder closed): one step from rest, the forced lattice's momentum
+/// exceeds the unforced twin's by exactly the force (the obstacle's exchange of that step reads
+/// the same pre-step populations in both), and its mass is the same.
+#[test]
+fn a_boundary_cell_gains_exactly_its_local_force() {
+    let channel = Channel {
+        walls: Boundaries::ChannelWalls,
+        inlet: None,
+        outlet: Outlet::Pressure,
+        obstacles: vec![Shape::Circle {
+            center: [20.0, 10.0],
+            radius: 4.0,
+        }],
+        sponge: None,
+        wall_rule: WallRule::Bouzidi,
+    };
+    let op = Operator::Trt {
+        tau: 0.6,
+        magic: 0.25,
+    };
+    let mut plain = Lbm::<f64>::channel(40, 20, op, channel.clone(), [0.0; 2]).unwrap();
+    let mut forced = Lbm::<f64>::channel(40, 20, op, channel, [0.0; 2]).unwrap();
+    // the cell just outside the cylinder (radius 4 about (20, 10)): a boundary-pass cell
+    let cell = (24, 9);
+    assert!(forced.domain().unwrap().is_boundary_cell(cell.0, cell.1));
+    let f = [3e-5, -2e-5];
+    forced.set_local_forces(&[(cell, f)]).unwrap();
+    plain.step();
+    forced.step();
+    let (a, b) = (momentum(&plain), momentum(&forced));
+    for k in 0..2 {
+        let gained = b[k] - a[k];
+        // f64 round-off of summing 9 x 800 populations of ~0.1: ~1e-14
+        assert!(
+            (gained - f[k]).abs() < 1e-13,
+            "component {k}: {gained:e} vs {:e}",
+            f[k]
+        );
+    }
+    let dm = forced.total_mass() - plain.total_mass();
+    assert!(dm.abs() < 1e-15 * plain.total_mass(), "mass {dm:e}");
 }

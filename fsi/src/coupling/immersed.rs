@@ -5,8 +5,13 @@
 //! takes it as local force densities for the step, and the body receives the opposite force
 //! (Newton's third law, exact: the fluid's total force is minus the markers').
 //!
-//! Lattice units; the body must stay at least one cell clear of the inlet, the outlet and any
-//! Bouzidi obstacle (their boundary cells take no local force).
+//! Lattice units. A marker's kernel may reach the cells next to the inlet, the outlet or a
+//! Bouzidi obstacle where the lattice forces them ([`LatticeSolver::forces_boundary_cells`]:
+//! the CPU path), and cells inside a fixed obstacle: those read the obstacle's rest and the
+//! force spread onto them goes into the obstacle ([`ImmersedStep::absorbed_by_obstacles`]).
+//! So a beam clamped to a cylinder is closed up to the cylinder's surface; dropping the
+//! markers there leaves a slot through the beam's root, a base bleed that damped the
+//! Turek-Hron FSI3 flapping by 16 % (validation/src/fsi/turek_hron.rs).
 
 use crate::ibm::{
     DeltaKernel, ForcingScheme, Grid, IbmError, Markers, Transfer, multi_direct_forcing,
@@ -40,8 +45,12 @@ pub struct ImmersedBody {
 /// What one coupled step gave.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ImmersedStep {
-    /// Hydrodynamic force on the body (lattice units, per unit depth): minus the fluid's.
+    /// Hydrodynamic force on the body (lattice units, per unit depth): minus what the
+    /// fluid and the fixed obstacles received.
     pub force_on_body: [f64; 2],
+    /// The part of the spread force that fell on cells inside fixed obstacles (lattice units,
+    /// per unit depth): the body pushes the obstacle there, not the fluid.
+    pub absorbed_by_obstacles: [f64; 2],
     /// Hydrodynamic force per unit length at each marker.
     pub force_per_length: Vec<[f64; 2]>,
     /// Largest no-slip error `|U - I u|` at the markers after the forcing.
@@ -124,13 +133,22 @@ pub fn step_with_body_in(
         body.iterations,
         body.scheme,
     )?;
-    let cells: Vec<((usize, usize), [f64; 2])> = touched
-        .iter()
-        .map(|&c| (c, forcing.fluid_force_density[c]))
-        .filter(|(_, f)| f[0] != 0.0 || f[1] != 0.0)
-        .map(|(c, f)| ((c % nx, c / nx), f))
-        .collect();
-    let mut total = [0.0; 2];
+    let mut absorbed = [0.0; 2];
+    let mut cells: Vec<((usize, usize), [f64; 2])> = Vec::with_capacity(touched.len());
+    for &c in touched {
+        let f = forcing.fluid_force_density[c];
+        if f[0] == 0.0 && f[1] == 0.0 {
+            continue;
+        }
+        let (x, y) = (c % nx, c / nx);
+        if lattice.domain().is_some_and(|d| d.is_solid(x, y)) {
+            absorbed[0] += f[0];
+            absorbed[1] += f[1];
+        } else {
+            cells.push(((x, y), f));
+        }
+    }
+    let mut total = absorbed;
     for (_, f) in &cells {
         total[0] += f[0];
         total[1] += f[1];
@@ -139,6 +157,7 @@ pub fn step_with_body_in(
     lattice.step()?;
     Ok(ImmersedStep {
         force_on_body: [-total[0], -total[1]],
+        absorbed_by_obstacles: absorbed,
         force_per_length: forcing.body_force_per_length,
         no_slip_error: forcing
             .no_slip_error
@@ -148,13 +167,19 @@ pub fn step_with_body_in(
     })
 }
 
-/// Whether the lattice takes a local force at cell `(x, y)`: a fluid cell that the boundary
-/// pass does not recompute (not solid, not next to an inlet, outlet or Bouzidi obstacle).
+/// Whether a marker's kernel may cover cell `(x, y)`: a fluid cell the lattice takes a local
+/// force at (next to an inlet, outlet or Bouzidi obstacle only where
+/// [`LatticeSolver::forces_boundary_cells`]), or a cell inside a fixed obstacle (at rest; the
+/// force spread there goes into the obstacle) where the boundary cells around it are forcible.
 #[must_use]
 pub fn forcible(lattice: &dyn LatticeSolver, x: usize, y: usize) -> bool {
     x < lattice.nx()
         && y < lattice.ny()
-        && lattice
-            .domain()
-            .is_none_or(|d| !(d.is_solid(x, y) || d.is_boundary_cell(x, y)))
+        && lattice.domain().is_none_or(|d| {
+            if d.is_solid(x, y) || d.is_boundary_cell(x, y) {
+                lattice.forces_boundary_cells()
+            } else {
+                true
+            }
+        })
 }

@@ -216,7 +216,8 @@ impl RodLoads {
 pub struct CouplingReport {
     /// Lattice steps taken.
     pub lattice_steps: u64,
-    /// Markers forced (after dropping those whose kernel reaches a boundary cell).
+    /// Markers forced (after dropping those whose kernel reaches a cell the lattice cannot
+    /// force, `coupling::immersed::forcible`).
     pub markers: usize,
     /// Largest no-slip error over the interval's steps, relative to the body's fastest
     /// point (or to the lattice velocity scale 1e-3 for a body at rest) [-].
@@ -227,6 +228,10 @@ pub struct CouplingReport {
     /// Mean hydrodynamic force per unit depth on the body over the interval, from the
     /// lattice [N/m] (the 2D force before the strip scaling).
     pub force_per_depth_n_m: [f64; 2],
+    /// Mean part of it the body put into fixed obstacles its markers' kernels reach, per
+    /// unit depth [N/m] (a beam clamped to a cylinder pushes the cylinder there): the fluid
+    /// received `-force_per_depth_n_m - absorbed_per_depth_n_m`.
+    pub absorbed_per_depth_n_m: [f64; 2],
 }
 
 /// A rod immersed in a lattice.
@@ -416,6 +421,7 @@ impl ImmersedRod {
         let scale = self.frame.force_per_depth_scale();
         let (mut worst_slip, mut worst_balance) = (0.0_f64, 0.0_f64);
         let mut force_per_depth = [0.0; 2];
+        let mut absorbed = [0.0; 2];
         let mut forced = 0;
         for k in 0..steps {
             let (points, point_velocities) =
@@ -533,6 +539,10 @@ impl ImmersedRod {
                 force_per_depth[0] + per_depth[0],
                 force_per_depth[1] + per_depth[1],
             ];
+            absorbed = [
+                absorbed[0] + step.absorbed_by_obstacles[0] * scale,
+                absorbed[1] + step.absorbed_by_obstacles[1] * scale,
+            ];
         }
         let inv = if steps > 0 { 1.0 / steps as f64 } else { 0.0 };
         for f in &mut self.loads.force_n {
@@ -548,12 +558,13 @@ impl ImmersedRod {
             no_slip_error: worst_slip,
             momentum_balance_error: worst_balance,
             force_per_depth_n_m: [force_per_depth[0] * inv, force_per_depth[1] * inv],
+            absorbed_per_depth_n_m: [absorbed[0] * inv, absorbed[1] * inv],
         })
     }
 
-    /// Markers whose whole kernel footprint lies in forcible fluid (not next to an inlet,
-    /// outlet or Bouzidi obstacle): a beam's root at its cylinder loses a few markers, whose
-    /// slip the obstacle's own boundary closes.
+    /// Markers outside obstacles whose whole kernel footprint the lattice can force
+    /// ([`forcible`]): on the CPU path a beam's root stays closed up to its cylinder; where
+    /// boundary cells take no local force (the GPU path) the root loses a few markers.
     fn forcible_markers(&self, lattice: &dyn LatticeSolver, markers: &Markers) -> Vec<bool> {
         let kernel: DeltaKernel = self.params.kernel.into();
         let half = kernel.support().ceil() as i64;
@@ -562,17 +573,23 @@ impl ImmersedRod {
             .iter()
             .map(|p| {
                 let (cx, cy) = (p[0].floor() as i64, p[1].floor() as i64);
-                (cx - half..=cx + half).all(|x| {
-                    (cy - half..=cy + half).all(|y| {
-                        // outside the lattice: the grid's own edge rules apply (periodic or
-                        // closed walls), so only cells inside are checked here
-                        x < 0
-                            || y < 0
-                            || x as usize >= lattice.nx()
-                            || y as usize >= lattice.ny()
-                            || forcible(lattice, x as usize, y as usize)
+                let inside_obstacle = cx >= 0
+                    && cy >= 0
+                    && lattice
+                        .domain()
+                        .is_some_and(|d| d.is_solid(cx as usize, cy as usize));
+                !inside_obstacle
+                    && (cx - half..=cx + half).all(|x| {
+                        (cy - half..=cy + half).all(|y| {
+                            // outside the lattice: the grid's own edge rules apply (periodic or
+                            // closed walls), so only cells inside are checked here
+                            x < 0
+                                || y < 0
+                                || x as usize >= lattice.nx()
+                                || y as usize >= lattice.ny()
+                                || forcible(lattice, x as usize, y as usize)
+                        })
                     })
-                })
             })
             .collect()
     }

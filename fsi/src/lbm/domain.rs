@@ -531,20 +531,37 @@ impl Domain {
 
     /// The boundary pass of one step: recomputes the boundary cells of `dst` from `src` (the
     /// post-collision populations the bulk sweep read), accumulates the obstacle forces and
-    /// resets the solid cells to rest. `step` is the index of the step being taken.
+    /// resets the solid cells to rest. `step` is the index of the step being taken;
+    /// `local_force` (sorted by cell, as [`super::Lbm::set_local_forces`] keeps it) adds to
+    /// `force` at the boundary cells it names.
     pub fn apply<T: Real>(
         &mut self,
         src: &Populations<T>,
         dst: &mut Populations<T>,
         operator: Operator,
         force: [f64; 2],
+        local_force: &[(usize, [f64; 2])],
         step: u64,
     ) {
         struct Pass<'a, T> {
             domain: &'a mut Domain,
             src: &'a Populations<T>,
             dst: &'a mut Populations<T>,
+            operator: Operator,
+            force: [f64; 2],
+            local_force: &'a [(usize, [f64; 2])],
             step: u64,
+        }
+        // a boundary cell with a local force (an immersed body's kernel reaching an
+        // obstacle) collides under its total force: the one collision, built for that force
+        struct Forced<'a, T> {
+            f: &'a mut [T; Q],
+        }
+        impl<T: Real> WithCollider<T> for Forced<'_, T> {
+            type Output = ();
+            fn apply<C: Collide<T>>(self, op: &C) {
+                op.collide(self.f);
+            }
         }
         impl<T: Real> WithCollider<T> for Pass<'_, T> {
             type Output = ();
@@ -579,7 +596,14 @@ impl Domain {
                         }
                     }
                     let mut g: [T; Q] = core::array::from_fn(|i| T::from_f64(f[i]));
-                    op.collide(&mut g);
+                    match self.local_force.binary_search_by_key(&here, |e| e.0) {
+                        Ok(k) => {
+                            let lf = self.local_force[k].1;
+                            let total = [self.force[0] + lf[0], self.force[1] + lf[1]];
+                            with_collider(self.operator, total, Forced { f: &mut g });
+                        }
+                        Err(_) => op.collide(&mut g),
+                    }
                     for (i, v) in g.iter().enumerate() {
                         self.dst.set(i, c.x as usize, c.y as usize, *v);
                     }
@@ -605,6 +629,9 @@ impl Domain {
                 domain: self,
                 src,
                 dst,
+                operator,
+                force,
+                local_force,
                 step,
             },
         );

@@ -470,6 +470,7 @@ impl<T: Real> Lbm<T> {
                 &mut self.scratch,
                 self.operator,
                 self.force,
+                &self.local_force,
                 self.steps,
             );
         }
@@ -486,8 +487,10 @@ impl<T: Real> Lbm<T> {
     ///
     /// # Errors
     /// [`LbmError::InvalidParameter`] for a cell outside the lattice, a non-finite force, or a
-    /// cell inside an obstacle or next to the inlet, the outlet or an obstacle (whose rules the
-    /// boundary pass applies without the local force); nothing is changed then.
+    /// cell inside an obstacle (reset to rest every step); nothing is changed then. A cell next
+    /// to the inlet, the outlet or an obstacle takes the force too: the boundary pass collides
+    /// it under its total force (so an immersed body may touch a fixed obstacle, as a beam
+    /// clamped to a cylinder does).
     pub fn set_local_forces(
         &mut self,
         forces: &[((usize, usize), [f64; 2])],
@@ -512,13 +515,12 @@ impl<T: Real> Lbm<T> {
                 }
             }
             if let Some(d) = self.domain.as_deref()
-                && (d.is_solid(x, y) || d.is_boundary_cell(x, y))
+                && d.is_solid(x, y)
             {
                 return Err(LbmError::InvalidParameter {
                     name: "local force cell",
                     value: (y * nx + x) as f64,
-                    expected: "a fluid cell at least one cell away from the inlet, the outlet \
-                               and obstacles (keep the immersed body clear of them)",
+                    expected: "a fluid cell (not inside an obstacle)",
                 });
             }
             cells.push((y * nx + x, f));
@@ -573,6 +575,14 @@ impl<T: Real> Lbm<T> {
         let planes = self.f.planes();
         let mut results = Vec::with_capacity(self.local_force.len());
         for &(c, lf) in &self.local_force {
+            if self
+                .domain
+                .as_deref()
+                .is_some_and(|d| d.is_boundary_cell(c % nx, c / nx))
+            {
+                // the boundary pass recomputes it with its own rules and this force
+                continue;
+            }
             let mut out = [T::ZERO; Q];
             let total = [self.force[0] + lf[0], self.force[1] + lf[1]];
             with_collider(

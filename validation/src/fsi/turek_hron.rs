@@ -30,12 +30,34 @@
 //!
 //! | case, cells/D | u_y amp | f | u_x mean | drag mean | lift amp | wall |
 //! |---|---|---|---|---|---|---|
-//! | FSI2, 20 (8 s) | 81.7e-3 (+1.3 %) | 1.936 (-3.2 %) | -14.61e-3 (+0.2 %) | 226.0 (+8.2 %) | 232.8 (-0.6 %) | ~12 s |
-//! | FSI2, 30 (12 s) | 80.4e-3 (-0.3 %) | 1.928 (-3.6 %) | -14.26e-3 (-2.2 %) | 216.7 (+3.7 %) | 225.5 (-3.7 %) | ~35 s |
-//! | FSI2, 40 (10 s) | 80.9e-3 (+0.4 %) | 1.930 (-3.5 %) | -14.44e-3 (-1.0 %) | 216.0 (+3.4 %) | 230.8 (-1.5 %) | ~57 s |
-//! | FSI3, 30 (6 s) | 28.9e-3 (-16 %) | 5.472 (+3.2 %) | -2.04e-3 (-24 %) | 461.0 (+0.8 %) | 129.0 (-14 %) | ~35 s |
+//! | FSI2, 20 (8 s) | 80.59e-3 (-0.0 %) | 1.910 (-4.5 %) | -14.26e-3 (-2.2 %) | 221.1 (+5.9 %) | 236.6 (+1.0 %) | ~12 s |
+//! | FSI2, 30 (12 s) | 80.51e-3 (-0.1 %) | 1.918 (-4.1 %) | -14.28e-3 (-2.1 %) | 215.9 (+3.4 %) | 237.4 (+1.4 %) | ~35 s |
+//! | FSI3, 30 (6 s) | 32.20e-3 (-6.4 %) | 5.282 (-0.3 %) | -2.486e-3 (-7.6 %) | 465.2 (+1.7 %) | 130.9 (**-12.6 %**) | ~36 s |
 //!
-//! FSI2's mean u_y (1.28e-3 against 1.23e-3) and FSI3's (1.48e-3 against 1.48e-3) agree too.
+//! (`cargo run --release -- validate --suite fsi [--quick]`.) Before the bar's root was closed
+//! (below), FSI3 gave u_y 28.9e-3 (-16 %), 5.472 Hz, u_x -2.04e-3 (-24 %), lift 129.0.
+//!
+//! **The root.** The bar's markers reach the cylinder: the lattice forces the cells next to
+//! the Bouzidi cylinder in its boundary pass, and the part of a marker's kernel inside the
+//! cylinder reads its rest and puts its force into the cylinder (it is added to drag and lift,
+//! the benchmark's body being cylinder and bar). Dropping the markers whose kernel reached
+//! the cylinder's boundary cells (5 of 216 at 30 cells) left a slot through the bar's root, a
+//! base bleed: a rigid contour bar in the CFD3 flow (U = 2, Re 200) then did not shed at all at
+//! 30 cells (lift amplitude 0.9 N/m over 5-10 s, against 437.8; the 2 cm Bouzidi bar gives 481),
+//! and FSI3's flapping was 16 % short. Forcing only the boundary cells (2 more markers) gave
+//! 31.1e-3; all 217 markers 32.2e-3. The GPU's boundary kernel does not take local forces yet
+//! (`LatticeSolver::forces_boundary_cells`), so on the GPU path the root keeps the slot.
+//!
+//! **Left open.** FSI3's lift amplitude is 12.6 % short. The contour markers' couples
+//! (tangential face stresses at +-h/2) are not passed to the bar: passing them gave u_y
+//! 31.83e-3 and lift 126.5 (further from the reference), not understood yet. The enclosed
+//! fluid's inertia is checked against the lattice: the measured momentum of the fluid inside
+//! the contour changes at 1.05 times the rigid estimate `rho_f h a` (correlation 0.994), and
+//! FSI3 is insensitive to the rod's implicitness (0.7, 0.8, 1: u_y within 0.1 mm) and to the
+//! Mach number (u_mean 0.04 and 0.05: the same 28.9e-3 before the root fix).
+//!
+//! FSI2's mean u_y (1.28e-3 against 1.23e-3) and FSI3's (1.48e-3 against 1.48e-3) agreed before
+//! the root fix too.
 //!
 //! **What it took** (each measured on these cases):
 //! - The inflow starts at full speed, not with T&H's 2 s ramp: with the ramp and the
@@ -68,7 +90,10 @@
 //!   damping is ~(0.7 - 0.5) omega dt / 2 ~ 1e-3).
 //! - FSI3 is stable only at 30 cells per diameter: 20 cells is too coarse for Re 200 (the
 //!   lattice alone diverges at tau = 0.512, also with u = 0.06 or 0.08), and 36 and 40 cells
-//!   diverge within 50 ms of the release (also with a smooth release, 5 or 10 kg/m of added
+//!   diverge within 50 ms of the release (also with the root closed, with 20 or 60 rod
+//!   elements at 40 cells, and with a 20 % heavier bar; at 30 cells 3 or 4 lattice steps per
+//!   rod step, u_mean 0.02, 0.03 or 0.06, and an enclosed-fluid estimate 0.5 or 1.2 times
+//!   `rho_f h` diverge too; a lattice-measured enclosed momentum diverged at release) (also with a smooth release, 5 or 10 kg/m of added
 //!   mass, 4 lattice steps per rod step, implicitness 1); at 30 cells so do 2 or 5 forcing
 //!   iterations and implicitness 0.6. FSI3 is at the edge of what the explicit coupling
 //!   holds with a bar as light as the fluid.
@@ -629,9 +654,11 @@ pub fn simulate(placement: &Placement, setup: &Setup) -> Result<History, String>
             .first()
             .copied()
             .unwrap_or([0.0; 2]);
+        // what the bar's markers put into the cylinder is internal to the benchmark's body
+        // (cylinder and bar): the force on it is the cylinder's exchange, the bar's and that
         let bar = [
-            report.force_per_depth_n_m[0] + enclosed[0],
-            report.force_per_depth_n_m[1] + enclosed[1],
+            report.force_per_depth_n_m[0] + enclosed[0] + report.absorbed_per_depth_n_m[0],
+            report.force_per_depth_n_m[1] + enclosed[1] + report.absorbed_per_depth_n_m[1],
         ];
         let tip = rod.tip_position_m();
         let sample = Sample {
@@ -777,11 +804,12 @@ pub fn variants(quick: bool) -> Vec<Variant> {
     }
 }
 
-/// The quick suite's FSI3 bounds, in the order of [`QUANTITIES`]: a stability and
-/// regression check around what the model gives now (30 cells, 4.5 s: u_y amplitude -16 %,
-/// frequency +3 %, u_x mean -24 %, drag mean +1 %, lift amplitude -14 % against the
-/// reference), not the benchmark's 10 % (which the full suite's `turek-hron-fsi3` applies).
-pub const FSI3_SMOKE_TOLERANCE: [f64; 5] = [0.25, 0.10, 0.40, 0.10, 0.25];
+/// The quick suite's FSI3 bounds, in the order of [`QUANTITIES`]: the benchmark's 10 % where
+/// the model meets it, and a regression bound on the lift amplitude around what it gives now
+/// (30 cells, 4.5 s: u_y amplitude -6.2 %, frequency -0.3 %, u_x mean -7.3 %, drag mean
+/// +1.7 %, lift amplitude -12.5 % against the reference; the full suite's `turek-hron-fsi3`
+/// applies 10 % to all five).
+pub const FSI3_SMOKE_TOLERANCE: [f64; 5] = [0.10, 0.10, 0.10, 0.10, 0.15];
 
 /// The Turek-Hron FSI cases.
 pub fn cases(options: SuiteOptions) -> Vec<Case> {

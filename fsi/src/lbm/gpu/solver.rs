@@ -714,6 +714,23 @@ impl GpuLbm {
         forces: &[((usize, usize), [f64; 2])],
     ) -> Result<(), GpuError> {
         self.flush()?;
+        if let Some(d) = self.host.domain()
+            && let Some(&((x, y), _)) = forces.iter().find(|((x, y), _)| {
+                *x < self.host.nx()
+                    && *y < self.host.ny()
+                    && !d.is_solid(*x, *y)
+                    && d.is_boundary_cell(*x, *y)
+            })
+        {
+            // the boundary kernel collides under the uniform force only (lbm_boundary.wgsl)
+            return Err(LbmError::InvalidParameter {
+                name: "local force cell",
+                value: (y * self.host.nx() + x) as f64,
+                expected: "a cell the GPU's boundary kernel does not recompute (not next to \
+                           the inlet, the outlet or an obstacle: forcing those is CPU-only)",
+            }
+            .into());
+        }
         self.host.set_local_forces(forces)?;
         let list: Vec<[f32; 4]> = self
             .host
