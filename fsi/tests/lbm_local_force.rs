@@ -19,6 +19,22 @@ fn momentum(l: &Lbm<f64>) -> [f64; 2] {
     j
 }
 
+/// A 40 x 20 channel with a Bouzidi cylinder of radius 4 about (20, 10), closed walls, no
+/// inlet: cell (24, 9) is next to the cylinder (a boundary-pass cell), (20, 10) inside it.
+fn cylinder_channel() -> Channel {
+    Channel {
+        walls: Boundaries::ChannelWalls,
+        inlet: None,
+        outlet: Outlet::Pressure,
+        obstacles: vec![Shape::Circle {
+            center: [20.0, 10.0],
+            radius: 4.0,
+        }],
+        sponge: None,
+        wall_rule: WallRule::Bouzidi,
+    }
+}
+
 #[test]
 fn a_local_force_everywhere_is_the_uniform_force_bit_for_bit() {
     let (nx, ny) = (24, 16);
@@ -104,17 +120,7 @@ fn the_lattice_gains_exactly_the_local_force_per_step() {
 
 #[test]
 fn bad_local_forces_are_refused_by_cause_and_change_nothing() {
-    let channel = Channel {
-        walls: Boundaries::ChannelWalls,
-        inlet: None,
-        outlet: Outlet::Pressure,
-        obstacles: vec![Shape::Circle {
-            center: [20.0, 10.0],
-            radius: 4.0,
-        }],
-        sponge: None,
-        wall_rule: WallRule::Bouzidi,
-    };
+    let channel = cylinder_channel();
     let mut l = Lbm::<f64>::channel(40, 20, Operator::Bgk { tau: 0.8 }, channel, [0.0; 2]).unwrap();
     l.set_local_forces(&[((5, 5), [1e-5, 0.0])]).unwrap();
     let refuse = |l: &mut Lbm<f64>, cell: (usize, usize), f: [f64; 2], what: &str| match l
@@ -139,17 +145,7 @@ fn bad_local_forces_are_refused_by_cause_and_change_nothing() {
 /// the same pre-step populations in both), and its mass is the same.
 #[test]
 fn a_boundary_cell_gains_exactly_its_local_force() {
-    let channel = Channel {
-        walls: Boundaries::ChannelWalls,
-        inlet: None,
-        outlet: Outlet::Pressure,
-        obstacles: vec![Shape::Circle {
-            center: [20.0, 10.0],
-            radius: 4.0,
-        }],
-        sponge: None,
-        wall_rule: WallRule::Bouzidi,
-    };
+    let channel = cylinder_channel();
     let op = Operator::Trt {
         tau: 0.6,
         magic: 0.25,
