@@ -50,7 +50,15 @@
 //!
 //! **Left open.** FSI3's lift amplitude is 12.6 % short. The contour markers' couples
 //! (tangential face stresses at +-h/2) are not passed to the bar: passing them gave u_y
-//! 31.83e-3 and lift 126.5 (further from the reference), not understood yet. The enclosed
+//! 31.83e-3 and lift 126.5 (further from the reference), not understood yet. Filling the
+//! section with marker lines about two cells apart (a serpentine of 4 lines at 30 cells) gave
+//! all five within 10 % (u_y 32.29e-3, 5.266 Hz, u_x -2.508e-3, drag 465.2, lift 137.8, -8.0 %;
+//! FSI2 81.18e-3, 1.910 Hz, -14.51e-3, 218.5, 247.9) but was not adopted: in a heaving bar 8
+//! cells thick in a periodic box, the fluid inside a filled section followed the bar worse
+//! than inside the contour (the first harmonic of its mean velocity 8.4 % off the bar's,
+//! against 4.8 %), so the better lift is not explained by the enclosed fluid, which was the
+//! reason to fill. 3 lines (3 cells apart) diverged after 1.2 s, 5 (1.5 cells apart) at
+//! release. The enclosed
 //! fluid's inertia is checked against the lattice: the measured momentum of the fluid inside
 //! the contour changes at 1.05 times the rigid estimate `rho_f h a` (correlation 0.994), and
 //! FSI3 is insensitive to the rod's implicitness (0.7, 0.8, 1: u_y within 0.1 mm) and to the
