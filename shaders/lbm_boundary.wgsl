@@ -2,7 +2,8 @@
 // next to an inlet, outlet or obstacle is recomputed from the source lattice with its nine
 // precomputed rules (moving-wall inlet, anti-bounce-back or convective outlet, Bouzidi / central
 // linear interpolated bounce-back), collided with the same operator and written over the bulk
-// result. The rules themselves are `boundary_streamed` of lbm_boundary_rules.wgsl (shared with
+// result (under the uniform force plus the cell's local force, which the local_force kernel left
+// in the first n_boundary entries of local_forces and this kernel clears). The rules themselves are `boundary_streamed` of lbm_boundary_rules.wgsl (shared with
 // the moments read-out, lbm_gather.wgsl). The momentum exchanged on every cut link (Mei et al.
 // 2002) is stored per link, minus its rest part 2 w_i c_i (summed exactly on the host), for the
 // device reduction (lbm_force_reduce.wgsl).
@@ -17,8 +18,10 @@ fn boundary(@builtin(global_invocation_id) gid: vec3<u32>,
     let here = boundary_cells[k];
     let x = here % P.nx;
     let y = here / P.nx;
-    FX = P.fx;
-    FY = P.fy;
+    let local = local_forces[k];
+    local_forces[k] = vec4<f32>(0.0);
+    FX = P.fx + local.x;
+    FY = P.fy + local.y;
     var f = boundary_streamed(k, here, x, y);
     for (var i = 0u; i < 9u; i++) {
         let r = rules[k * 9u + i];

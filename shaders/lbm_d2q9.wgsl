@@ -89,8 +89,11 @@ struct Rule {
 // cells inside obstacles (reset to rest every step); flags[0] != 0: a non-finite population
 @group(2) @binding(7) var<storage, read> solid_cells: array<u32>;
 @group(2) @binding(8) var<storage, read_write> flags: array<atomic<u32>>;
-// local force densities (the immersed boundary's): (cell bits, f_x, f_y, unused)
-@group(2) @binding(9) var<storage, read> local_forces: array<vec4<f32>>;
+// local force densities (the immersed boundary's). The first n_boundary entries are the boundary
+// cells' (f_x, f_y, 0, 0), written by the local_force kernel and cleared by the boundary kernel
+// after use; the list follows them: (cell bits, f_x, f_y, boundary index bits or NOT_BOUNDARY)
+@group(2) @binding(9) var<storage, read_write> local_forces: array<vec4<f32>>;
+const NOT_BOUNDARY: u32 = 0xffffffffu;
 
 // Where the bulk pulls population i of a cell in row y from: (plane, row, dx), as
 // `Boundaries::source` (half-way bounce-back at no-slip walls, mirrored at free-slip walls).

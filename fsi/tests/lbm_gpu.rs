@@ -953,12 +953,14 @@ fn cpu_macroscopic_at_is_the_full_read_out_bit_for_bit() {
     }
 }
 
-/// The GPU's boundary kernel collides under the uniform force only, so a local force at a cell
-/// next to an obstacle is refused by name (the CPU path takes it: `lbm_local_force.rs`), and
-/// the solver says so to the immersed boundary, which keeps its markers clear of those cells.
+/// Local forces at cells next to an obstacle (the boundary kernel collides them under their
+/// total force, as the CPU's boundary pass does: a beam clamped to a cylinder stays closed)
+/// and in the bulk: the GPU agrees with the CPU to f32 rounding, the forced boundary cells do
+/// move the flow (against an unforced twin), and clearing the list clears their slots.
 #[test]
-fn gpu_refuses_a_local_force_at_a_boundary_cell_by_name() {
+fn local_forces_at_boundary_cells_agree_with_the_cpu() {
     let Some(ctx) = device() else { return };
+    let (nx, ny) = (40, 20);
     let channel = Channel {
         walls: Boundaries::ChannelWalls,
         inlet: None,
@@ -970,31 +972,66 @@ fn gpu_refuses_a_local_force_at_a_boundary_cell_by_name() {
         sponge: None,
         wall_rule: WallRule::Bouzidi,
     };
-    let op = Operator::Bgk { tau: 0.8 };
+    let op = Operator::Trt {
+        tau: 0.6,
+        magic: 0.25,
+    };
+    let mut cpu = Lbm::<f32>::channel(nx, ny, op, channel.clone(), [0.0; 2]).expect("cpu");
+    let mut cpu64 = Lbm::<f64>::channel(nx, ny, op, channel.clone(), [0.0; 2]).expect("cpu64");
     let mut gpu = GpuLbm::channel(
         &ctx,
-        40,
-        20,
+        nx,
+        ny,
         op,
         channel.clone(),
         [0.0; 2],
         DeviceStorage::F32,
     )
     .expect("gpu");
-    let mut cpu = Lbm::<f64>::channel(40, 20, op, channel, [0.0; 2]).expect("cpu");
-    assert!(!LatticeSolver::forces_boundary_cells(&gpu));
-    assert!(LatticeSolver::forces_boundary_cells(&cpu));
-    let at_cylinder = [((24, 9), [1e-5, 0.0])];
-    cpu.set_local_forces(&at_cylinder)
-        .expect("the cpu forces boundary cells");
-    match gpu.set_local_forces(&at_cylinder) {
-        Err(GpuError::Lbm(LbmError::InvalidParameter { name, expected, .. })) => {
-            assert_eq!(name, "local force cell");
-            assert!(expected.contains("CPU-only"), "{expected}");
-        }
-        other => panic!("expected a refusal, got {other:?}"),
+    let mut twin =
+        GpuLbm::channel(&ctx, nx, ny, op, channel, [0.0; 2], DeviceStorage::F32).expect("twin");
+    let d = cpu64.domain().expect("channel");
+    // around the cylinder (radius 4 about (20, 10)) and two bulk cells
+    let forces: Vec<((usize, usize), [f64; 2])> =
+        [(24, 9), (24, 10), (15, 10), (20, 14), (8, 8), (30, 12)]
+            .iter()
+            .enumerate()
+            .map(|(k, &c)| (c, [2e-5 * (k as f64 - 2.5), 1e-5 * (k as f64 - 1.0)]))
+            .collect();
+    let at_boundary = forces
+        .iter()
+        .filter(|((x, y), _)| d.is_boundary_cell(*x, *y))
+        .count();
+    assert_eq!(
+        at_boundary, 4,
+        "the test forces four cells next to the cylinder"
+    );
+    for lattice in [&mut cpu as &mut dyn LatticeSolver, &mut cpu64, &mut gpu] {
+        lattice.set_local_forces(&forces).expect("forces");
     }
-    // a cell clear of the cylinder is still taken
-    gpu.set_local_forces(&[((5, 5), [1e-5, 0.0])])
-        .expect("an interior cell");
+    cpu.run(200);
+    cpu64.run(200);
+    gpu.run(200).expect("run");
+    twin.run(200).expect("run");
+    assert_within_rounding("boundary local forces", differences(&cpu, &cpu64, &mut gpu));
+    let (a, b) = (
+        gpu.macroscopic().expect("fields"),
+        twin.macroscopic().expect("fields"),
+    );
+    let moved = a.uy[10 * nx + 24] - b.uy[10 * nx + 24];
+    assert!(
+        moved.abs() > 1e-6,
+        "the forced boundary cell moved by {moved:e}"
+    );
+    // cleared: both go on unforced and stay together
+    for lattice in [&mut cpu as &mut dyn LatticeSolver, &mut cpu64, &mut gpu] {
+        lattice.set_local_forces(&[]).expect("clear");
+    }
+    cpu.run(50);
+    cpu64.run(50);
+    gpu.run(50).expect("run");
+    assert_within_rounding(
+        "boundary local forces cleared",
+        differences(&cpu, &cpu64, &mut gpu),
+    );
 }

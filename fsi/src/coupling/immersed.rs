@@ -6,9 +6,9 @@
 //! (Newton's third law, exact: the fluid's total force is minus the markers').
 //!
 //! Lattice units. A marker's kernel may reach the cells next to the inlet, the outlet or a
-//! Bouzidi obstacle where the lattice forces them ([`LatticeSolver::forces_boundary_cells`]:
-//! the CPU path), and cells inside a fixed obstacle: those read the obstacle's rest and the
-//! force spread onto them goes into the obstacle ([`ImmersedStep::absorbed_by_obstacles`]).
+//! Bouzidi obstacle (the lattice's boundary pass collides them under their local force, on the
+//! CPU and the GPU alike), and cells inside a fixed obstacle: those read the obstacle's rest and
+//! the force spread onto them goes into the obstacle ([`ImmersedStep::absorbed_by_obstacles`]).
 //! So a beam clamped to a cylinder is closed up to the cylinder's surface; dropping the
 //! markers there leaves a slot through the beam's root, a base bleed that damped the
 //! Turek-Hron FSI3 flapping by 16 % (validation/src/fsi/turek_hron.rs).
@@ -165,21 +165,4 @@ pub fn step_with_body_in(
             .copied()
             .unwrap_or(forcing.initial_no_slip_error),
     })
-}
-
-/// Whether a marker's kernel may cover cell `(x, y)`: a fluid cell the lattice takes a local
-/// force at (next to an inlet, outlet or Bouzidi obstacle only where
-/// [`LatticeSolver::forces_boundary_cells`]), or a cell inside a fixed obstacle (at rest; the
-/// force spread there goes into the obstacle) where the boundary cells around it are forcible.
-#[must_use]
-pub fn forcible(lattice: &dyn LatticeSolver, x: usize, y: usize) -> bool {
-    x < lattice.nx()
-        && y < lattice.ny()
-        && lattice.domain().is_none_or(|d| {
-            if d.is_solid(x, y) || d.is_boundary_cell(x, y) {
-                lattice.forces_boundary_cells()
-            } else {
-                true
-            }
-        })
 }

@@ -11,8 +11,7 @@ pub mod rod;
 pub mod tank;
 
 pub use immersed::{
-    CouplingError, ImmersedBody, ImmersedScratch, ImmersedStep, forcible, step_with_body,
-    step_with_body_in,
+    CouplingError, ImmersedBody, ImmersedScratch, ImmersedStep, step_with_body, step_with_body_in,
 };
 pub use rod::{
     AddedMassCorrection, CouplingReport, ImmersedParams, ImmersedRod, KernelChoice, LatticeFrame,

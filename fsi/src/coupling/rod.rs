@@ -26,7 +26,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::immersed::{CouplingError, ImmersedBody, ImmersedScratch, forcible, step_with_body_in};
+use super::immersed::{CouplingError, ImmersedBody, ImmersedScratch, step_with_body_in};
 use crate::flow::{BodyView, Vec3};
 use crate::ibm::{DeltaKernel, ForcingScheme, IbmError, Markers};
 use crate::lbm::LatticeSolver;
@@ -216,8 +216,7 @@ impl RodLoads {
 pub struct CouplingReport {
     /// Lattice steps taken.
     pub lattice_steps: u64,
-    /// Markers forced (after dropping those whose kernel reaches a cell the lattice cannot
-    /// force, `coupling::immersed::forcible`).
+    /// Markers forced (those inside an obstacle are dropped).
     pub markers: usize,
     /// Largest no-slip error over the interval's steps, relative to the body's fastest
     /// point (or to the lattice velocity scale 1e-3 for a body at rest) [-].
@@ -460,7 +459,7 @@ impl ImmersedRod {
                 }
             };
             let mut markers = Markers::from_polyline_count(&points, count)?;
-            let keep = self.forcible_markers(lattice, &markers);
+            let keep = Self::markers_outside_obstacles(lattice, &markers);
             markers.retain(&keep)?;
             let velocities: Vec<[f64; 2]> = markers
                 .anchors()
@@ -562,34 +561,22 @@ impl ImmersedRod {
         })
     }
 
-    /// Markers outside obstacles whose whole kernel footprint the lattice can force
-    /// ([`forcible`]): on the CPU path a beam's root stays closed up to its cylinder; where
-    /// boundary cells take no local force (the GPU path) the root loses a few markers.
-    fn forcible_markers(&self, lattice: &dyn LatticeSolver, markers: &Markers) -> Vec<bool> {
-        let kernel: DeltaKernel = self.params.kernel.into();
-        let half = kernel.support().ceil() as i64;
+    /// Markers outside the lattice's obstacles. Their kernels may reach into an obstacle (the
+    /// part there reads its rest and gives its force to it) and the cells next to it (the
+    /// boundary pass takes their local force), so a beam stays closed up to its cylinder.
+    fn markers_outside_obstacles(lattice: &dyn LatticeSolver, markers: &Markers) -> Vec<bool> {
         markers
             .positions()
             .iter()
             .map(|p| {
-                let (cx, cy) = (p[0].floor() as i64, p[1].floor() as i64);
-                let inside_obstacle = cx >= 0
-                    && cy >= 0
+                let (cx, cy) = (p[0].floor(), p[1].floor());
+                !(cx >= 0.0
+                    && cy >= 0.0
+                    && (cx as usize) < lattice.nx()
+                    && (cy as usize) < lattice.ny()
                     && lattice
                         .domain()
-                        .is_some_and(|d| d.is_solid(cx as usize, cy as usize));
-                !inside_obstacle
-                    && (cx - half..=cx + half).all(|x| {
-                        (cy - half..=cy + half).all(|y| {
-                            // outside the lattice: the grid's own edge rules apply (periodic or
-                            // closed walls), so only cells inside are checked here
-                            x < 0
-                                || y < 0
-                                || x as usize >= lattice.nx()
-                                || y as usize >= lattice.ny()
-                                || forcible(lattice, x as usize, y as usize)
-                        })
-                    })
+                        .is_some_and(|d| d.is_solid(cx as usize, cy as usize)))
             })
             .collect()
     }

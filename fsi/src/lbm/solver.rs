@@ -43,13 +43,6 @@ pub trait LatticeSolver: Send {
     /// # Errors
     /// A cell outside the fluid interior, a non-finite force; device errors.
     fn set_local_forces(&mut self, forces: &[((usize, usize), [f64; 2])]) -> Result<(), LbmError>;
-    /// Whether [`Self::set_local_forces`] takes cells next to the inlet, the outlet or an
-    /// obstacle (the CPU path: its boundary pass collides them under their total force). The
-    /// GPU's boundary kernel does not yet, and refuses them by name; an immersed body then keeps
-    /// its markers clear of those cells (`coupling::immersed::forcible`).
-    fn forces_boundary_cells(&self) -> bool {
-        false
-    }
     /// Changes the uniform body-force density.
     ///
     /// # Errors
@@ -172,9 +165,7 @@ impl<T: Real> LatticeSolver for Lbm<T> {
     fn set_local_forces(&mut self, forces: &[((usize, usize), [f64; 2])]) -> Result<(), LbmError> {
         Self::set_local_forces(self, forces)
     }
-    fn forces_boundary_cells(&self) -> bool {
-        true
-    }
+
     fn macroscopic(&mut self) -> Result<Fields, LbmError> {
         Ok(Self::macroscopic(self))
     }

@@ -45,8 +45,8 @@
 //! base bleed: a rigid contour bar in the CFD3 flow (U = 2, Re 200) then did not shed at all at
 //! 30 cells (lift amplitude 0.9 N/m over 5-10 s, against 437.8; the 2 cm Bouzidi bar gives 481),
 //! and FSI3's flapping was 16 % short. Forcing only the boundary cells (2 more markers) gave
-//! 31.1e-3; all 217 markers 32.2e-3. The GPU's boundary kernel does not take local forces yet
-//! (`LatticeSolver::forces_boundary_cells`), so on the GPU path the root keeps the slot.
+//! 31.1e-3; all 217 markers 32.2e-3. The GPU's boundary kernel takes the same local forces
+//! (`shaders/lbm_boundary.wgsl`).
 //!
 //! **Left open.** FSI3's lift amplitude is 12.6 % short. The contour markers' couples
 //! (tangential face stresses at +-h/2) are not passed to the bar: passing them gave u_y

@@ -71,6 +71,8 @@ struct Pipelines {
     /// Always with Guo forcing (the local force).
     local_force: wgpu::ComputePipeline,
 }
+// (The boundary kernel is built with Guo forcing too: a boundary cell may carry a local force;
+// with a zero force the Guo terms add exact zeros.)
 
 impl Pipelines {
     fn build(device: &wgpu::Device, layout: &wgpu::PipelineLayout, spec: Specialization) -> Self {
@@ -92,7 +94,13 @@ impl Pipelines {
         let pipeline = |k: usize| pipeline_with(k, spec);
         Self {
             stream_collide: pipeline(0),
-            boundary: pipeline(1),
+            boundary: pipeline_with(
+                1,
+                Specialization {
+                    forced: true,
+                    ..spec
+                },
+            ),
             reduce_forces: pipeline(2),
             sponge: pipeline(3),
             reset_solid: pipeline(4),
@@ -480,9 +488,14 @@ impl GpuLbm {
         let sponge_buf = upload("sponge", bytemuck::cast_slice(&tables.sponge), ro);
         let solid_buf = upload("solid", bytemuck::cast_slice(&tables.solid_cells), ro);
         let flags = mk("flags", 16, rw);
-        let local_forces = mk("local forces", 16 * 64, ro);
+        // the boundary cells' dense slots, then the list (lbm_d2q9.wgsl)
+        let local_forces = mk(
+            "local forces",
+            16 * (tables.cells.len() as u64 + 64),
+            wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+        );
         let aux_entries: Vec<wgpu::BindGroupLayoutEntry> = [
-            true, true, true, false, false, false, true, true, false, true,
+            true, true, true, false, false, false, true, true, false, false,
         ]
         .iter()
         .enumerate()
@@ -714,31 +727,27 @@ impl GpuLbm {
         forces: &[((usize, usize), [f64; 2])],
     ) -> Result<(), GpuError> {
         self.flush()?;
-        if let Some(d) = self.host.domain()
-            && let Some(&((x, y), _)) = forces.iter().find(|((x, y), _)| {
-                *x < self.host.nx()
-                    && *y < self.host.ny()
-                    && !d.is_solid(*x, *y)
-                    && d.is_boundary_cell(*x, *y)
-            })
-        {
-            // the boundary kernel collides under the uniform force only (lbm_boundary.wgsl)
-            return Err(LbmError::InvalidParameter {
-                name: "local force cell",
-                value: (y * self.host.nx() + x) as f64,
-                expected: "a cell the GPU's boundary kernel does not recompute (not next to \
-                           the inlet, the outlet or an obstacle: forcing those is CPU-only)",
-            }
-            .into());
-        }
         self.host.set_local_forces(forces)?;
         let list: Vec<[f32; 4]> = self
             .host
             .local_forces()
             .iter()
-            .map(|&(c, f)| [f32::from_bits(c as u32), f[0] as f32, f[1] as f32, 0.0])
+            .map(|&(c, f)| {
+                // a boundary cell's force goes to its dense slot (the boundary kernel's)
+                let boundary = self
+                    .boundary_lookup
+                    .binary_search_by_key(&(c as u32), |e| e.0)
+                    .map_or(u32::MAX, |j| self.boundary_lookup[j].1);
+                [
+                    f32::from_bits(c as u32),
+                    f[0] as f32,
+                    f[1] as f32,
+                    f32::from_bits(boundary),
+                ]
+            })
             .collect();
-        let bytes = (list.len() * 16) as u64;
+        let dense = u64::from(self.base.n_boundary) * 16;
+        let bytes = dense + (list.len() * 16) as u64;
         if bytes > self.aux.buffer(AUX_LOCAL_FORCES).size() {
             let grown = self.ctx.device.create_buffer(&wgpu::BufferDescriptor {
                 label: Some("local forces"),
@@ -752,7 +761,7 @@ impl GpuLbm {
         if !list.is_empty() {
             self.ctx.queue.write_buffer(
                 self.aux.buffer(AUX_LOCAL_FORCES),
-                0,
+                dense,
                 bytemuck::cast_slice(&list),
             );
         }
