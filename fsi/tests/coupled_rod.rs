@@ -193,3 +193,29 @@ fn the_coupled_forces_agree_on_the_cpu_and_the_gpu() {
     assert!(gpu_cpu32 <= 3.0 * cpu_rounding + 1e-6 * size);
     assert!(gpu_cpu64 <= 3.0 * cpu_rounding + 1e-6 * size);
 }
+
+/// A contour's retraction must leave the faces apart; a bad one is refused by key.
+#[test]
+fn a_contour_retracted_through_itself_is_refused_by_key() {
+    let section = |retraction_cells: f64| Section::Contour {
+        thickness_m: 6.0 * DX_M,
+        retraction_cells,
+    };
+    for ok in [0.0, 0.3, 2.9] {
+        ImmersedRod::new(NODES, section(ok), ImmersedParams::default(), frame()).unwrap();
+    }
+    for bad in [3.0, -0.1, f64::NAN] {
+        match ImmersedRod::new(NODES, section(bad), ImmersedParams::default(), frame()) {
+            Err(e) => assert!(e.to_string().contains("section.retraction_cells"), "{e}"),
+            Ok(_) => panic!("retraction {bad} accepted"),
+        }
+    }
+    // the default is Breugem's 0.3 cells
+    assert_eq!(
+        Section::contour(0.02),
+        Section::Contour {
+            thickness_m: 0.02,
+            retraction_cells: 0.3
+        }
+    );
+}

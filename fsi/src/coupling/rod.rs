@@ -38,11 +38,41 @@ pub enum Section {
     /// Markers on the midline (a thin foil or plate: thickness below about two cells).
     Midline,
     /// Markers on the contour of a section of uniform `thickness_m` (lower face, tip, upper
-    /// face; the root is attached to a clamp or obstacle and left open).
+    /// face; the root is attached to a clamp or obstacle and left open), each face retracted
+    /// into the section by `retraction_cells` cells.
+    ///
+    /// The retraction (Breugem, J. Comput. Phys. 231, 2012, 4469-4498: 0.3 cells) offsets the
+    /// diffuse interface, whose effective surface lies about 0.3-0.4 cells outside the markers
+    /// (this project's oscillating cylinder: added mass +11.9 % at 30 cells per diameter without
+    /// it). On the Turek-Hron bar at 30 cells it decides whether the wake sheds: a rigid bar
+    /// in the CFD3 flow gives a lift amplitude of 341 N/m over 4-8 s retracted by 0.3 cells and
+    /// 33 unretracted, and FSI3's u_y amplitude is 34.4e-3 against 32.2e-3
+    /// (validation/src/fsi/turek_hron.rs). The tip face is not retracted.
     Contour {
         /// Thickness across the midline [m].
         thickness_m: f64,
+        /// How far each face's markers sit inside the section [cells].
+        #[serde(default = "default_retraction_cells")]
+        retraction_cells: f64,
     },
+}
+
+/// Breugem's (2012) retraction of surface markers into the body [cells].
+pub const DEFAULT_RETRACTION_CELLS: f64 = 0.3;
+
+fn default_retraction_cells() -> f64 {
+    DEFAULT_RETRACTION_CELLS
+}
+
+impl Section {
+    /// A contour of `thickness_m` with the default retraction.
+    #[must_use]
+    pub const fn contour(thickness_m: f64) -> Self {
+        Self::Contour {
+            thickness_m,
+            retraction_cells: DEFAULT_RETRACTION_CELLS,
+        }
+    }
 }
 
 /// The delta function, as a scenario names it.
@@ -273,7 +303,10 @@ impl ImmersedRod {
                     offset_m: 0.0,
                 })
                 .collect(),
-            Section::Contour { thickness_m } => {
+            Section::Contour {
+                thickness_m,
+                retraction_cells,
+            } => {
                 if !(thickness_m.is_finite() && thickness_m > 0.0) {
                     return Err(IbmError::InvalidParameter {
                         name: "section.thickness_m",
@@ -282,7 +315,16 @@ impl ImmersedRod {
                     }
                     .into());
                 }
-                let d = 0.5 * thickness_m;
+                let d = 0.5 * thickness_m - retraction_cells * frame.dx_m;
+                if !(retraction_cells.is_finite() && retraction_cells >= 0.0 && d > 0.0) {
+                    return Err(IbmError::InvalidParameter {
+                        name: "section.retraction_cells",
+                        value: retraction_cells,
+                        expected: "at least 0 and less than half the thickness in cells \
+                                   (Breugem's 0.3)",
+                    }
+                    .into());
+                }
                 (0..nodes)
                     .map(|node| ContourPoint { node, offset_m: -d })
                     .chain(

@@ -16,56 +16,72 @@
 //! incompressible TRT, the parabolic velocity inlet, the convective outlet, Bouzidi
 //! bounce-back on the cylinder). The bar is a Cosserat rod per unit depth (plane strain,
 //! `E' = E / (1 - nu^2)`, `EI = E' h^3 / 12`, shear `5/6 mu h`, clamped at its root along +x),
-//! kept in the x-y plane ([`planar`]), immersed through its contour (markers on both faces
-//! and the tip, h apart; multi-direct forcing, Peskin's 4-point kernel; the markers next to
-//! the cylinder's boundary cells are dropped). Each rod step runs 2 lattice steps with the
-//! markers carried along the nodes' velocities and gives the rod their mean force (explicit,
-//! staggered coupling). The fluid inside the contour moves with the bar, so the markers'
-//! force includes its inertia: the bar's hydrodynamic force is `F_IB + rho_f h a` per length
-//! (Uhlmann 2005), `a` over the last rod step, and the rod receives that. Drag and lift are
-//! the cylinder's momentum-exchange force plus the bar's, in N per metre of depth.
+//! kept in the x-y plane ([`planar`]), immersed through its contour (markers on both faces,
+//! retracted 0.3 cells into the bar as Breugem 2012 does, and on the tip; multi-direct forcing,
+//! Peskin's 4-point kernel), closed up to the cylinder (the root, below). Each rod step runs 2
+//! lattice steps with the markers carried along the nodes' velocities and gives the rod their
+//! mean force (explicit, staggered coupling). The fluid inside the contour moves with the bar,
+//! so the markers' force includes its inertia: the bar's hydrodynamic force is
+//! `F_IB + rho_f h a` per length (Uhlmann 2005; h the bar's thickness), `a` over the last rod
+//! step, and the rod receives that. Drag and lift are the cylinder's momentum-exchange force
+//! plus the bar's (plus what the bar's kernels put into the cylinder), in N per metre of depth.
 //!
 //! **Measured** (CPU, f32 lattice, u_mean = 0.04 lattice, implicitness 0.7; reference
-//! values of notes/fsi.md 2.3):
+//! values of notes/fsi.md 2.3; `cargo run --release -- validate --suite fsi [--quick]`, the
+//! quick suite running the 20-cell FSI2 and the 4.5 s FSI3):
 //!
-//! | case, cells/D | u_y amp | f | u_x mean | drag mean | lift amp | wall |
-//! |---|---|---|---|---|---|---|
-//! | FSI2, 20 (8 s) | 80.59e-3 (-0.0 %) | 1.910 (-4.5 %) | -14.26e-3 (-2.2 %) | 221.1 (+5.9 %) | 236.6 (+1.0 %) | ~12 s |
-//! | FSI2, 30 (12 s) | 80.51e-3 (-0.1 %) | 1.918 (-4.1 %) | -14.28e-3 (-2.1 %) | 215.9 (+3.4 %) | 237.4 (+1.4 %) | ~35 s |
-//! | FSI3, 30 (6 s) | 32.20e-3 (-6.4 %) | 5.282 (-0.3 %) | -2.486e-3 (-7.6 %) | 465.2 (+1.7 %) | 130.9 (**-12.6 %**) | ~36 s |
+//! | case, cells/D | u_y amp | f | u_x mean | drag mean | lift amp |
+//! |---|---|---|---|---|---|
+//! | FSI2, 20 (8 s) | 80.20e-3 (-0.5 %) | 1.902 (-4.9 %) | -14.30e-3 (-1.9 %) | 216.5 (+3.7 %) | 231.8 (-1.0 %) |
+//! | FSI2, 30 (12 s) | 81.37e-3 (+1.0 %) | 1.919 (-4.1 %) | -14.63e-3 (+0.3 %) | 216.4 (+3.6 %) | 240.8 (+2.8 %) |
+//! | FSI3, 30 (4.5 s) | 33.81e-3 (-1.7 %) | 5.296 (-0.1 %) | -2.736e-3 (+1.7 %) | 466.6 (+2.0 %) | 142.3 (-5.0 %) |
+//! | FSI3, 30 (6 s) | 33.81e-3 (-1.7 %) | 5.296 (-0.1 %) | -2.736e-3 (+1.7 %) | 466.6 (+2.0 %) | 142.3 (-5.0 %) |
 //!
-//! (`cargo run --release -- validate --suite fsi [--quick]`.) Before the bar's root was closed
-//! (below), FSI3 gave u_y 28.9e-3 (-16 %), 5.472 Hz, u_x -2.04e-3 (-24 %), lift 129.0.
+//! FSI3 on the way there (30 cells, 6 s):
+//!
+//! | bar in the lattice | u_y amp | f | u_x mean | lift amp |
+//! |---|---|---|---|---|
+//! | contour, markers next to the cylinder dropped, not retracted | 28.94e-3 (-16 %) | 5.472 | -2.04e-3 (-24 %) | 129.0 (-14 %) |
+//! | closed to the cylinder, not retracted | 32.20e-3 (-6.4 %) | 5.282 | -2.486e-3 (-7.6 %) | 130.9 (-12.6 %) |
+//! | closed, retracted 0.2 cells | 33.54e-3 (-2.4 %) | 5.284 | -2.69e-3 (0.0 %) | 142.4 (-4.9 %) |
+//! | closed, retracted 0.3 cells (the model) | 33.81e-3 (-1.7 %) | 5.296 | -2.736e-3 (+1.7 %) | 142.3 (-5.0 %) |
+//! | closed, retracted 0.4 cells | 35.21e-3 (+2.4 %) | 5.273 | -2.95e-3 (+9.7 %) | 142.1 (-5.1 %) |
+//!
+//! (The 0.2 and 0.4 rows counted the enclosed fluid on the retracted thickness, `h - 2 r`;
+//! at 0.3 that gave 34.39e-3, 5.278 Hz, -2.82e-3, 141.7.)
 //!
 //! **The root.** The bar's markers reach the cylinder: the lattice forces the cells next to
-//! the Bouzidi cylinder in its boundary pass, and the part of a marker's kernel inside the
-//! cylinder reads its rest and puts its force into the cylinder (it is added to drag and lift,
-//! the benchmark's body being cylinder and bar). Dropping the markers whose kernel reached
-//! the cylinder's boundary cells (5 of 216 at 30 cells) left a slot through the bar's root, a
-//! base bleed: a rigid contour bar in the CFD3 flow (U = 2, Re 200) then did not shed at all at
-//! 30 cells (lift amplitude 0.9 N/m over 5-10 s, against 437.8; the 2 cm Bouzidi bar gives 481),
-//! and FSI3's flapping was 16 % short. Forcing only the boundary cells (2 more markers) gave
-//! 31.1e-3; all 217 markers 32.2e-3. The GPU's boundary kernel takes the same local forces
-//! (`shaders/lbm_boundary.wgsl`).
+//! the Bouzidi cylinder in its boundary pass (CPU and GPU), and the part of a marker's kernel
+//! inside the cylinder reads its rest and puts its force into the cylinder (it is added to drag
+//! and lift, the benchmark's body being cylinder and bar). Dropping the markers whose kernel
+//! reached the cylinder's boundary cells (5 of 216 at 30 cells) left a slot through the bar's
+//! root, a base bleed: a rigid contour bar in the CFD3 flow (U = 2, Re 200) then did not shed
+//! at all at 30 cells (lift amplitude 0.9 N/m over 5-10 s, against 437.8; the 2 cm Bouzidi bar
+//! gives 481).
 //!
-//! **Left open.** FSI3's lift amplitude is 12.6 % short. The contour markers' couples
-//! (tangential face stresses at +-h/2) are not passed to the bar: passing them gave u_y
-//! 31.83e-3 and lift 126.5 (further from the reference), not understood yet. Filling the
-//! section with marker lines about two cells apart (a serpentine of 4 lines at 30 cells) gave
-//! all five within 10 % (u_y 32.29e-3, 5.266 Hz, u_x -2.508e-3, drag 465.2, lift 137.8, -8.0 %;
-//! FSI2 81.18e-3, 1.910 Hz, -14.51e-3, 218.5, 247.9) but was not adopted: in a heaving bar 8
-//! cells thick in a periodic box, the fluid inside a filled section followed the bar worse
-//! than inside the contour (the first harmonic of its mean velocity 8.4 % off the bar's,
-//! against 4.8 %), so the better lift is not explained by the enclosed fluid, which was the
-//! reason to fill. 3 lines (3 cells apart) diverged after 1.2 s, 5 (1.5 cells apart) at
-//! release. The enclosed
-//! fluid's inertia is checked against the lattice: the measured momentum of the fluid inside
-//! the contour changes at 1.05 times the rigid estimate `rho_f h a` (correlation 0.994), and
-//! FSI3 is insensitive to the rod's implicitness (0.7, 0.8, 1: u_y within 0.1 mm) and to the
-//! Mach number (u_mean 0.04 and 0.05: the same 28.9e-3 before the root fix).
+//! **The retraction.** The diffuse interface's effective surface lies about 0.3-0.4 cells
+//! outside the markers (the oscillating cylinder's added mass is +11.9 % at 30 cells for that
+//! reason), so an unretracted bar of 6 cells is hydrodynamically about 7 thick, and its wake
+//! hardly sheds: closed but unretracted, the rigid bar's CFD3 lift amplitude over 4-8 s was
+//! 33 N/m; retracted by 0.3 cells, 341 (still growing; the Bouzidi bar's 481). The 3-point
+//! kernel sheds too (273) but FSI3 diverges with it at release. The tip face is not retracted.
+//!
+//! **Checked, and not the cause.** The enclosed fluid's inertia against the lattice: the
+//! measured momentum of the fluid inside the contour changes at 1.05 times the rigid estimate
+//! `rho_f h a` (correlation 0.994). The rod's implicitness (0.7, 0.8, 1: u_y within 0.1 mm)
+//! and the Mach number (u_mean 0.04 and 0.05: the same 28.9e-3), both before the root fix.
+//! 10 forcing iterations on the rigid bar (41 N/m, against 33 with 3). Filling the section
+//! with marker lines (4 lines at 30 cells: lift -8.0 % before the retraction) was not adopted:
+//! in a heaving bar 8 cells thick the fluid inside a filled section followed the bar worse
+//! than inside the contour (the first harmonic of its mean velocity 8.4 % off, against 4.8 %).
+//!
+//! **Left open.** The markers' couples (tangential face stresses at +-h/2) are not passed to
+//! the bar: on the closed, unretracted contour, passing them gave u_y 31.83e-3 and lift 126.5,
+//! not understood yet. FSI3 converges in time but has no grid study: 36 and 40 cells diverge
+//! (below).
 //!
 //! FSI2's mean u_y (1.28e-3 against 1.23e-3) and FSI3's (1.48e-3 against 1.48e-3) agreed before
-//! the root fix too.
+//! these changes.
 //!
 //! **What it took** (each measured on these cases):
 //! - The inflow starts at full speed, not with T&H's 2 s ramp: with the ramp and the
@@ -333,7 +349,8 @@ impl Setup {
     pub fn enclosed_fluid_kg_m(&self) -> f64 {
         match self.section {
             Section::Midline => 0.0,
-            Section::Contour { thickness_m } => FLUID_DENSITY_KG_M3 * thickness_m,
+            // the physical section: the retracted markers' diffuse surface lies about on it
+            Section::Contour { thickness_m, .. } => FLUID_DENSITY_KG_M3 * thickness_m,
         }
     }
 
@@ -436,7 +453,12 @@ impl Setup {
     pub fn describe(&self) -> String {
         let section = match self.section {
             Section::Midline => "midline markers".to_owned(),
-            Section::Contour { thickness_m } => format!("contour markers (h = {thickness_m} m)"),
+            Section::Contour {
+                thickness_m,
+                retraction_cells,
+            } => format!(
+                "contour markers (h = {thickness_m} m, retracted by {retraction_cells} cells)"
+            ),
         };
         let scheme = match self.forcing.scheme {
             SchemeChoice::MultiDirect => "multi-direct",
@@ -709,8 +731,6 @@ pub struct Variant {
     pub setup: Setup,
     /// Periods of u_y(A) measured at the end.
     pub periods: usize,
-    /// Relative tolerance of each of [`QUANTITIES`].
-    pub tolerance: [f64; 5],
 }
 
 /// The quantities and their units, in the order of [`quantities`].
@@ -749,9 +769,7 @@ pub fn fsi2(cells: usize, elements: usize, duration_s: f64) -> Setup {
         elements,
         lattice_steps_per_rod_step: 2,
         added_mass_kg_m: 0.0,
-        section: Section::Contour {
-            thickness_m: THICKNESS_M,
-        },
+        section: Section::contour(THICKNESS_M),
         duration_s,
         implicitness: 0.7,
         ramp_s: 0.0,
@@ -776,48 +794,28 @@ pub fn fsi3(duration_s: f64) -> Setup {
     }
 }
 
-/// The cases of the full or the quick suite.
+/// The cases of the full or the quick suite (the quick one: FSI2 at 20 cells per diameter,
+/// FSI3 over a shorter run; both against the benchmark's 10 %).
 #[must_use]
 pub fn variants(quick: bool) -> Vec<Variant> {
-    if quick {
-        vec![
-            Variant {
-                name: "turek-hron-fsi2",
-                setup: fsi2(20, 24, 8.0),
-                periods: 2,
-                tolerance: [TOLERANCE; 5],
-            },
-            Variant {
-                name: "turek-hron-fsi3-quick",
-                setup: fsi3(4.5),
-                periods: 3,
-                tolerance: FSI3_SMOKE_TOLERANCE,
-            },
-        ]
+    let (fsi2_setup, fsi3_duration_s) = if quick {
+        (fsi2(20, 24, 8.0), 4.5)
     } else {
-        vec![
-            Variant {
-                name: "turek-hron-fsi2",
-                setup: fsi2(30, 30, 12.0),
-                periods: 2,
-                tolerance: [TOLERANCE; 5],
-            },
-            Variant {
-                name: "turek-hron-fsi3",
-                setup: fsi3(6.0),
-                periods: 3,
-                tolerance: [TOLERANCE; 5],
-            },
-        ]
-    }
+        (fsi2(30, 30, 12.0), 6.0)
+    };
+    vec![
+        Variant {
+            name: "turek-hron-fsi2",
+            setup: fsi2_setup,
+            periods: 2,
+        },
+        Variant {
+            name: "turek-hron-fsi3",
+            setup: fsi3(fsi3_duration_s),
+            periods: 3,
+        },
+    ]
 }
-
-/// The quick suite's FSI3 bounds, in the order of [`QUANTITIES`]: the benchmark's 10 % where
-/// the model meets it, and a regression bound on the lift amplitude around what it gives now
-/// (30 cells, 4.5 s: u_y amplitude -6.2 %, frequency -0.3 %, u_x mean -7.3 %, drag mean
-/// +1.7 %, lift amplitude -12.5 % against the reference; the full suite's `turek-hron-fsi3`
-/// applies 10 % to all five).
-pub const FSI3_SMOKE_TOLERANCE: [f64; 5] = [0.10, 0.10, 0.10, 0.10, 0.15];
 
 /// The Turek-Hron FSI cases.
 pub fn cases(options: SuiteOptions) -> Vec<Case> {
@@ -834,14 +832,8 @@ pub fn cases(options: SuiteOptions) -> Vec<Case> {
             simulate(&backend.single, &v.setup).and_then(|h| h.measure(v.periods).map(|m| (h, m)));
         match result {
             Ok((h, m)) => {
-                let bounds = if v.tolerance == [TOLERANCE; 5] {
-                    ""
-                } else {
-                    "; smoke and regression bounds around the model's present error, not the \
-                     benchmark's 10 %"
-                };
                 let source = format!(
-                    "{}; model: {} ({} backend, {:.0} s wall, {} lattice steps){bounds}",
+                    "{}; model: {} ({} backend, {:.0} s wall, {} lattice steps)",
                     v.setup.benchmark.source(),
                     v.setup.describe(),
                     backend.name(),
@@ -853,12 +845,8 @@ pub fn cases(options: SuiteOptions) -> Vec<Case> {
                     case: v.name,
                     source: &source,
                 };
-                for (((q, unit), (r, x)), tol) in QUANTITIES
-                    .iter()
-                    .zip(quantities(&reference, &m))
-                    .zip(v.tolerance)
-                {
-                    out.push(b.relative(q, r, x, tol, unit));
+                for ((q, unit), (r, x)) in QUANTITIES.iter().zip(quantities(&reference, &m)) {
+                    out.push(b.relative(q, r, x, TOLERANCE, unit));
                 }
             }
             Err(e) => {
