@@ -20,7 +20,7 @@
 //! retracted 0.3 cells into the bar as Breugem 2012 does, and on the tip; multi-direct forcing,
 //! Peskin's 4-point kernel), closed up to the cylinder (the root, below). Each rod step runs 2
 //! lattice steps with the markers carried along the nodes' velocities and gives the rod their
-//! mean force (explicit, staggered coupling). The fluid inside the contour moves with the bar,
+//! mean force and couple (explicit, staggered coupling). The fluid inside the contour moves with the bar,
 //! so the markers' force includes its inertia: the bar's hydrodynamic force is
 //! `F_IB + rho_f h a` per length (Uhlmann 2005; h the bar's thickness), `a` over the last rod
 //! step, and the rod receives that. Drag and lift are the cylinder's momentum-exchange force
@@ -32,20 +32,22 @@
 //!
 //! | case, cells/D | u_y amp | f | u_x mean | drag mean | lift amp |
 //! |---|---|---|---|---|---|
-//! | FSI2, 20 (8 s) | 80.20e-3 (-0.5 %) | 1.902 (-4.9 %) | -14.30e-3 (-1.9 %) | 216.5 (+3.7 %) | 231.8 (-1.0 %) |
-//! | FSI2, 30 (12 s) | 81.37e-3 (+1.0 %) | 1.919 (-4.1 %) | -14.63e-3 (+0.3 %) | 216.4 (+3.6 %) | 240.8 (+2.8 %) |
-//! | FSI3, 30 (4.5 s) | 33.81e-3 (-1.7 %) | 5.296 (-0.1 %) | -2.736e-3 (+1.7 %) | 466.6 (+2.0 %) | 142.3 (-5.0 %) |
-//! | FSI3, 30 (6 s) | 33.81e-3 (-1.7 %) | 5.296 (-0.1 %) | -2.736e-3 (+1.7 %) | 466.6 (+2.0 %) | 142.3 (-5.0 %) |
+//! | FSI2, 20 (8 s) | 78.36e-3 (-2.8 %) | 1.900 (-5.0 %) | -13.78e-3 (-5.5 %) | 212.9 (+1.9 %) | 223.8 (-4.4 %) |
+//! | FSI2, 30 (12 s) | 80.20e-3 (-0.5 %) | 1.917 (-4.2 %) | -14.28e-3 (-2.0 %) | 213.9 (+2.4 %) | 231.1 (-1.3 %) |
+//! | FSI3, 30 (4.5 s) | 33.49e-3 (-2.6 %) | 5.297 (-0.1 %) | -2.687e-3 (-0.1 %) | 466.0 (+1.9 %) | 141.3 (-5.6 %) |
+//! | FSI3, 30 (6 s) | 33.49e-3 (-2.6 %) | 5.297 (-0.1 %) | -2.687e-3 (-0.1 %) | 466.0 (+1.9 %) | 141.3 (-5.7 %) |
 //!
-//! FSI3 on the way there (30 cells, 6 s):
+//! FSI3 on the way there (30 cells, 6 s; the rows above the last without the markers'
+//! couples on the bar):
 //!
 //! | bar in the lattice | u_y amp | f | u_x mean | lift amp |
 //! |---|---|---|---|---|
 //! | contour, markers next to the cylinder dropped, not retracted | 28.94e-3 (-16 %) | 5.472 | -2.04e-3 (-24 %) | 129.0 (-14 %) |
 //! | closed to the cylinder, not retracted | 32.20e-3 (-6.4 %) | 5.282 | -2.486e-3 (-7.6 %) | 130.9 (-12.6 %) |
 //! | closed, retracted 0.2 cells | 33.54e-3 (-2.4 %) | 5.284 | -2.69e-3 (0.0 %) | 142.4 (-4.9 %) |
-//! | closed, retracted 0.3 cells (the model) | 33.81e-3 (-1.7 %) | 5.296 | -2.736e-3 (+1.7 %) | 142.3 (-5.0 %) |
+//! | closed, retracted 0.3 cells | 33.81e-3 (-1.7 %) | 5.296 | -2.736e-3 (+1.7 %) | 142.3 (-5.0 %) |
 //! | closed, retracted 0.4 cells | 35.21e-3 (+2.4 %) | 5.273 | -2.95e-3 (+9.7 %) | 142.1 (-5.1 %) |
+//! | closed, retracted 0.3 cells, with the couples (the model) | 33.49e-3 (-2.6 %) | 5.297 | -2.687e-3 (-0.1 %) | 141.3 (-5.7 %) |
 //!
 //! (The 0.2 and 0.4 rows counted the enclosed fluid on the retracted thickness, `h - 2 r`;
 //! at 0.3 that gave 34.39e-3, 5.278 Hz, -2.82e-3, 141.7.)
@@ -75,9 +77,12 @@
 //! in a heaving bar 8 cells thick the fluid inside a filled section followed the bar worse
 //! than inside the contour (the first harmonic of its mean velocity 8.4 % off, against 4.8 %).
 //!
-//! **Left open.** The markers' couples (tangential face stresses at +-h/2) are not passed to
-//! the bar: on the closed, unretracted contour, passing them gave u_y 31.83e-3 and lift 126.5,
-//! not understood yet. FSI3 converges in time but has no grid study: 36 and 40 cells diverge
+//! **The couples.** The markers' forces act on the faces, so the bar receives their couples
+//! too (`ImmersedRod::loads`); the enclosed fluid's rotary inertia, as small as the bar's own,
+//! stays in them (correcting it explicitly, as the translation is, diverged at release). They
+//! move FSI3 by about 1 % (u_y 33.81e-3 without, 33.49e-3 with).
+//!
+//! **Left open.** FSI3 converges in time but has no grid study: 36 and 40 cells diverge
 //! (below).
 //!
 //! FSI2's mean u_y (1.28e-3 against 1.23e-3) and FSI3's (1.48e-3 against 1.48e-3) agreed before
@@ -667,7 +672,14 @@ pub fn simulate(placement: &Placement, setup: &Setup) -> Result<History, String>
             // held straight while the flow starts: unloaded, it stays at rest
             rod.loads_mut().clear();
         } else {
-            rod.loads_mut().force_n.copy_from_slice(&forces);
+            // the markers' whole wrench: their forces sit on the faces, so their tangential
+            // parts also turn the sections (the enclosed fluid's rotary inertia, as small as
+            // the bar's own, is left in it)
+            let loads = rod.loads_mut();
+            loads.force_n.copy_from_slice(&forces);
+            loads
+                .couple_n_m
+                .copy_from_slice(&immersed.loads().couple_n_m);
         }
         rod.step()
             .map_err(|e| format!("rod at t = {t:.4} s: {e}"))?;
