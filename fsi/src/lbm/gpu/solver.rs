@@ -71,8 +71,6 @@ struct Pipelines {
     /// Always with Guo forcing (the local force).
     local_force: wgpu::ComputePipeline,
 }
-// (The boundary kernel is built with Guo forcing too: a boundary cell may carry a local force;
-// with a zero force the Guo terms add exact zeros.)
 
 impl Pipelines {
     fn build(device: &wgpu::Device, layout: &wgpu::PipelineLayout, spec: Specialization) -> Self {
@@ -94,6 +92,8 @@ impl Pipelines {
         let pipeline = |k: usize| pipeline_with(k, spec);
         Self {
             stream_collide: pipeline(0),
+            // with Guo forcing too: a boundary cell may carry a local force (with a zero force
+            // the Guo terms add exact zeros)
             boundary: pipeline_with(
                 1,
                 Specialization {
@@ -489,11 +489,7 @@ impl GpuLbm {
         let solid_buf = upload("solid", bytemuck::cast_slice(&tables.solid_cells), ro);
         let flags = mk("flags", 16, rw);
         // the boundary cells' dense slots, then the list (lbm_d2q9.wgsl)
-        let local_forces = mk(
-            "local forces",
-            16 * (tables.cells.len() as u64 + 64),
-            wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
-        );
+        let local_forces = mk("local forces", 16 * (tables.cells.len() as u64 + 64), ro);
         let aux_entries: Vec<wgpu::BindGroupLayoutEntry> = [
             true, true, true, false, false, false, true, true, false, false,
         ]
