@@ -46,8 +46,8 @@ pub enum Section {
     /// (this project's oscillating cylinder: added mass +11.9 % at 30 cells per diameter without
     /// it). On the Turek-Hron bar at 30 cells it decides whether the wake sheds: a rigid bar
     /// in the CFD3 flow gives a lift amplitude of 341 N/m over 4-8 s retracted by 0.3 cells and
-    /// 33 unretracted, and FSI3's u_y amplitude is 34.4e-3 against 32.2e-3
-    /// (validation/src/fsi/turek_hron.rs). The tip face is not retracted.
+    /// 33 unretracted, and FSI3's u_y amplitude is 33.8e-3 against 32.2e-3 (reference 34.38e-3;
+    /// validation/src/fsi/turek_hron.rs). The tip face is not retracted.
     Contour {
         /// Thickness across the midline [m].
         thickness_m: f64,
