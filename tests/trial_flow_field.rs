@@ -12,11 +12,11 @@ use flowtank_controller::build::{LoopSettings, build_tracking};
 use flowtank_controller::presets::preset;
 use flowtank_controller::reference::EnvelopeReference;
 use flowtank_controller::valves::ValveRhythm;
+use flowtank_cosim::{Observer, Tick, Trial, TrialError, TrialOutcome, WarmupParams};
 use flowtank_fsi::Water;
-use flowtank_fsi::flow::{BodyView, FlowError, FlowModel, Vec3};
-use flowtank_fsi::lbm::FlowSnapshot;
+use flowtank_fsi::flow::{BodyView, FieldFrame, FlowError, FlowModel, Loads};
 use flowtank_fsi::rom::{ReducedOrderFlow, RomParams};
-use flowtank_sim::cosim::{Observer, Tick, Trial, TrialError, TrialOutcome, WarmupParams};
+use flowtank_seam::{FieldChannel, FieldGrid};
 use flowtank_sim::plant::{FishPlant, FishPlantParams};
 use foxglove::messages::packed_element_field::NumericType;
 use foxglove::messages::{Grid, SceneUpdate};
@@ -86,20 +86,16 @@ impl FlowModel for VortexFlow {
     fn free_stream_m_s(&self) -> f64 {
         0.0
     }
-    fn compute_forces(
-        &mut self,
-        body: &BodyView<'_>,
-        forces_n: &mut [Vec3],
-    ) -> Result<(), FlowError> {
+    fn compute_loads(&mut self, body: &BodyView<'_>, loads: &mut Loads) -> Result<(), FlowError> {
         self.time_s = body.time_s;
-        forces_n.iter_mut().for_each(|f| *f = [0.0; 3]);
+        loads.clear();
         Ok(())
     }
     fn reset(&mut self) {
         self.time_s = 0.0;
         self.reads = 0;
     }
-    fn flow_field(&mut self) -> Result<Option<FlowSnapshot>, FlowError> {
+    fn flow_field(&mut self) -> Result<Option<FieldFrame>, FlowError> {
         self.reads += 1;
         if self.fail_on == Some(self.reads) {
             return Err(FlowError::Diverged {
@@ -108,16 +104,21 @@ impl FlowModel for VortexFlow {
             });
         }
         let [vorticity_1_s, ux_m_s, uy_m_s, pressure_pa] = lamb_oseen(self.time_s);
-        Ok(Some(FlowSnapshot {
+        // the channels in another order than the recording's: the recorder picks them by name
+        let channel = |name, values| FieldChannel { name, values };
+        Ok(Some(FieldFrame {
             time_s: self.time_s,
-            nx: NX,
-            ny: NY,
-            dx_m: DX_M,
-            origin_m: ORIGIN_M,
-            ux_m_s,
-            uy_m_s,
-            vorticity_1_s,
-            pressure_pa,
+            grid: FieldGrid {
+                cells: [NX, NY, 1],
+                spacing_m: DX_M,
+                origin_m: [ORIGIN_M[0], ORIGIN_M[1], 0.0],
+            },
+            channels: vec![
+                channel("ux_m_s", ux_m_s),
+                channel("uy_m_s", uy_m_s),
+                channel("vorticity_1_s", vorticity_1_s),
+                channel("pressure_pa", pressure_pa),
+            ],
         }))
     }
 }
@@ -174,7 +175,7 @@ impl Observer for Recording {
             .as_ref()
             .is_some_and(|r| r.wants_flow_field(time_s))
     }
-    fn flow_field(&mut self, time_s: f64, snapshot: &FlowSnapshot) {
+    fn flow_field(&mut self, time_s: f64, snapshot: &FieldFrame) {
         if let Some(r) = &mut self.recorder {
             let result = r.record_flow_field(time_s, snapshot);
             self.keep(result);

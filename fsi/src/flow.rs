@@ -1,23 +1,8 @@
-//! The interface between the body and a flow model.
-//!
-//! Frame: x downstream (the free stream flows along +x, from the head at the mast towards the
-//! tail), y lateral (the bending plane is x-y), z up. The body is a chain of midline nodes.
+//! The flow model interface: the body's kinematics in, loads out, in the seam's vocabulary
+//! (`flowtank-seam`: [`BodyView`], [`Loads`], [`FieldFrame`]; its frame: x downstream, y
+//! lateral, z up). The body is a chain of midline nodes.
 
-/// A vector in world components [x, y, z].
-pub type Vec3 = [f64; 3];
-
-/// What a flow model sees of the body at one instant.
-#[derive(Debug, Clone, Copy)]
-pub struct BodyView<'a> {
-    /// Time [s].
-    pub time_s: f64,
-    /// Midline node positions [m], head first.
-    pub positions_m: &'a [Vec3],
-    /// Node velocities [m/s].
-    pub velocities_m_s: &'a [Vec3],
-    /// Local body height (span in z) at each node [m].
-    pub heights_m: &'a [f64],
-}
+pub use flowtank_seam::{BodyView, FieldFrame, Loads, Vec3};
 
 /// Why a flow model could not produce loads.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -37,44 +22,51 @@ pub enum FlowError {
     Diverged { time_s: f64, cause: String },
 }
 
-/// A flow model: body midline in, force per node out.
+/// A flow model: body midline in, loads (force per node, couple per element) out.
 pub trait FlowModel {
     /// Short name for reports ("rom", "lbm").
     fn name(&self) -> &'static str;
     /// Free-stream speed U [m/s].
     fn free_stream_m_s(&self) -> f64;
-    /// Writes the hydrodynamic force on each node [N] (world components) into `forces_n`,
-    /// which has one entry per node. Called once per flow step, with time increasing.
-    fn compute_forces(
-        &mut self,
-        body: &BodyView<'_>,
-        forces_n: &mut [Vec3],
-    ) -> Result<(), FlowError>;
+    /// Writes the hydrodynamic loads (world components) into `loads`: the force on each node
+    /// [N] and the couple on each element [N m] (zero for a model that gives forces only);
+    /// `loads` has one force per node and one couple per element. Called once per flow step,
+    /// with time increasing.
+    ///
+    /// # Errors
+    /// A body view that does not fit `loads`, a diverging model, a device error.
+    fn compute_loads(&mut self, body: &BodyView<'_>, loads: &mut Loads) -> Result<(), FlowError>;
     /// Forgets the history (start of a new trial).
     fn reset(&mut self);
-    /// The resolved flow field now (velocity, vorticity, pressure in physical units), for
-    /// models that have one (the lattice-Boltzmann tank); `None` for the others.
+    /// The resolved flow field now (velocity, vorticity, pressure in physical units, as named
+    /// channels), for models that have one (the lattice-Boltzmann tank); `None` for the others.
     ///
     /// # Errors
     /// The model could not produce it (a device error).
-    fn flow_field(&mut self) -> Result<Option<crate::lbm::FlowSnapshot>, FlowError> {
+    fn flow_field(&mut self) -> Result<Option<FieldFrame>, FlowError> {
         Ok(None)
     }
 }
 
-pub(crate) fn check_body(body: &BodyView<'_>, forces_n: &[Vec3]) -> Result<(), FlowError> {
+pub(crate) fn check_body(body: &BodyView<'_>, loads: &Loads) -> Result<(), FlowError> {
     let n = body.positions_m.len();
     if n < 2 {
         return Err(FlowError::BadBody(format!(
             "{n} nodes; at least 2 are needed"
         )));
     }
-    if body.velocities_m_s.len() != n || body.heights_m.len() != n || forces_n.len() != n {
+    if body.velocities_m_s.len() != n
+        || body.heights_m.len() != n
+        || loads.force_n.len() != n
+        || loads.couple_n_m.len() != n - 1
+    {
         return Err(FlowError::BadBody(format!(
-            "{n} positions, {} velocities, {} heights, {} force slots: they must agree",
+            "{n} positions, {} velocities, {} heights, {} force slots, {} couple slots: they \
+             must agree (one couple per element)",
             body.velocities_m_s.len(),
             body.heights_m.len(),
-            forces_n.len()
+            loads.force_n.len(),
+            loads.couple_n_m.len()
         )));
     }
     Ok(())
@@ -93,13 +85,9 @@ impl FlowModel for NoFlow {
         0.0
     }
 
-    fn compute_forces(
-        &mut self,
-        body: &BodyView<'_>,
-        forces_n: &mut [Vec3],
-    ) -> Result<(), FlowError> {
-        check_body(body, forces_n)?;
-        forces_n.iter_mut().for_each(|f| *f = [0.0; 3]);
+    fn compute_loads(&mut self, body: &BodyView<'_>, loads: &mut Loads) -> Result<(), FlowError> {
+        check_body(body, loads)?;
+        loads.clear();
         Ok(())
     }
 

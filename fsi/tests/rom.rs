@@ -5,7 +5,7 @@
 #![allow(clippy::unwrap_used)] // tests may panic on what they check
 
 use flowtank_fsi::rom::{ReducedOrderFlow, ResistiveParams, RomParams};
-use flowtank_fsi::{BodyView, FlowModel, Vec3, Water};
+use flowtank_fsi::{BodyView, FlowModel, Loads, Vec3, Water};
 use std::f64::consts::{PI, TAU};
 
 const LENGTH_M: f64 = 0.23;
@@ -29,7 +29,9 @@ fn a_body_at_rest_in_still_water_feels_no_force() {
     let x = straight_nodes();
     let v = vec![[0.0; 3]; NODES];
     let h = vec![0.02; NODES];
-    let mut f = vec![[1.0; 3]; NODES];
+    let mut f = Loads::for_nodes(NODES);
+    f.force_n.fill([1.0; 3]);
+    f.couple_n_m.fill([1.0; 3]);
     for k in 0..3 {
         let body = BodyView {
             time_s: k as f64 * 1e-3,
@@ -37,9 +39,10 @@ fn a_body_at_rest_in_still_water_feels_no_force() {
             velocities_m_s: &v,
             heights_m: &h,
         };
-        rom.compute_forces(&body, &mut f).unwrap();
+        rom.compute_loads(&body, &mut f).unwrap();
     }
-    assert!(f.iter().flatten().all(|c| *c == 0.0));
+    assert!(f.force_n.iter().flatten().all(|c| *c == 0.0));
+    assert!(f.couple_n_m.iter().flatten().all(|c| *c == 0.0));
 }
 
 #[test]
@@ -51,18 +54,18 @@ fn an_aligned_plate_feels_blasius_skin_friction_only() {
     let x = straight_nodes();
     let v = vec![[0.0; 3]; NODES];
     let heights = vec![h; NODES];
-    let mut f = vec![[0.0; 3]; NODES];
+    let mut f = Loads::for_nodes(NODES);
     let body = BodyView {
         time_s: 0.0,
         positions_m: &x,
         velocities_m_s: &v,
         heights_m: &heights,
     };
-    rom.compute_forces(&body, &mut f).unwrap();
+    rom.compute_loads(&body, &mut f).unwrap();
     let re = u * LENGTH_M / water.kinematic_viscosity_m2_s;
     let cf = 1.328 / re.sqrt();
     let expected = 0.5 * water.density_kg_m3 * u * u * cf * 2.0 * h * LENGTH_M;
-    let t = total(&f);
+    let t = total(&f.force_n);
     assert!(
         (t[0] - expected).abs() < 1e-12 * expected,
         "{} vs {expected}",
@@ -85,7 +88,7 @@ fn accelerating_plate(added_mass_in_body: bool) -> (Vec3, f64, f64) {
     let mut rom = ReducedOrderFlow::new(params, water, 0.0, 1).unwrap();
     let dt = 1e-3;
     let heights = vec![h; NODES];
-    let mut f = vec![[0.0; 3]; NODES];
+    let mut f = Loads::for_nodes(NODES);
     let mut last = [0.0; 3];
     let mut speed = 0.0;
     for k in 0..200 {
@@ -102,8 +105,8 @@ fn accelerating_plate(added_mass_in_body: bool) -> (Vec3, f64, f64) {
             velocities_m_s: &v,
             heights_m: &heights,
         };
-        rom.compute_forces(&body, &mut f).unwrap();
-        last = total(&f);
+        rom.compute_loads(&body, &mut f).unwrap();
+        last = total(&f.force_n);
     }
     let rho = water.density_kg_m3;
     let added_mass_force = rho * PI * h * h / 4.0 * LENGTH_M * accel;
@@ -146,7 +149,7 @@ fn a_travelling_wave_gives_lighthills_small_amplitude_mean_thrust() {
     let mut rom = ReducedOrderFlow::new(params, water, u, 1).unwrap();
     let base = straight_nodes();
     let heights = vec![height; NODES];
-    let mut f = vec![[0.0; 3]; NODES];
+    let mut f = Loads::for_nodes(NODES);
     let dt = 1e-4;
     let periods: f64 = 4.0;
     let steps = (periods / 1.2 / dt).round() as usize;
@@ -163,9 +166,9 @@ fn a_travelling_wave_gives_lighthills_small_amplitude_mean_thrust() {
             velocities_m_s: &v,
             heights_m: &heights,
         };
-        rom.compute_forces(&body, &mut f).unwrap();
+        rom.compute_loads(&body, &mut f).unwrap();
         if n >= 2000 {
-            sum += -total(&f)[0]; // thrust points upstream, -x
+            sum += -total(&f.force_n)[0]; // thrust points upstream, -x
             count += 1;
         }
     }

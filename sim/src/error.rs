@@ -25,3 +25,9 @@ impl SimError {
         }
     }
 }
+
+impl From<flowtank_seam::LoadsError> for SimError {
+    fn from(e: flowtank_seam::LoadsError) -> Self {
+        Self::invalid(e.name, e.value, e.expected)
+    }
+}

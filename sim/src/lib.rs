@@ -1,13 +1,11 @@
 //! The soft robotic fish as a physical model: a 3D Cosserat rod body (backbone foil, chambers,
 //! cuffs, caudal fin), pneumatic actuation, the bend sensor and the rigid parts on the mast.
-//! Hydrodynamic loads arrive through [`loads`], filled each step by whichever flow model is
-//! plugged in.
+//! Hydrodynamic loads arrive as a [`flowtank_seam::Loads`] in the rod
+//! ([`rod::Rod::loads_mut`]), filled each step by whichever flow model the co-simulation loop
+//! (`flowtank-cosim`) plugs in: this crate knows nothing of flow solvers.
 
-pub mod bench;
-pub mod cosim;
 pub mod error;
 pub mod fish;
-pub mod loads;
 pub mod plant;
 pub mod pneumatics;
 pub mod rigid;

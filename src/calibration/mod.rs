@@ -14,7 +14,7 @@ pub mod nelder_mead;
 use crate::campaign::Campaign;
 use crate::scenario::LoadedScenario;
 use data::MeasuredTrial;
-use flowtank_sim::cosim::NoObserver;
+use flowtank_cosim::NoObserver;
 use serde::Serialize;
 
 /// The weight of the command residual in the cost.

@@ -13,12 +13,12 @@ use crate::scenario::{
 use flowtank_controller::block::EnvelopeController;
 use flowtank_controller::build::build_tracking;
 use flowtank_controller::valves::ValveRhythm;
+use flowtank_cosim::{Observer, PlantSchedule, Trial, TrialError};
 use flowtank_fsi::coupling::LbmTank;
 use flowtank_fsi::flow::{FlowModel, NoFlow};
 use flowtank_fsi::lbm::{BackendChoice, Placement};
 use flowtank_fsi::rom::{ReducedOrderFlow, RomParams};
 use flowtank_sim::SimError;
-use flowtank_sim::cosim::{Observer, PlantSchedule, Trial, TrialError};
 use flowtank_sim::plant::{FishPlant, FishPlantParams};
 use serde::Serialize;
 

@@ -5,7 +5,7 @@ use super::TrialSpec;
 use crate::analysis::descriptive::{Summary, summarize};
 use crate::analysis::rmse::rmse_over_window;
 use crate::analysis::wilcoxon::{WilcoxonResult, wilcoxon_signed_rank};
-use flowtank_sim::cosim::{ClosedLoopRecord, TrialError, TrialOutcome};
+use flowtank_cosim::{ClosedLoopRecord, TrialError, TrialOutcome};
 use serde::Serialize;
 
 /// Rate at which closed-loop series are kept for the figures [Hz].

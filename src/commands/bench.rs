@@ -112,7 +112,7 @@ fn controller(args: &BenchArgs) -> anyhow::Result<ExitCode> {
 /// one thread; `--steps` sets the simulated milliseconds (default 10 s).
 fn body(args: &BenchArgs) -> anyhow::Result<ExitCode> {
     let sim_seconds = args.steps.map_or(10.0, |s| s.max(100) as f64 * 1e-3);
-    let r = flowtank_sim::bench::bench_body(sim_seconds)?;
+    let r = flowtank_cosim::bench::bench_body(sim_seconds)?;
     let out = serde_json::json!({
         "bench": "body",
         "metric": "realtime_factor",
@@ -164,7 +164,7 @@ fn body(args: &BenchArgs) -> anyhow::Result<ExitCode> {
 fn trial(args: &BenchArgs) -> anyhow::Result<ExitCode> {
     use flowtank::campaign::Campaign;
     use flowtank::scenario::LoadedScenario;
-    use flowtank_sim::cosim::{Observer, Stage, Tick};
+    use flowtank_cosim::{Observer, Stage, Tick};
     struct Clock {
         closed_loop_started: Option<Instant>,
     }
@@ -239,7 +239,7 @@ const LBM_QUICK_SCENARIO: &str = include_str!("../../scenarios/paper-flow-sweep-
 fn fsi(args: &BenchArgs) -> anyhow::Result<ExitCode> {
     use flowtank::campaign::Campaign;
     use flowtank::scenario::LoadedScenario;
-    use flowtank_sim::cosim::{Observer, Tick};
+    use flowtank_cosim::{Observer, Tick};
     struct Span {
         until_s: f64,
         reached_s: f64,

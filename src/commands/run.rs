@@ -9,8 +9,8 @@ use flowtank::campaign::{Campaign, TrialResult, TrialSpec};
 use flowtank::record::{RecordError, TrialRecorder};
 use flowtank::report::outputs::write_outputs;
 use flowtank::scenario::LoadedScenario;
-use flowtank_fsi::lbm::FlowSnapshot;
-use flowtank_sim::cosim::{Observer, Tick};
+use flowtank_cosim::{Observer, Tick};
+use flowtank_seam::FieldFrame;
 use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::collections::BTreeMap;
 use std::path::PathBuf;
@@ -50,9 +50,9 @@ impl Observer for RunObserver<'_> {
             .is_some_and(|r| r.wants_flow_field(time_s))
     }
 
-    fn flow_field(&mut self, time_s: f64, snapshot: &FlowSnapshot) {
+    fn flow_field(&mut self, time_s: f64, field: &FieldFrame) {
         if let Some(r) = &mut self.recorder
-            && let Err(e) = r.record_flow_field(time_s, snapshot)
+            && let Err(e) = r.record_flow_field(time_s, field)
         {
             self.record_error = Some(e);
             self.recorder = None;

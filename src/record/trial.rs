@@ -12,7 +12,7 @@
 //!
 //! The grid lies in the frame of `/body/scene` (`tank`: x downstream from the mast's head
 //! clamp, y lateral), its pose at the corner of cell (0, 0) that the flow model reports
-//! ([`FlowSnapshot::origin_m`]). Beside `<trial>.mcap` the same frames go to
+//! ([`FieldGrid::origin_m`]). Beside `<trial>.mcap` the same frames go to
 //! `<trial>_t.npy` (`<f8`, `(frames,)`, the flow model's times [s]) and one
 //! `<trial>_<field>.npy` per field (`<f4`, `(frames, ny, nx)`, x fastest), as the channel
 //! study writes them ([`super::snapshots`]). Frames stream to disk as they come (one frame in
@@ -21,17 +21,39 @@
 
 use super::mcap_file::{ChannelId, McapRecorder, Polyline, RecordError};
 use super::snapshots::{SnapshotGrid, SnapshotSeries};
-use flowtank_fsi::lbm::FlowSnapshot;
-use flowtank_sim::cosim::{Stage, Tick};
+use flowtank_cosim::{Stage, Tick};
+use flowtank_seam::{FieldFrame, FieldGrid};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 /// The fields of `/flow/grid` and of the trial's `.npy` stacks, in this order.
 pub const FLOW_FIELDS: [&str; 4] = ["vorticity_1_s", "ux_m_s", "uy_m_s", "pressure_pa"];
 
-/// The fields of a snapshot in the order of [`FLOW_FIELDS`].
-fn flow_fields(s: &FlowSnapshot) -> [&[f32]; 4] {
-    [&s.vorticity_1_s, &s.ux_m_s, &s.uy_m_s, &s.pressure_pa]
+/// The channels of a frame in the order of [`FLOW_FIELDS`], or the first one it lacks.
+fn flow_fields(frame: &FieldFrame) -> Result<[&[f32]; 4], &'static str> {
+    let get = |name| frame.channel(name).ok_or(name);
+    Ok([
+        get(FLOW_FIELDS[0])?,
+        get(FLOW_FIELDS[1])?,
+        get(FLOW_FIELDS[2])?,
+        get(FLOW_FIELDS[3])?,
+    ])
+}
+
+/// The recorded grid of a frame: one plane (a 3D frame is refused with the reason).
+fn plane_grid(grid: &FieldGrid) -> Result<SnapshotGrid, String> {
+    let [nx, ny, nz] = grid.cells;
+    if nz != 1 {
+        return Err(format!(
+            "a flow field of {nx} x {ny} x {nz} cells: the trial recording holds one plane"
+        ));
+    }
+    Ok(SnapshotGrid {
+        nx,
+        ny,
+        dx_m: grid.spacing_m,
+        origin_m: [grid.origin_m[0], grid.origin_m[1]],
+    })
 }
 
 /// Writes one trial.
@@ -161,19 +183,25 @@ impl TrialRecorder {
     }
 
     /// Records the flow field after the tick that started at `time_s`, stamped with the flow
-    /// model's time `snapshot.time_s`. The first frame fixes the grid; a later frame on
-    /// another grid is an error that writes nothing.
+    /// model's time `frame.time_s`. The first frame fixes the grid; a later frame on another
+    /// grid, a frame without one of [`FLOW_FIELDS`] or of more than one plane is an error that
+    /// writes nothing.
     pub fn record_flow_field(
         &mut self,
         time_s: f64,
-        snapshot: &FlowSnapshot,
+        frame: &FieldFrame,
     ) -> Result<(), RecordError> {
-        let grid = SnapshotGrid {
-            nx: snapshot.nx,
-            ny: snapshot.ny,
-            dx_m: snapshot.dx_m,
-            origin_m: snapshot.origin_m,
+        let content = |detail: String| RecordError::Content {
+            path: self.npy_dir.join(&self.npy_stem),
+            detail,
         };
+        let grid = plane_grid(&frame.grid).map_err(content)?;
+        let fields = flow_fields(frame).map_err(|name| {
+            content(format!(
+                "the flow field has no `{name}` channel (it has {:?})",
+                frame.channel_names().collect::<Vec<_>>()
+            ))
+        })?;
         let series = match &mut self.flow {
             Some(series) => {
                 if series.grid() != grid {
@@ -195,7 +223,7 @@ impl TrialRecorder {
                 &FLOW_FIELDS,
             )?),
         };
-        series.write(&mut self.file, snapshot.time_s, &flow_fields(snapshot))?;
+        series.write(&mut self.file, frame.time_s, &fields)?;
         // The next frame on the clock after this tick (a rate above the control rate keeps
         // every tick).
         self.next_snapshot = (time_s * self.snapshot_rate_hz + 1e-6).floor().max(0.0) as u64 + 1;
@@ -287,5 +315,56 @@ impl TrialRecorder {
         let file = self.file.finish();
         stacks?;
         file
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use flowtank_seam::FieldChannel;
+
+    fn frame(cells: [usize; 3], names: &[&'static str]) -> FieldFrame {
+        let n = cells.iter().product();
+        FieldFrame {
+            time_s: 0.0,
+            grid: FieldGrid {
+                cells,
+                spacing_m: 1e-3,
+                origin_m: [0.0; 3],
+            },
+            channels: names
+                .iter()
+                .enumerate()
+                .map(|(k, &name)| FieldChannel {
+                    name,
+                    values: vec![k as f32; n],
+                })
+                .collect(),
+        }
+    }
+
+    #[test]
+    fn the_recorded_fields_are_picked_by_name_in_the_recording_order() {
+        let f = frame(
+            [2, 2, 1],
+            &["pressure_pa", "ux_m_s", "uy_m_s", "vorticity_1_s"],
+        );
+        let fields = flow_fields(&f).unwrap();
+        // FLOW_FIELDS: vorticity, ux, uy, pressure
+        let first: Vec<f32> = fields.iter().map(|c| c[0]).collect();
+        assert_eq!(first, [3.0, 1.0, 2.0, 0.0]);
+        assert_eq!(
+            flow_fields(&frame([2, 2, 1], &["ux_m_s"])),
+            Err("vorticity_1_s")
+        );
+    }
+
+    #[test]
+    fn a_field_of_more_than_one_plane_is_refused_with_its_shape() {
+        let grid = frame([4, 3, 2], &[]).grid;
+        let e = plane_grid(&grid).unwrap_err();
+        assert!(e.contains("4 x 3 x 2"), "{e}");
+        let plane = plane_grid(&frame([4, 3, 1], &[]).grid).unwrap();
+        assert_eq!((plane.nx, plane.ny), (4, 3));
     }
 }

@@ -1,6 +1,6 @@
 //! `[protocol]`, `[seeds]` and `[outputs]`: how trials are run, repeated and recorded.
 
-use flowtank_sim::cosim::WarmupParams;
+use flowtank_cosim::WarmupParams;
 use serde::Deserialize;
 
 /// Order of the trials within a flow condition.

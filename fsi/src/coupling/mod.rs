@@ -1,4 +1,4 @@
-//! Coupling of bodies to the lattice-Boltzmann flow (issue 7).
+//! Coupling of bodies to the lattice-Boltzmann flow.
 //!
 //! - [`immersed`]: one lattice step with an immersed boundary of prescribed marker velocities
 //!   (multi-direct forcing of [`crate::ibm`], spread as the lattice's local force densities);
@@ -15,6 +15,6 @@ pub use immersed::{
 };
 pub use rod::{
     AddedMassCorrection, CouplingReport, ImmersedParams, ImmersedRod, KernelChoice, LatticeFrame,
-    RodLoads, SchemeChoice, Section, strip_added_mass_kg_m,
+    SchemeChoice, Section, strip_added_mass_kg_m,
 };
 pub use tank::{LbmTank, TankParams};

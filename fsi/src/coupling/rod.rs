@@ -27,7 +27,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::immersed::{CouplingError, ImmersedBody, ImmersedScratch, step_with_body_in};
-use crate::flow::{BodyView, Vec3};
+use crate::flow::{BodyView, Loads, Vec3};
 use crate::ibm::{DeltaKernel, ForcingScheme, IbmError, Markers};
 use crate::lbm::LatticeSolver;
 
@@ -210,37 +210,6 @@ struct ContourPoint {
     offset_m: f64,
 }
 
-/// Loads on the rod's nodes [N] and elements [N m], world components.
-#[derive(Debug, Clone, PartialEq, Default)]
-pub struct RodLoads {
-    /// Force on each node [N].
-    pub force_n: Vec<Vec3>,
-    /// Couple on each element [N m] (from thick sections; zero for a midline).
-    pub couple_n_m: Vec<Vec3>,
-}
-
-impl RodLoads {
-    fn zeros(nodes: usize) -> Self {
-        Self {
-            force_n: vec![[0.0; 3]; nodes],
-            couple_n_m: vec![[0.0; 3]; nodes.saturating_sub(1)],
-        }
-    }
-
-    fn clear(&mut self) {
-        self.force_n.iter_mut().for_each(|f| *f = [0.0; 3]);
-        self.couple_n_m.iter_mut().for_each(|c| *c = [0.0; 3]);
-    }
-
-    /// The resultant force [N].
-    #[must_use]
-    pub fn total_force_n(&self) -> Vec3 {
-        self.force_n
-            .iter()
-            .fold([0.0; 3], |a, f| [a[0] + f[0], a[1] + f[1], a[2] + f[2]])
-    }
-}
-
 /// What one coupled interval reports.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CouplingReport {
@@ -272,8 +241,8 @@ pub struct ImmersedRod {
     contour: Vec<ContourPoint>,
     marker_count: Option<usize>,
     scratch: ImmersedScratch,
-    loads: RodLoads,
-    step_loads: RodLoads,
+    loads: Loads,
+    step_loads: Loads,
 }
 
 fn sub2(a: [f64; 2], b: [f64; 2]) -> [f64; 2] {
@@ -342,8 +311,8 @@ impl ImmersedRod {
             contour,
             marker_count: None,
             scratch: ImmersedScratch::default(),
-            loads: RodLoads::zeros(nodes),
-            step_loads: RodLoads::zeros(nodes),
+            loads: Loads::for_nodes(nodes),
+            step_loads: Loads::for_nodes(nodes),
         })
     }
 
@@ -361,7 +330,7 @@ impl ImmersedRod {
 
     /// The mean loads of the last [`Self::advance`].
     #[must_use]
-    pub const fn loads(&self) -> &RodLoads {
+    pub const fn loads(&self) -> &Loads {
         &self.loads
     }
 
@@ -640,7 +609,7 @@ pub fn strip_added_mass_kg_m(density_kg_m3: f64, height_m: f64) -> f64 {
 /// staggered scheme is stable while `|m_true - m_a| < m_body + m_a`, so a generous `m_a` is
 /// the safe side (the cost is the lag of the difference, O(omega dt)). Without it, a body
 /// lighter than its added mass diverges: the fish, 36 times heavier in water than in air,
-/// within tens of milliseconds (`sim/tests/lbm_tank.rs`).
+/// within tens of milliseconds (`cosim/tests/lbm_tank.rs`).
 #[derive(Debug, Clone, Default)]
 pub struct AddedMassCorrection {
     previous: Option<(f64, Vec<Vec3>)>,

@@ -3,13 +3,14 @@
 //! ([`ImmersedRod`], `[flow.immersed]`).
 //!
 //! **Sub-cycling.** The controller ticks at 1 kHz; the body steps at its own `dt_b` (a whole
-//! fraction or multiple of the tick, `sim::cosim::PlantSchedule`); the lattice's step follows
-//! from the Mach constraint, `dt_L <= lattice_velocity dx / U_scale`. The lattice step is then
-//! tied to the body step: `n = max(2, ceil(dt_b / dt_L))` lattice steps per body step with
-//! `dt_L = dt_b / n` (the lattice velocity is lowered to match, which only lowers the Mach
-//! number); the body step is at most 1 ms ([`MAX_BODY_STEP_S`]). Each body step the flow reads the body at the
+//! fraction or multiple of the tick: the co-simulation loop's `PlantSchedule`); the lattice's
+//! step follows from the Mach constraint, `dt_L <= lattice_velocity dx / U_scale`. The lattice
+//! step is then tied to the body step: `n = max(2, ceil(dt_b / dt_L))` lattice steps per body
+//! step with `dt_L = dt_b / n` (the lattice velocity is lowered to match, which only lowers the
+//! Mach number; the lattice units are decided here, once, and handed to the channel); the body
+//! step is at most 1 ms ([`MAX_BODY_STEP_S`]). Each body step the flow reads the body at the
 //! interval's start, runs its lattice steps with the markers carried along their velocities,
-//! and hands the body the mean force over the interval, held over the same interval: the
+//! and hands the body the mean loads over the interval, held over the same interval: the
 //! impulse the body receives is the one the fluid gave up (explicit, staggered coupling; the
 //! balance is checked each lattice step, [`CouplingReport::momentum_balance_error`]).
 //!
@@ -25,7 +26,7 @@ use super::rod::{
     AddedMassCorrection, CouplingReport, ImmersedParams, ImmersedRod, LatticeFrame, Section,
     strip_added_mass_kg_m,
 };
-use crate::flow::{BodyView, FlowError, FlowModel, Vec3, check_body};
+use crate::flow::{BodyView, FieldFrame, FlowError, FlowModel, Loads, check_body};
 use crate::fluid::Water;
 use crate::ibm::IbmError;
 use crate::lbm::{ChannelFlow, ChannelFlowParams, FlowSnapshot, LatticeUnits, LbmError, Placement};
@@ -49,7 +50,7 @@ pub struct TankParams {
     pub added_mass_stabilisation: bool,
     /// The modelled added mass as a multiple of the strip value (the body must carry the
     /// same: `body.hydrodynamic_added_mass_factor`, set by the campaign). Measured on the
-    /// fish at 32.6 cm/s, 4 mm cells, 1 ms body step (`sim/tests/lbm_tank.rs`): 1 diverges
+    /// fish at 32.6 cm/s, 4 mm cells, 1 ms body step (`cosim/tests/lbm_tank.rs`): 1 diverges
     /// after 1.1 s, 2 runs 4 s, 4 diverges after 0.5 s.
     pub added_mass_factor: f64,
     /// Forcing: kernel, iterations, scheme, marker spacing.
@@ -84,20 +85,22 @@ pub fn sub_cycle(body_dt_s: f64, max_lattice_dt_s: f64) -> (u64, f64) {
 /// step ahead of the body and the next step's force comes back with the opposite sign. A body
 /// stepped once per lattice step sees that oscillation and, being much lighter than the water
 /// it moves, amplifies it (measured: the fish in still water diverges within 0.1 s at 1 lattice
-/// step per body step, and runs at 2; `sim/tests/lbm_tank.rs`). Two or more lattice steps per
+/// step per body step, and runs at 2; `cosim/tests/lbm_tank.rs`). Two or more lattice steps per
 /// body step average it out.
 pub const MIN_LATTICE_STEPS_PER_BODY_STEP: u64 = 2;
 
 /// The longest body step the coupling accepts [s]: the strip added-mass correction uses the
 /// acceleration of the previous body step, a lag of one step. At 2 ms the fish's coupled
 /// bending modes (near 80 Hz) grow and it diverges after 0.66 s in still water; at 1 ms it runs
-/// (`sim/tests/lbm_tank.rs`).
+/// (`cosim/tests/lbm_tank.rs`).
 pub const MAX_BODY_STEP_S: f64 = 1e-3;
 
 /// The lattice-Boltzmann tank as a flow model.
 pub struct LbmTank {
     placement: Placement,
     channel: ChannelFlowParams,
+    /// The lattice units, decided once from the body step ([`sub_cycle`]).
+    units: LatticeUnits,
     tank: TankParams,
     water: Water,
     flow_speed_m_s: f64,
@@ -105,7 +108,8 @@ pub struct LbmTank {
     mount_m: [f64; 2],
     flow: ChannelFlow,
     rod: Option<ImmersedRod>,
-    held_n: Vec<Vec3>,
+    /// The loads of the last coupled interval, held over the body step.
+    held: Loads,
     since_check: u64,
     report: Option<CouplingReport>,
     worst_no_slip: f64,
@@ -203,8 +207,9 @@ impl LbmTank {
                 ">= 1 (with width_m > 0)",
             ));
         }
+        let mut physical = channel.physical_channel(flow_speed_m_s, water);
         let dx = channel.width_m / cells;
-        let scale = channel.velocity_scale_m_s.max(flow_speed_m_s);
+        let scale = physical.velocity_m_s;
         if !(scale > 0.0 && channel.lattice_velocity > 0.0) {
             return Err(bad(
                 "flow.lbm.velocity_scale_m_s",
@@ -214,9 +219,9 @@ impl LbmTank {
         }
         let (lattice_steps_per_body_step, dt) =
             sub_cycle(body_dt_s, channel.lattice_velocity * dx / scale);
-        let mut channel = channel.clone();
-        // the lattice velocity that makes dt_L = dt exactly (never above the one asked for)
-        channel.lattice_velocity = scale * dt / dx;
+        // the lattice velocity that makes dt_L = dt (never above the one asked for): the one
+        // decision of the lattice units, handed down to the channel
+        physical.lattice_velocity = scale * dt / dx;
         let mount_m = tank
             .mount_m
             .unwrap_or([0.3_f64.min(0.5 * channel.length_m), 0.5 * channel.width_m]);
@@ -237,11 +242,15 @@ impl LbmTank {
                 ));
             }
         }
-        let flow = ChannelFlow::on(placement, &channel, flow_speed_m_s, water)
+        let units = physical
+            .lattice_units(channel.operator_kind())
+            .map_err(|e| lattice_error(0.0, e))?;
+        let flow = ChannelFlow::with_units(placement, channel, units, flow_speed_m_s, water)
             .map_err(|e| lattice_error(0.0, e))?;
         Ok(Self {
             placement: placement.clone(),
-            channel,
+            channel: channel.clone(),
+            units,
             tank,
             water,
             flow_speed_m_s,
@@ -249,7 +258,7 @@ impl LbmTank {
             mount_m,
             flow,
             rod: None,
-            held_n: Vec::new(),
+            held: Loads::default(),
             since_check: 0,
             report: None,
             worst_no_slip: 0.0,
@@ -312,9 +321,10 @@ impl LbmTank {
 
     /// A fresh lattice at the start state (an error is kept for the next call).
     fn rebuild(&mut self) {
-        match ChannelFlow::on(
+        match ChannelFlow::with_units(
             &self.placement,
             &self.channel,
+            self.units,
             self.flow_speed_m_s,
             self.water,
         ) {
@@ -343,15 +353,11 @@ impl FlowModel for LbmTank {
         self.flow_speed_m_s
     }
 
-    fn compute_forces(
-        &mut self,
-        body: &BodyView<'_>,
-        forces_n: &mut [Vec3],
-    ) -> Result<(), FlowError> {
+    fn compute_loads(&mut self, body: &BodyView<'_>, loads: &mut Loads) -> Result<(), FlowError> {
         if let Some(e) = self.pending.take() {
             return Err(e);
         }
-        check_body(body, forces_n)?;
+        check_body(body, loads)?;
         if self.rod.is_none() {
             let rod = ImmersedRod::new(
                 body.positions_m.len(),
@@ -375,9 +381,8 @@ impl FlowModel for LbmTank {
             self.worst_no_slip = self.worst_no_slip.max(report.no_slip_error);
             self.worst_balance = self.worst_balance.max(report.momentum_balance_error);
             self.report = Some(report);
-            self.held_n.clear();
             if let Some(rod) = self.rod.as_ref() {
-                self.held_n.extend_from_slice(&rod.loads().force_n);
+                self.held.copy_from(rod.loads());
             }
             self.since_check += steps;
             if self.since_check >= self.tank.check_every_steps {
@@ -387,14 +392,14 @@ impl FlowModel for LbmTank {
                     .map_err(|e| lattice_error(body.time_s, e))?;
             }
         }
-        if self.held_n.len() != forces_n.len() {
+        if self.held.nodes() != loads.nodes() {
             return Err(FlowError::BadBody(format!(
                 "{} nodes now, {} when the coupling was built",
-                forces_n.len(),
-                self.held_n.len()
+                loads.nodes(),
+                self.held.nodes()
             )));
         }
-        forces_n.copy_from_slice(&self.held_n);
+        loads.copy_from(&self.held);
         if self.tank.added_mass_stabilisation {
             let rho = self.water.density_kg_m3;
             let heights = body.heights_m;
@@ -402,7 +407,7 @@ impl FlowModel for LbmTank {
             self.added_mass.apply(
                 body,
                 &|i| k * strip_added_mass_kg_m(rho, heights[i]),
-                forces_n,
+                &mut loads.force_n,
             );
         }
         Ok(())
@@ -415,7 +420,7 @@ impl FlowModel for LbmTank {
             self.rebuild();
         }
         self.rod = None;
-        self.held_n.clear();
+        self.held = Loads::default();
         self.since_check = 0;
         self.report = None;
         self.worst_no_slip = 0.0;
@@ -423,12 +428,12 @@ impl FlowModel for LbmTank {
         self.added_mass = AddedMassCorrection::default();
     }
 
-    fn flow_field(&mut self) -> Result<Option<FlowSnapshot>, FlowError> {
+    fn flow_field(&mut self) -> Result<Option<FieldFrame>, FlowError> {
         let time_s = self.flow.time_s();
         let origin_m = [-self.mount_m[0], -self.mount_m[1]];
         self.flow
             .snapshot()
-            .map(|s| Some(FlowSnapshot { origin_m, ..s }))
+            .map(|s| Some(FlowSnapshot { origin_m, ..s }.into()))
             .map_err(|e| lattice_error(time_s, e))
     }
 }
@@ -436,6 +441,7 @@ impl FlowModel for LbmTank {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::flow::Vec3;
     use crate::lbm::Precision;
 
     #[test]
@@ -512,14 +518,14 @@ mod tests {
         let p: Vec<Vec3> = (0..6).map(|i| [0.1 * i as f64, 0.0, 0.0]).collect();
         let v = vec![[0.0; 3]; 6];
         let h = vec![0.02; 6];
-        let mut f = vec![[0.0; 3]; 6];
+        let mut f = Loads::for_nodes(6);
         let view = BodyView {
             time_s: 0.0,
             positions_m: &p,
             velocities_m_s: &v,
             heights_m: &h,
         };
-        match t.compute_forces(&view, &mut f) {
+        match t.compute_loads(&view, &mut f) {
             Err(FlowError::BadBody(m)) => assert!(m.contains("mount_m"), "{m}"),
             other => panic!("expected BadBody, got {other:?}"),
         }
@@ -531,22 +537,22 @@ mod tests {
         let p: Vec<Vec3> = (0..6).map(|i| [0.02 * i as f64, 0.0, 0.0]).collect();
         let v = vec![[0.0, 0.01, 0.0]; 6];
         let h = vec![0.02; 6];
-        let mut f = vec![[0.0; 3]; 6];
+        let mut f = Loads::for_nodes(6);
         let view = BodyView {
             time_s: 0.0,
             positions_m: &p,
             velocities_m_s: &v,
             heights_m: &h,
         };
-        t.compute_forces(&view, &mut f).unwrap();
+        t.compute_loads(&view, &mut f).unwrap();
         let first = f.clone();
         assert_eq!(t.channel_flow().steps(), t.lattice_steps_per_body_step());
         t.reset();
         assert_eq!(t.channel_flow().steps(), 0);
-        let mut again = vec![[0.0; 3]; 6];
-        t.compute_forces(&view, &mut again).unwrap();
+        let mut again = Loads::for_nodes(6);
+        t.compute_loads(&view, &mut again).unwrap();
         // the same start gives the same first force, bit for bit
         assert_eq!(first, again);
-        assert!(first.iter().any(|x| x[1] != 0.0));
+        assert!(first.force_n.iter().any(|x| x[1] != 0.0));
     }
 }

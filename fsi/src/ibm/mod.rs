@@ -11,7 +11,7 @@
 //! - [`transfer`]: interpolation and spreading (adjoint, conservative);
 //! - [`forcing`]: multi-direct forcing with Guo's half-force velocity.
 //!
-//! The coupling to the lattice step and to the rod comes later (issue 7).
+//! Their coupling to the lattice step and to a rod is [`crate::coupling`].
 
 pub mod error;
 pub mod forcing;

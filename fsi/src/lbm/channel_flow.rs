@@ -20,6 +20,7 @@ use super::solver::{LatticeSolver, Placement};
 use super::storage::Precision;
 use super::units::{LatticeUnits, OperatorKind, PhysicalChannel};
 use crate::fluid::Water;
+use flowtank_seam::{FieldChannel, FieldFrame, FieldGrid};
 use serde::{Deserialize, Serialize};
 
 /// `[flow.lbm]`: the channel in physical units.
@@ -88,6 +89,52 @@ impl Default for ChannelFlowParams {
             sponge_strength: 0.1,
             backend: BackendChoice::Auto,
         }
+    }
+}
+
+impl ChannelFlowParams {
+    /// The channel in physical units for a run at `flow_speed_m_s`: `lattice_velocity` is the
+    /// lattice velocity of the larger of `velocity_scale_m_s` and the flow speed.
+    #[must_use]
+    pub fn physical_channel(&self, flow_speed_m_s: f64, water: Water) -> PhysicalChannel {
+        PhysicalChannel {
+            length_m: self.length_m,
+            height_m: self.width_m,
+            cells_across: self.cells_across,
+            viscosity_m2_s: water.kinematic_viscosity_m2_s,
+            velocity_m_s: self.velocity_scale_m_s.max(flow_speed_m_s),
+            lattice_velocity: self.lattice_velocity,
+        }
+    }
+
+    /// The collision operator the units are checked for.
+    #[must_use]
+    pub fn operator_kind(&self) -> OperatorKind {
+        match self.operator {
+            OperatorChoice::Bgk => OperatorKind::Bgk,
+            OperatorChoice::Trt => OperatorKind::Trt { magic: self.magic },
+            OperatorChoice::SmagorinskyBgk => OperatorKind::SmagorinskyBgk {
+                smagorinsky_constant: self.smagorinsky_constant,
+            },
+            OperatorChoice::RegularizedBgk => OperatorKind::RegularizedBgk,
+            OperatorChoice::RegularizedSmagorinskyBgk => OperatorKind::RegularizedSmagorinskyBgk {
+                smagorinsky_constant: self.smagorinsky_constant,
+            },
+        }
+    }
+
+    /// The lattice units of a plain channel run at `flow_speed_m_s` (dx from
+    /// `cells_across`, dt from `lattice_velocity`), with their checks.
+    ///
+    /// # Errors
+    /// The Mach, tau and resolution checks of [`PhysicalChannel::lattice_units`].
+    pub fn lattice_units(
+        &self,
+        flow_speed_m_s: f64,
+        water: Water,
+    ) -> Result<LatticeUnits, LbmError> {
+        self.physical_channel(flow_speed_m_s, water)
+            .lattice_units(self.operator_kind())
     }
 }
 
@@ -193,6 +240,36 @@ pub struct FlowSnapshot {
     pub pressure_pa: Vec<f32>,
 }
 
+/// The snapshot's channel names, with their units.
+pub mod channel_names {
+    pub const UX: &str = "ux_m_s";
+    pub const UY: &str = "uy_m_s";
+    pub const VORTICITY: &str = "vorticity_1_s";
+    pub const PRESSURE: &str = "pressure_pa";
+}
+
+impl From<FlowSnapshot> for FieldFrame {
+    /// The snapshot as the seam's neutral field (one plane, named channels).
+    fn from(s: FlowSnapshot) -> Self {
+        use channel_names::{PRESSURE, UX, UY, VORTICITY};
+        let channel = |name, values| FieldChannel { name, values };
+        FieldFrame {
+            time_s: s.time_s,
+            grid: FieldGrid {
+                cells: [s.nx, s.ny, 1],
+                spacing_m: s.dx_m,
+                origin_m: [s.origin_m[0], s.origin_m[1], 0.0],
+            },
+            channels: vec![
+                channel(UX, s.ux_m_s),
+                channel(UY, s.uy_m_s),
+                channel(VORTICITY, s.vorticity_1_s),
+                channel(PRESSURE, s.pressure_pa),
+            ],
+        }
+    }
+}
+
 /// A running channel flow, on the CPU or a GPU ([`Placement`]).
 pub struct ChannelFlow {
     params: ChannelFlowParams,
@@ -211,6 +288,15 @@ impl std::fmt::Debug for ChannelFlow {
             .field("lattice", &self.lattice.describe())
             .finish_non_exhaustive()
     }
+}
+
+fn check_flow_speed(flow_speed_m_s: f64) -> Result<f64, LbmError> {
+    check(
+        "flow speed [m/s]",
+        flow_speed_m_s,
+        flow_speed_m_s >= 0.0,
+        ">= 0",
+    )
 }
 
 fn check(
@@ -260,35 +346,25 @@ impl ChannelFlow {
         flow_speed_m_s: f64,
         water: Water,
     ) -> Result<Self, LbmError> {
-        check(
-            "flow speed [m/s]",
-            flow_speed_m_s,
-            flow_speed_m_s >= 0.0,
-            ">= 0",
-        )?;
-        let scale = params.velocity_scale_m_s.max(flow_speed_m_s);
-        let kind = match params.operator {
-            OperatorChoice::Bgk => OperatorKind::Bgk,
-            OperatorChoice::Trt => OperatorKind::Trt {
-                magic: params.magic,
-            },
-            OperatorChoice::SmagorinskyBgk => OperatorKind::SmagorinskyBgk {
-                smagorinsky_constant: params.smagorinsky_constant,
-            },
-            OperatorChoice::RegularizedBgk => OperatorKind::RegularizedBgk,
-            OperatorChoice::RegularizedSmagorinskyBgk => OperatorKind::RegularizedSmagorinskyBgk {
-                smagorinsky_constant: params.smagorinsky_constant,
-            },
-        };
-        let units = PhysicalChannel {
-            length_m: params.length_m,
-            height_m: params.width_m,
-            cells_across: params.cells_across,
-            viscosity_m2_s: water.kinematic_viscosity_m2_s,
-            velocity_m_s: scale,
-            lattice_velocity: params.lattice_velocity,
-        }
-        .lattice_units(kind)?;
+        check_flow_speed(flow_speed_m_s)?;
+        let units = params.lattice_units(flow_speed_m_s, water)?;
+        Self::with_units(placement, params, units, flow_speed_m_s, water)
+    }
+
+    /// As [`Self::on`], in lattice units decided by the caller (the fish tank ties the
+    /// lattice's time step to the body's: [`crate::coupling::tank`]); `units` must come from
+    /// `params`' channel ([`ChannelFlowParams::physical_channel`]).
+    ///
+    /// # Errors
+    /// As [`Self::new`]; device errors.
+    pub fn with_units(
+        placement: &Placement,
+        params: &ChannelFlowParams,
+        units: LatticeUnits,
+        flow_speed_m_s: f64,
+        water: Water,
+    ) -> Result<Self, LbmError> {
+        check_flow_speed(flow_speed_m_s)?;
         check(
             "duration_s",
             params.duration_s,

@@ -19,7 +19,7 @@ pub mod reactive;
 pub mod resistive;
 pub mod turbulence;
 
-use crate::flow::{BodyView, FlowError, FlowModel, Vec3, check_body};
+use crate::flow::{BodyView, FlowError, FlowModel, Loads, Vec3, check_body};
 use crate::fluid::Water;
 use serde::{Deserialize, Serialize};
 
@@ -205,17 +205,15 @@ impl FlowModel for ReducedOrderFlow {
         self.free_stream_m_s
     }
 
-    fn compute_forces(
-        &mut self,
-        body: &BodyView<'_>,
-        forces_n: &mut [Vec3],
-    ) -> Result<(), FlowError> {
-        check_body(body, forces_n)?;
+    fn compute_loads(&mut self, body: &BodyView<'_>, loads: &mut Loads) -> Result<(), FlowError> {
+        check_body(body, loads)?;
         if let Some(t) = &mut self.turbulence {
             t.advance_to(body.time_s);
         }
         self.update_frames(body);
-        forces_n.iter_mut().for_each(|f| *f = [0.0; 3]);
+        // forces only: the strip theories give no couple per element
+        loads.clear();
+        let forces_n = &mut loads.force_n;
         let density = self.water.density_kg_m3;
         if self.params.reactive {
             let in_body = self.params.added_mass_in_body;

@@ -11,8 +11,9 @@
 
 use serde::{Deserialize, Serialize};
 
-/// A 3-vector (world or material components, as the name of the variable says).
-pub type Vec3 = [f64; 3];
+/// A 3-vector (world or material components, as the name of the variable says): the seam's one
+/// definition.
+pub use flowtank_seam::Vec3;
 /// A 3x3 matrix, row-major.
 pub type Mat3 = [[f64; 3]; 3];
 

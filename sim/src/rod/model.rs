@@ -10,7 +10,7 @@ use super::params::{Clamp, RodLayout, RodParams};
 use super::section::SectionProperties;
 use super::state::RodState;
 use crate::SimError;
-use crate::loads::ExternalLoads;
+use flowtank_seam::Loads;
 
 /// A force and a moment (world components) [N], [N m].
 #[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
@@ -86,7 +86,7 @@ pub struct Rod {
     /// Active internal couple per element [N m] (material), see [`Rod::set_active_moment`].
     pub(crate) active_moment: Vec<Vec3>,
     pub(crate) state: RodState,
-    pub(crate) loads: ExternalLoads,
+    pub(crate) loads: Loads,
     pub(crate) time_s: f64,
     pub(crate) clamp_reaction: Wrench,
     pub(crate) last_newton_iterations: usize,
@@ -215,7 +215,7 @@ impl Rod {
             rest_curvature: vec![ZERO3; n],
             active_moment: vec![ZERO3; n],
             state,
-            loads: ExternalLoads::zeros(n),
+            loads: Loads::zeros(n),
             time_s: 0.0,
             clamp_reaction: Wrench::default(),
             last_newton_iterations: 0,
@@ -308,13 +308,13 @@ impl Rod {
     }
 
     /// The external loads the rod applies during its next step (read-only view).
-    pub fn loads(&self) -> &ExternalLoads {
+    pub fn loads(&self) -> &Loads {
         &self.loads
     }
 
     /// The load hook: a flow model fills these world-frame nodal forces and element couples
     /// before each step.
-    pub fn loads_mut(&mut self) -> &mut ExternalLoads {
+    pub fn loads_mut(&mut self) -> &mut Loads {
         &mut self.loads
     }
 

@@ -58,7 +58,7 @@ use crate::{Case, CaseBuilder, Comparison, SuiteOptions};
 use flowtank_fsi::coupling::{LbmTank, TankParams};
 use flowtank_fsi::lbm::{ChannelFlowParams, Placement};
 use flowtank_fsi::rom::{ReducedOrderFlow, RomParams};
-use flowtank_fsi::{BodyView, FlowError, FlowModel, Vec3, Water};
+use flowtank_fsi::{BodyView, FlowError, FlowModel, Loads, Vec3, Water};
 use flowtank_sim::plant::{FishPlant, FishPlantParams};
 use num_complex::Complex64;
 use std::f64::consts::PI;
@@ -394,7 +394,7 @@ pub fn run(
     )?;
     let n = motion.arc_m.len();
     let (mut x, mut v) = (Vec::with_capacity(n), Vec::with_capacity(n));
-    let mut forces = vec![[0.0; 3]; n];
+    let mut loads = Loads::for_nodes(n);
     let period = motion.period_s();
     let start = setup.startup_periods as f64 * period;
     let end = start + setup.measured_periods as f64 * period;
@@ -412,22 +412,22 @@ pub fn run(
             heights_m: &motion.heights_m,
         };
         let clock = Instant::now();
-        lbm.compute_forces(&body, &mut forces)?;
+        lbm.compute_loads(&body, &mut loads)?;
         wall[0] += clock.elapsed().as_secs_f64();
         // the tank's force is the mean over [t, t + dt]
         let t_lbm = t + 0.5 * BODY_STEP_S;
         if t_lbm >= start && t_lbm < end {
-            s_lbm.push(t_lbm, &forces);
+            s_lbm.push(t_lbm, &loads.force_n);
             if let Some(r) = lbm.last_report() {
                 no_slip_error = no_slip_error.max(r.no_slip_error);
                 momentum_balance_error = momentum_balance_error.max(r.momentum_balance_error);
             }
         }
         let clock = Instant::now();
-        rom.compute_forces(&body, &mut forces)?;
+        rom.compute_loads(&body, &mut loads)?;
         wall[1] += clock.elapsed().as_secs_f64();
         if t >= start && t < end {
-            s_rom.push(t, &forces);
+            s_rom.push(t, &loads.force_n);
         }
     }
     let omega = motion.omega();

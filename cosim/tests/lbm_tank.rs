@@ -8,10 +8,10 @@ use flowtank_controller::build::{LoopSettings, build_tracking};
 use flowtank_controller::presets::preset;
 use flowtank_controller::reference::EnvelopeReference;
 use flowtank_controller::valves::ValveRhythm;
+use flowtank_cosim::{NoObserver, Trial, TrialError, TrialOutcome, WarmupParams};
 use flowtank_fsi::Water;
 use flowtank_fsi::coupling::{LbmTank, TankParams};
 use flowtank_fsi::lbm::{ChannelFlowParams, Placement, Precision};
-use flowtank_sim::cosim::{NoObserver, Trial, TrialError, TrialOutcome, WarmupParams};
 use flowtank_sim::plant::{FishPlant, FishPlantParams};
 use std::time::Instant;
 

@@ -6,10 +6,11 @@
 //! under the mean chamber moment since its last step. The flow model is evaluated at the start
 //! of every rod step.
 
-use super::TrialError;
-use crate::plant::FishPlant;
+use crate::trial::TrialError;
 use flowtank_controller::valves::ValvePattern;
-use flowtank_fsi::flow::{BodyView, FlowModel, Vec3};
+use flowtank_fsi::FlowModel;
+use flowtank_seam::{BodyView, Loads};
+use flowtank_sim::plant::FishPlant;
 
 /// The fixed multi-rate pattern of a trial.
 #[derive(Debug, Clone)]
@@ -18,7 +19,8 @@ pub struct PlantSchedule {
     pneumatic_steps_per_tick: usize,
     pneumatic_steps_per_body_step: usize,
     since_body_step: usize,
-    forces: Vec<Vec3>,
+    /// Scratch loads the flow model fills before each body step.
+    loads: Loads,
 }
 
 fn integer_ratio(a: f64, b: f64) -> Option<usize> {
@@ -48,7 +50,7 @@ impl PlantSchedule {
             pneumatic_steps_per_tick: per_tick,
             pneumatic_steps_per_body_step: per_body,
             since_body_step: 0,
-            forces: vec![[0.0; 3]; plant.body().rod().element_count() + 1],
+            loads: Loads::zeros(plant.body().rod().element_count()),
         })
     }
 
@@ -69,7 +71,7 @@ impl PlantSchedule {
             if self.since_body_step == self.pneumatic_steps_per_body_step {
                 self.since_body_step = 0;
                 let t_body = plant.body().rod().time_s();
-                apply_flow_loads(plant, flow, t_body, &mut self.forces)
+                apply_flow_loads(plant, flow, t_body, &mut self.loads)
                     .map_err(|e| (t_body, e.to_string()))?;
                 plant.step_body().map_err(|e| (t_body, e.to_string()))?;
             }
@@ -84,13 +86,16 @@ fn ratio_error(control_dt_s: f64, body_dt_s: f64) -> TrialError {
     ))
 }
 
-/// The flow model reads the body's midline and writes the force per node into the rod's loads
-/// (`forces` is scratch space, one entry per node).
+/// The flow model reads the body's midline and writes its loads (force per node, couple per
+/// element) into the rod's loads (`loads` is scratch space of the rod's size).
+///
+/// # Errors
+/// The flow model's error.
 pub fn apply_flow_loads(
     plant: &mut FishPlant,
     flow: &mut dyn FlowModel,
     time_s: f64,
-    forces: &mut [Vec3],
+    loads: &mut Loads,
 ) -> Result<(), flowtank_fsi::FlowError> {
     {
         let state = plant.body().rod().state();
@@ -100,13 +105,8 @@ pub fn apply_flow_loads(
             velocities_m_s: &state.velocities_m_s,
             heights_m: plant.node_heights_m(),
         };
-        flow.compute_forces(&view, forces)?;
+        flow.compute_loads(&view, loads)?;
     }
-    plant
-        .body_mut()
-        .rod_mut()
-        .loads_mut()
-        .force_n
-        .copy_from_slice(forces);
+    plant.body_mut().rod_mut().loads_mut().copy_from(loads);
     Ok(())
 }

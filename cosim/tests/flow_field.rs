@@ -8,11 +8,11 @@ use flowtank_controller::build::{LoopSettings, build_tracking};
 use flowtank_controller::presets::preset;
 use flowtank_controller::reference::EnvelopeReference;
 use flowtank_controller::valves::ValveRhythm;
+use flowtank_cosim::{Observer, Tick, Trial, TrialError, WarmupParams};
 use flowtank_fsi::Water;
-use flowtank_fsi::flow::{BodyView, FlowError, FlowModel, Vec3};
-use flowtank_fsi::lbm::FlowSnapshot;
+use flowtank_fsi::flow::{BodyView, FieldFrame, FlowError, FlowModel, Loads};
 use flowtank_fsi::rom::{ReducedOrderFlow, RomParams};
-use flowtank_sim::cosim::{Observer, Tick, Trial, TrialError, WarmupParams};
+use flowtank_seam::{FieldChannel, FieldGrid};
 use flowtank_sim::plant::{FishPlant, FishPlantParams};
 
 /// No loads (the body in air) and a uniform field whose streamwise velocity is the model's
@@ -30,20 +30,16 @@ impl FlowModel for FieldFlow {
     fn free_stream_m_s(&self) -> f64 {
         0.0
     }
-    fn compute_forces(
-        &mut self,
-        body: &BodyView<'_>,
-        forces_n: &mut [Vec3],
-    ) -> Result<(), FlowError> {
+    fn compute_loads(&mut self, body: &BodyView<'_>, loads: &mut Loads) -> Result<(), FlowError> {
         self.time_s = body.time_s;
-        forces_n.iter_mut().for_each(|f| *f = [0.0; 3]);
+        loads.clear();
         Ok(())
     }
     fn reset(&mut self) {
         self.time_s = 0.0;
         self.reads = 0;
     }
-    fn flow_field(&mut self) -> Result<Option<FlowSnapshot>, FlowError> {
+    fn flow_field(&mut self) -> Result<Option<FieldFrame>, FlowError> {
         self.reads += 1;
         if self.fail_on == Some(self.reads) {
             return Err(FlowError::Diverged {
@@ -52,16 +48,17 @@ impl FlowModel for FieldFlow {
             });
         }
         let cells = 4 * 2;
-        Ok(Some(FlowSnapshot {
+        Ok(Some(FieldFrame {
             time_s: self.time_s,
-            nx: 4,
-            ny: 2,
-            dx_m: 1e-3,
-            origin_m: [0.0, -1e-3],
-            ux_m_s: vec![self.time_s as f32; cells],
-            uy_m_s: vec![0.0; cells],
-            vorticity_1_s: vec![0.0; cells],
-            pressure_pa: vec![0.0; cells],
+            grid: FieldGrid {
+                cells: [4, 2, 1],
+                spacing_m: 1e-3,
+                origin_m: [0.0, -1e-3, 0.0],
+            },
+            channels: vec![FieldChannel {
+                name: "ux_m_s",
+                values: vec![self.time_s as f32; cells],
+            }],
         }))
     }
 }
@@ -98,7 +95,7 @@ struct Every {
     ticks: u64,
     last_tick_s: f64,
     asked: Vec<f64>,
-    fields: Vec<(f64, FlowSnapshot)>,
+    fields: Vec<(f64, FieldFrame)>,
 }
 
 impl Every {
@@ -125,9 +122,9 @@ impl Observer for Every {
         );
         (self.ticks - 1).is_multiple_of(self.period_ticks)
     }
-    fn flow_field(&mut self, time_s: f64, snapshot: &FlowSnapshot) {
+    fn flow_field(&mut self, time_s: f64, field: &FieldFrame) {
         self.asked.push(time_s);
-        self.fields.push((time_s, snapshot.clone()));
+        self.fields.push((time_s, field.clone()));
     }
 }
 
@@ -157,7 +154,7 @@ fn the_field_reaches_the_observer_only_when_it_asks() {
             "{} {time_s}",
             s.time_s
         );
-        assert_eq!(s.ux_m_s[0], s.time_s as f32);
+        assert_eq!(s.channel("ux_m_s").map(|u| u[0]), Some(s.time_s as f32));
     }
 }
 

@@ -1,15 +1,16 @@
-//! Speed benchmark of the body (`flowtank bench body`).
+//! Speed benchmark of the body (`flowtank bench body`): the plant stepped by the loop's
+//! schedule in the reduced-order flow, without a controller.
 
 use std::time::Instant;
 
 use flowtank_controller::valves::ValveRhythm;
 use serde::{Deserialize, Serialize};
 
-use crate::SimError;
-use crate::cosim::PlantSchedule;
-use crate::plant::{FishPlant, FishPlantParams};
+use crate::schedule::PlantSchedule;
 use flowtank_fsi::Water;
 use flowtank_fsi::rom::{ReducedOrderFlow, RomParams};
+use flowtank_sim::SimError;
+use flowtank_sim::plant::{FishPlant, FishPlantParams};
 
 /// Result of [`bench_body`].
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]

@@ -7,9 +7,9 @@ use flowtank_controller::build::{LoopSettings, build_tracking};
 use flowtank_controller::presets::preset;
 use flowtank_controller::reference::EnvelopeReference;
 use flowtank_controller::valves::ValveRhythm;
+use flowtank_cosim::{NoObserver, Trial, WarmupParams};
 use flowtank_fsi::Water;
 use flowtank_fsi::rom::{ReducedOrderFlow, RomParams};
-use flowtank_sim::cosim::{NoObserver, Trial, WarmupParams};
 use flowtank_sim::plant::{FishPlant, FishPlantParams};
 use std::time::Instant;
 
@@ -75,7 +75,7 @@ fn a_diverging_body_ends_the_trial_with_the_time_and_the_cause() {
     let err = t.run(&mut NoObserver).unwrap_err();
     let text = err.to_string();
     match err {
-        flowtank_sim::cosim::TrialError::Diverged {
+        flowtank_cosim::TrialError::Diverged {
             time_s,
             stage,
             cause,

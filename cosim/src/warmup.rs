@@ -8,7 +8,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::SimError;
+use flowtank_sim::SimError;
 
 /// `[protocol.warmup]`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]

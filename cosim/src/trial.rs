@@ -1,41 +1,13 @@
-//! The co-simulation loop: one scheduler steps the controller, the plant and the flow model at
-//! their own rates (Drake-style blocks with explicit ports), deterministically.
-//!
-//! Rates: the controller ticks every `dt_c` (1 ms); the bend sensor holds samples at its own
-//! rate inside the plant; the body and pneumatics step every `dt_b` with `dt_c = n dt_b`; the
-//! flow model is evaluated before every body step.
-//!
-//! Order of one controller tick at time t_k = k dt_c (written down as Drake documents its
-//! simulator's update order):
-//! 1. the controller reads the bend sensor's held sample (its output port at t_k);
-//! 2. the controller computes the regulator command and the valve pattern, held over
-//!    [t_k, t_k + dt_c) (zero-order hold, as the real DAC and digital outputs);
-//! 3. n times: the flow model reads the body's midline and writes the hydrodynamic force per
-//!    node into the rod's loads (explicit in the flow; the added mass, when the model asks for
-//!    it, is carried by the body and therefore implicit); the plant steps by dt_b;
-//! 4. observers see the tick (recording, progress, cancellation);
-//! 5. when an observer asks for it ([`Observer::wants_flow_field`], at the observer's own
-//!    rate), the flow model's resolved field after the tick ([`FlowModel::flow_field`]) is
-//!    handed to it ([`Observer::flow_field`]); models without one (the reduced-order flow)
-//!    hand nothing. The loop only passes the field on: the observer writes it.
-//!
-//! A trial: open-loop warm-up ([`warmup`]) at a fixed command until the envelope is steady,
-//! then the closed loop for `closed_loop_s` on the reference clock (trial time 0 at the switch,
-//! with a bumpless preload of the integrator). A solver that fails (NaN, no Newton convergence,
-//! a body speed beyond any physical value, a flow field that cannot be read) ends the trial
-//! with [`TrialError`] naming the time and the cause; what the observers saw until then is
-//! theirs to keep.
+//! One trial: the blocks, the open-loop warm-up, the closed loop, and what the trial returns.
+//! The step order of a tick is written at the top of the crate.
 
-pub mod schedule;
-pub mod warmup;
+use flowtank_controller::block::EnvelopeController;
+use flowtank_fsi::FlowModel;
+use flowtank_sim::plant::FishPlant;
 
-use flowtank_controller::block::{ControllerOutput, EnvelopeController, SensorSample};
-use flowtank_fsi::flow::{FlowModel, Vec3};
-use flowtank_fsi::lbm::FlowSnapshot;
-
-use crate::plant::{FishPlant, PlantOutputs};
-pub use schedule::{PlantSchedule, apply_flow_loads};
-pub use warmup::{WarmupMonitor, WarmupParams};
+use crate::observer::{Observer, Tick};
+use crate::schedule::PlantSchedule;
+use crate::warmup::{WarmupMonitor, WarmupParams};
 
 /// Node speed beyond which the body is considered to have blown up [m/s] (the tail moves at
 /// well under 1 m/s; 50 m/s is not a physical state of the fish).
@@ -71,50 +43,6 @@ impl Stage {
         }
     }
 }
-
-/// What an observer sees each controller tick.
-#[derive(Debug, Clone, Copy)]
-pub struct Tick<'a> {
-    pub stage: Stage,
-    /// Simulation time at the start of the tick [s].
-    pub time_s: f64,
-    /// Time on the reference clock (closed loop only; negative during warm-up) [s].
-    pub trial_time_s: f64,
-    /// The sample the controller read.
-    pub sensor: SensorSample,
-    /// What the controller emitted.
-    pub controller: &'a ControllerOutput,
-    /// The plant after the tick's body steps.
-    pub plant: &'a PlantOutputs,
-    /// The rod's node positions after the tick [m].
-    pub midline_m: &'a [Vec3],
-}
-
-/// Recording, progress and cancellation hooks. All methods have defaults.
-pub trait Observer {
-    /// Called once per controller tick.
-    fn tick(&mut self, _tick: &Tick<'_>) {}
-    /// Polled once per tick, after [`Observer::tick`] with the same `time_s` (the tick's start,
-    /// as [`Tick::time_s`]): true asks for the flow model's resolved field after this tick.
-    /// The default never asks. Asking costs nothing with a model that has no field; with one
-    /// it may cost a device read-back, so ask at the rate you record.
-    fn wants_flow_field(&self, _time_s: f64) -> bool {
-        false
-    }
-    /// The resolved flow field after the tick that started at `time_s`, when
-    /// [`Observer::wants_flow_field`] asked for it and the model has one
-    /// (`snapshot.time_s` is the flow model's own clock).
-    fn flow_field(&mut self, _time_s: f64, _snapshot: &FlowSnapshot) {}
-    /// Polled once per tick; true stops the trial cleanly (the outcome says it is incomplete).
-    fn cancelled(&self) -> bool {
-        false
-    }
-}
-
-/// An observer that does nothing.
-pub struct NoObserver;
-
-impl Observer for NoObserver {}
 
 /// Closed-loop signals at the controller rate: what the analysis needs.
 #[derive(Debug, Clone, Default, PartialEq)]
