@@ -15,22 +15,26 @@ pub struct Summary {
     pub max: f64,
 }
 
-/// The q-th quantile (0..1) of sorted data by linear interpolation between closest ranks
-/// (numpy.percentile's default, Hyndman-Fan type 7).
-pub fn quantile_sorted(sorted: &[f64], q: f64) -> f64 {
-    let h = (sorted.len() - 1) as f64 * q;
-    let lo = h.floor() as usize;
-    let hi = (lo + 1).min(sorted.len() - 1);
-    sorted[lo] + (h - lo as f64) * (sorted[hi] - sorted[lo])
+/// The q-th quantile (0..=1, clamped) of sorted data by linear interpolation between closest
+/// ranks (numpy.percentile's default, Hyndman-Fan type 7); `None` for empty data. The one
+/// quantile of the crate: the condition summaries and the report's figures both use it.
+pub fn quantile_sorted(sorted: &[f64], q: f64) -> Option<f64> {
+    let last = sorted.len().checked_sub(1)?;
+    let h = last as f64 * q.clamp(0.0, 1.0);
+    let lo = (h.floor() as usize).min(last);
+    let hi = (lo + 1).min(last);
+    let (a, b) = (*sorted.get(lo)?, *sorted.get(hi)?);
+    Some(a + (h - lo as f64) * (b - a))
 }
 
 /// Summary of a sample.
 pub fn summarize(values: &[f64]) -> Result<Summary, AnalysisError> {
+    let empty = || AnalysisError::Empty {
+        what: "summary",
+        detail: String::new(),
+    };
     if values.is_empty() {
-        return Err(AnalysisError::Empty {
-            what: "summary",
-            detail: String::new(),
-        });
+        return Err(empty());
     }
     if let Some(&bad) = values.iter().find(|v| !v.is_finite()) {
         return Err(AnalysisError::NotFinite {
@@ -47,12 +51,13 @@ pub fn summarize(values: &[f64]) -> Result<Summary, AnalysisError> {
     };
     let mut sorted = values.to_vec();
     sorted.sort_by(f64::total_cmp);
+    let quantile = |q| quantile_sorted(&sorted, q).ok_or_else(empty);
     Ok(Summary {
         n,
         mean,
         std,
-        iqr: quantile_sorted(&sorted, 0.75) - quantile_sorted(&sorted, 0.25),
-        median: quantile_sorted(&sorted, 0.5),
+        iqr: quantile(0.75)? - quantile(0.25)?,
+        median: quantile(0.5)?,
         min: sorted[0],
         max: sorted[n - 1],
     })
@@ -70,5 +75,10 @@ mod tests {
         assert!((s.std - 0.006938505396903365).abs() < 1e-15);
         assert!((s.iqr - 0.0085).abs() < 1e-15);
         assert!((s.mean - 0.195 / 7.0).abs() < 1e-15);
+    }
+
+    #[test]
+    fn the_quantile_of_empty_data_is_none() {
+        assert_eq!(quantile_sorted(&[], 0.5), None);
     }
 }

@@ -14,8 +14,9 @@ use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
-use super::kde::{Kde, quantile_sorted};
+use super::kde::Kde;
 use super::{FigureError, InputError, TrialSeries, TrialStatistic, describe_trial};
+use crate::analysis::descriptive::quantile_sorted;
 
 /// Width of one panel of the tracking figure \[px\].
 pub const TRACKING_PANEL_WIDTH_PX: u32 = 800;

@@ -3,6 +3,8 @@
 
 use std::f64::consts::PI;
 
+use crate::analysis::descriptive::quantile_sorted;
+
 /// Why a density estimate could not be formed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum KdeError {
@@ -15,17 +17,6 @@ pub enum KdeError {
     /// All samples are equal: the density is a point mass, no bandwidth exists.
     #[error("all samples are equal ({0}): the spread is zero")]
     ZeroSpread(f64),
-}
-
-/// The q-th quantile (0..=1) of sorted, non-empty data by linear interpolation between closest
-/// ranks (numpy.percentile's default, Hyndman-Fan type 7); `None` for empty data.
-pub(crate) fn quantile_sorted(sorted: &[f64], q: f64) -> Option<f64> {
-    let last = sorted.len().checked_sub(1)?;
-    let h = last as f64 * q.clamp(0.0, 1.0);
-    let lo = (h.floor() as usize).min(last);
-    let hi = (lo + 1).min(last);
-    let (a, b) = (*sorted.get(lo)?, *sorted.get(hi)?);
-    Some(a + (h - lo as f64) * (b - a))
 }
 
 /// Silverman's rule of thumb (Silverman 1986, eq. 3.31) for a Gaussian kernel:
@@ -200,6 +191,5 @@ mod tests {
             silverman_bandwidth(&[2.0, 2.0, 2.0]),
             Err(KdeError::ZeroSpread(2.0))
         );
-        assert_eq!(quantile_sorted(&[], 0.5), None);
     }
 }
