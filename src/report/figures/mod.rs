@@ -1,0 +1,42 @@
+//! The paper's two publication figures, drawn with plotters on its bitmap and SVG backends:
+//! Figure "dynamic_flow_tracking" ([`tracking_figure`]) and Figure "error_statistics"
+//! ([`error_statistics_figure`]), each written as `<stem>.png` and `<stem>.svg`.
+//!
+//! Step order of both: validate the input (`validate`), lay it out into a backend-independent
+//! plan (`TrackingPlan` in `tracking`, `ErrorPlan` in `error_statistics`), then draw that plan
+//! once per backend (`style::write_both`).
+//!
+//! - `trial`: the input, one trial's series and statistic; `error`: why nothing was written;
+//! - `validate`, `order`: checks of the input and the grid of flow speeds x controllers;
+//! - `style`: fonts, colours, text sizes, line styles and the PNG + SVG writer;
+//! - `axes`: value ranges, tick decimals, the category axis, the flow-speed labels;
+//! - `tracking` (with `decimate`): Figure "dynamic_flow_tracking";
+//! - `error_statistics` (with `violin`, `box_stats`): Figure "error_statistics".
+
+mod axes;
+mod box_stats;
+mod decimate;
+mod error;
+mod error_statistics;
+mod order;
+mod style;
+mod tracking;
+mod trial;
+mod validate;
+mod violin;
+
+#[cfg(test)]
+mod tests;
+
+pub use axes::format_flow_speed_cm_s;
+pub use error::{FigureError, InputError};
+pub use error_statistics::{
+    ERROR_FIGURE_HEIGHT_PX, error_statistics_figure, error_statistics_figure_size,
+};
+pub use style::controller_color;
+pub use tracking::{
+    TRACKING_HEADER_PX, TRACKING_PANEL_HEIGHT_PX, TRACKING_PANEL_WIDTH_PX, tracking_figure,
+    tracking_figure_size,
+};
+use trial::describe_trial;
+pub use trial::{TrialSeries, TrialStatistic};
