@@ -1,0 +1,54 @@
+//! The figures stage: the results as figure input (completed trials' series, every RMSE's
+//! window errors), both figures written, a figure that fails kept as a warning.
+
+use crate::campaign::TrialResult;
+use crate::report::{TrialSeries, TrialStatistic, error_statistics_figure, tracking_figure};
+use std::path::{Path, PathBuf};
+
+/// What the figures stage wrote and why a figure was not written.
+#[derive(Debug, Default)]
+pub(super) struct FigureFiles {
+    /// The PNG and SVG of each figure written, in figure order.
+    pub(super) files: Vec<PathBuf>,
+    /// One message per figure not written.
+    pub(super) errors: Vec<String>,
+}
+
+/// Writes `tracking.{png,svg}` and `error-statistics.{png,svg}` into `out_dir`.
+pub(super) fn write_figures(results: &[TrialResult], out_dir: &Path) -> FigureFiles {
+    let mut out = FigureFiles::default();
+    let series: Vec<TrialSeries> = results
+        .iter()
+        .filter(|r| r.status == "completed")
+        .map(|r| TrialSeries {
+            flow_speed_m_s: r.spec.flow_speed_cm_s / 100.0,
+            controller: r.spec.controller_name.clone(),
+            trial: r.spec.repetition,
+            time_s: r.series.time_s.clone(),
+            bending_angle_rad: r.series.bending_angle_rad.clone(),
+            envelope_rad: r.series.envelope_rad.clone(),
+            reference_rad: r.series.reference_rad.clone(),
+        })
+        .collect();
+    let stats: Vec<TrialStatistic> = results
+        .iter()
+        .filter_map(|r| {
+            Some(TrialStatistic {
+                flow_speed_m_s: r.spec.flow_speed_cm_s / 100.0,
+                controller: r.spec.controller_name.clone(),
+                trial: r.spec.repetition,
+                rmse_rad: r.rmse_rad?,
+                errors_rad: r.window_errors_rad.clone(),
+            })
+        })
+        .collect();
+    match tracking_figure(&series, &out_dir.join("tracking")) {
+        Ok(files) => out.files.extend(files),
+        Err(e) => out.errors.push(e.to_string()),
+    }
+    match error_statistics_figure(&stats, &out_dir.join("error-statistics")) {
+        Ok(files) => out.files.extend(files),
+        Err(e) => out.errors.push(e.to_string()),
+    }
+    out
+}

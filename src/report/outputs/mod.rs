@@ -1,0 +1,107 @@
+//! The written report of a campaign. Step order of [`write_outputs`]: trials.csv, the figures
+//! (when the scenario asks for them), report.md (with the results table also printed on the
+//! terminal) and summary.json; each stage is one file here.
+
+mod figures;
+mod report_md;
+mod summary_json;
+mod table;
+mod trials_csv;
+
+use crate::campaign::results::{Comparison, ConditionSummary, comparisons, condition_summaries};
+use crate::campaign::{Campaign, TrialResult};
+use std::path::{Path, PathBuf};
+
+use figures::FigureFiles;
+
+/// What [`write_outputs`] produced for the terminal.
+pub struct Outputs {
+    /// Everything of summary.json.
+    pub summary: serde_json::Value,
+    /// The markdown table of the per-condition statistics and the tests.
+    pub table: String,
+}
+
+/// Why the outputs could not be written.
+#[derive(Debug, thiserror::Error)]
+#[error("cannot write {path}: {source}")]
+pub struct OutputError {
+    pub path: PathBuf,
+    pub source: std::io::Error,
+}
+
+/// The campaign, its results and what the stages derive from them once.
+struct Run<'a> {
+    campaign: &'a Campaign,
+    results: &'a [TrialResult],
+    /// The run was interrupted.
+    cancelled: bool,
+    /// Every planned trial ran and completed, uninterrupted.
+    complete: bool,
+    /// The controllers' names in campaign order.
+    names: Vec<String>,
+    /// Per (speed, controller) statistics of the per-trial RMSE.
+    conditions: Vec<ConditionSummary>,
+    /// The paired tests of each controller against the first.
+    tests: Vec<Comparison>,
+}
+
+impl<'a> Run<'a> {
+    fn new(campaign: &'a Campaign, results: &'a [TrialResult], cancelled: bool) -> Self {
+        let s = &campaign.scenario.scenario;
+        let names: Vec<String> = campaign
+            .controllers
+            .iter()
+            .map(|c| c.name.clone())
+            .collect();
+        let conditions = condition_summaries(results, &s.flow.speeds_cm_s, &names);
+        let tests: Vec<Comparison> = comparisons(results, &names);
+        let complete = !cancelled
+            && results.len() == campaign.trials.len()
+            && results.iter().all(|r| r.status == "completed");
+        Self {
+            campaign,
+            results,
+            cancelled,
+            complete,
+            names,
+            conditions,
+            tests,
+        }
+    }
+}
+
+/// Writes every output of a campaign into `out_dir`: trials.csv, the figures (when the
+/// scenario asks for them), report.md and summary.json.
+pub fn write_outputs(
+    campaign: &Campaign,
+    results: &[TrialResult],
+    out_dir: &Path,
+    cancelled: bool,
+    record_errors: &[String],
+) -> Result<Outputs, OutputError> {
+    let run = Run::new(campaign, results, cancelled);
+    write(out_dir.join("trials.csv"), &trials_csv::trials_csv(results))?;
+    let figure_files = if campaign.scenario.scenario.outputs.figures {
+        figures::write_figures(results, out_dir)
+    } else {
+        FigureFiles::default()
+    };
+    let warnings: Vec<&String> = figure_files.errors.iter().chain(record_errors).collect();
+    let table = table::results_table(&run);
+    write(
+        out_dir.join("report.md"),
+        &report_md::report_md(&run, &table, &figure_files.files, &warnings),
+    )?;
+    let summary = summary_json::summary_json(&run, &figure_files.files, &warnings);
+    // A Value built by json! always serialises.
+    write(
+        out_dir.join("summary.json"),
+        &serde_json::to_string_pretty(&summary).unwrap_or_default(),
+    )?;
+    Ok(Outputs { summary, table })
+}
+
+fn write(path: PathBuf, text: &str) -> Result<(), OutputError> {
+    std::fs::write(&path, text).map_err(|source| OutputError { path, source })
+}
