@@ -1,7 +1,8 @@
 //! Analysis of recorded trials: the paper's error metric and statistics.
 //!
 //! - [`rmse`]: RMSE of the tracking error over a window (eq. 10);
-//! - [`descriptive`]: mean, standard deviation and interquartile range of per-trial RMSE;
+//! - [`descriptive`]: mean, standard deviation and interquartile range of per-trial RMSE, and
+//!   the crate's one quantile (type 7, also used by the report's figures);
 //! - [`wilcoxon`]: the paired Wilcoxon signed-rank test (scipy.stats.wilcoxon's defaults).
 
 pub mod descriptive;
