@@ -88,7 +88,7 @@ impl Calibration {
         let trial = campaign.build_trial(spec).map_err(|e| e.to_string())?;
         let mut trial = trial;
         let outcome = trial.run(&mut NoObserver).map_err(|e| e.to_string())?;
-        let window = campaign.scenario.scenario.protocol.rmse_window_s;
+        let window = campaign.scenario.scenario().protocol.rmse_window_s;
         let r = &outcome.record;
         let (mut sim_q, mut meas_q, mut sim_u, mut meas_u, mut err) =
             (vec![], vec![], vec![], vec![], vec![]);

@@ -175,18 +175,14 @@ fn trial(args: &BenchArgs) -> anyhow::Result<ExitCode> {
             }
         }
     }
-    let loaded = LoadedScenario::from_text(
-        "<embedded paper-flow-sweep.toml>".into(),
-        super::run::EMBEDDED_SCENARIO.into(),
-    )?;
-    let campaign = Campaign::new(loaded)?;
+    let campaign = Campaign::new(LoadedScenario::paper_campaign()?)?;
     let spec = campaign
         .trials
         .iter()
         .filter(|t| t.controller_name == "PID-LRLES")
         .max_by(|a, b| a.flow_speed_cm_s.total_cmp(&b.flow_speed_cm_s))
         .context("the embedded scenario has a PID-LRLES trial")?;
-    let closed_loop_s = campaign.scenario.scenario.protocol.closed_loop_s;
+    let closed_loop_s = campaign.scenario.scenario().protocol.closed_loop_s;
     let mut clock = Clock {
         closed_loop_started: None,
     };
@@ -269,19 +265,11 @@ fn fsi(args: &BenchArgs) -> anyhow::Result<ExitCode> {
         .max_by(|a, b| a.flow_speed_cm_s.total_cmp(&b.flow_speed_cm_s))
         .context("the scenario has a PID-LRLES trial")?;
     let simulated_s = args.steps.unwrap_or(2000).max(10) as f64 / 1000.0;
-    let s = &campaign.scenario.scenario;
-    let probe = flowtank_fsi::coupling::LbmTank::new(
-        campaign
-            .placement
-            .as_ref()
-            .context("the scenario's flow model is the lattice")?,
-        &s.flow.lbm,
-        s.flow.immersed,
-        spec.flow_speed_cm_s / 100.0,
-        s.flow.water,
-        s.body.time_step_s,
-    )
-    .map_err(|e| anyhow::anyhow!("{e}"))?;
+    let s = campaign.scenario.scenario();
+    let probe = campaign
+        .scenario
+        .tank(spec.flow_speed_m_s())
+        .map_err(|e| anyhow::anyhow!("{e}"))?;
     let units = *probe.units();
     let per_body_step = probe.lattice_steps_per_body_step();
     drop(probe);
@@ -310,7 +298,7 @@ fn fsi(args: &BenchArgs) -> anyhow::Result<ExitCode> {
         "scenario": s.name,
         "flow_speed_cm_s": spec.flow_speed_cm_s,
         "controller": spec.controller_name,
-        "backend": campaign.backend,
+        "backend": campaign.backend(),
         "lattice": { "nx": units.nx, "ny": units.ny, "dx_m": units.dx_m, "dt_s": units.dt_s },
         "lattice_steps_per_body_step": per_body_step,
         "body_time_step_s": s.body.time_step_s,
@@ -328,7 +316,7 @@ fn fsi(args: &BenchArgs) -> anyhow::Result<ExitCode> {
             units.nx,
             units.ny,
             units.dx_m * 1e3,
-            campaign.backend.as_deref().unwrap_or("?"),
+            campaign.backend().unwrap_or("?"),
         );
     }
     Ok(ExitCode::SUCCESS)

@@ -2,9 +2,9 @@
 
 mod bench;
 mod calibrate;
-mod channel;
 mod controller;
-pub(crate) mod run;
+mod plumbing;
+mod run;
 mod validate;
 
 use crate::cli::{Cli, Command, ControllerCommand};

@@ -1,10 +1,15 @@
 //! Scenario files (TOML): what a researcher writes to describe an experiment.
 //!
-//! Units at this edge follow the paper where they differ from SI (none yet for the controller
-//! section: angles in rad, times in s). Unknown keys are errors, and every error names the key
-//! with its line and column. `resolve` turns the parsed file into the blocks the simulation
-//! assembles.
+//! Units at this edge follow the paper where they differ from SI (the flow speeds, in cm/s,
+//! converted by [`plant::speed_m_s`]). Unknown keys are errors, and every error names the key
+//! with its line and column.
+//!
+//! The stages: [`LoadedScenario`] (the file parsed, its text kept for error locations) ->
+//! [`LoadedScenario::check`] -> [`CheckedScenario`] (every check passed, the controllers
+//! resolved, the lattice's backend chosen; it hands out the blocks' parameters), which the
+//! campaign (`crate::campaign`) or the channel study assembles and runs.
 
+pub mod checked;
 pub mod controller;
 pub mod locate;
 pub mod plant;
@@ -13,8 +18,9 @@ pub mod protocol;
 use serde::Deserialize;
 use std::path::Path;
 
+pub use checked::{CheckedScenario, LatticeBackend, MAX_TRIALS, Study};
 pub use controller::{ControlSpec, ControllerSpec, ReferenceSpec, ResolvedController, RhythmSpec};
-pub use plant::{FlowModelKind, FlowSpec, SensorSpec};
+pub use plant::{FlowModelKind, FlowSpec, SensorSpec, speed_m_s};
 pub use protocol::{OutputSpec, ProtocolSpec, SeedSpec, TrialOrder};
 
 use flowtank_sim::fish::FishBodyParams;
@@ -83,6 +89,10 @@ pub struct Scenario {
     pub outputs: OutputSpec,
 }
 
+/// The paper's campaign (`scenarios/paper-flow-sweep.toml`), embedded so that `flowtank run`
+/// works with no file at hand.
+pub const PAPER_CAMPAIGN: &str = include_str!("../../scenarios/paper-flow-sweep.toml");
+
 /// A parsed scenario with its text, so later errors can point into it.
 #[derive(Debug, Clone)]
 pub struct LoadedScenario {
@@ -103,6 +113,17 @@ impl LoadedScenario {
             message: format!("cannot read the scenario file: {e}"),
         })?;
         Self::from_text(origin, text)
+    }
+
+    /// The embedded paper campaign ([`PAPER_CAMPAIGN`]).
+    ///
+    /// # Errors
+    /// None in practice (the file is tested); a parse error if it were broken.
+    pub fn paper_campaign() -> Result<Self, ScenarioError> {
+        Self::from_text(
+            "<embedded paper-flow-sweep.toml>".into(),
+            PAPER_CAMPAIGN.into(),
+        )
     }
 
     /// Parses scenario text.

@@ -65,3 +65,9 @@ impl Default for FlowSpec {
 /// Largest speed of the tank (the pump's range is 0.02-1.5 m/s; the paper's body keeps
 /// undulating up to 32.6 cm/s) [cm/s].
 pub const MAX_TANK_SPEED_CM_S: f64 = 150.0;
+
+/// A flow speed of the scenario (the paper's cm/s) in SI [m/s]: the one conversion at this edge.
+#[must_use]
+pub fn speed_m_s(speed_cm_s: f64) -> f64 {
+    speed_cm_s / 100.0
+}

@@ -21,7 +21,7 @@ pub(super) fn write_figures(results: &[TrialResult], out_dir: &Path) -> FigureFi
         .iter()
         .filter(|r| r.status == "completed")
         .map(|r| TrialSeries {
-            flow_speed_m_s: r.spec.flow_speed_cm_s / 100.0,
+            flow_speed_m_s: r.spec.flow_speed_m_s(),
             controller: r.spec.controller_name.clone(),
             trial: r.spec.repetition,
             time_s: r.series.time_s.clone(),
@@ -34,7 +34,7 @@ pub(super) fn write_figures(results: &[TrialResult], out_dir: &Path) -> FigureFi
         .iter()
         .filter_map(|r| {
             Some(TrialStatistic {
-                flow_speed_m_s: r.spec.flow_speed_cm_s / 100.0,
+                flow_speed_m_s: r.spec.flow_speed_m_s(),
                 controller: r.spec.controller_name.clone(),
                 trial: r.spec.repetition,
                 rmse_rad: r.rmse_rad?,

@@ -48,8 +48,9 @@ struct Run<'a> {
 
 impl<'a> Run<'a> {
     fn new(campaign: &'a Campaign, results: &'a [TrialResult], cancelled: bool) -> Self {
-        let s = &campaign.scenario.scenario;
+        let s = &campaign.scenario.scenario();
         let names: Vec<String> = campaign
+            .scenario
             .controllers
             .iter()
             .map(|c| c.name.clone())
@@ -82,7 +83,7 @@ pub fn write_outputs(
 ) -> Result<Outputs, OutputError> {
     let run = Run::new(campaign, results, cancelled);
     write(out_dir.join("trials.csv"), &trials_csv::trials_csv(results))?;
-    let figure_files = if campaign.scenario.scenario.outputs.figures {
+    let figure_files = if campaign.scenario.scenario().outputs.figures {
         figures::write_figures(results, out_dir)
     } else {
         FigureFiles::default()

@@ -13,7 +13,7 @@ pub(super) fn report_md(
     warnings: &[&String],
 ) -> String {
     let (campaign, results, cancelled) = (run.campaign, run.results, run.cancelled);
-    let s = &campaign.scenario.scenario;
+    let s = &campaign.scenario.scenario();
     let mut md = String::new();
     let _ = writeln!(
         md,

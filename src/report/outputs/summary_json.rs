@@ -12,7 +12,7 @@ pub(super) fn summary_json(
 ) -> serde_json::Value {
     let (campaign, results, cancelled, complete) =
         (run.campaign, run.results, run.cancelled, run.complete);
-    let s = &campaign.scenario.scenario;
+    let s = &campaign.scenario.scenario();
     let (conditions, tests) = (&run.conditions, &run.tests);
     serde_json::json!({
         "scenario": s.name,
@@ -20,9 +20,9 @@ pub(super) fn summary_json(
         "cancelled": cancelled,
         "flowtank_version": env!("CARGO_PKG_VERSION"),
         "seeds": { "base": s.seeds.base },
-        "scenario_text": campaign.scenario.text,
+        "scenario_text": campaign.scenario.loaded.text,
         "resolved": {
-            "controllers": campaign.controllers.iter().map(|c| serde_json::json!({
+            "controllers": campaign.scenario.controllers.iter().map(|c| serde_json::json!({
                 "name": c.name,
                 "gains": format!("{:?}", c.gains),
                 "reference": c.reference,
@@ -43,7 +43,7 @@ pub(super) fn summary_json(
             "lbm": (s.flow.model == crate::scenario::FlowModelKind::Lbm).then(|| serde_json::json!({
                 "channel": s.flow.lbm,
                 "immersed": s.flow.immersed,
-                "backend": campaign.backend,
+                "backend": campaign.backend(),
             })),
             "protocol": {
                 "trials_per_condition": s.protocol.trials_per_condition,

@@ -11,7 +11,7 @@ fn fmt_opt(v: Option<f64>) -> String {
 
 /// The markdown table and the Wilcoxon lines under it.
 pub(super) fn results_table(run: &Run) -> String {
-    let s = &run.campaign.scenario.scenario;
+    let s = &run.campaign.scenario.scenario();
     let (names, conditions, tests) = (&run.names, &run.conditions, &run.tests);
     let mut table = String::new();
     let _ = write!(table, "| U [cm/s] |");

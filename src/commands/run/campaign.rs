@@ -1,25 +1,22 @@
-//! `flowtank run [SCENARIO] [--out DIR]`: the paper's campaign (or any scenario's), with
-//! progress bars, Ctrl-C handling, and the report: summary.json, trials.csv, report.md,
-//! figures (PNG, SVG) and one MCAP recording per trial.
+//! The trials of a campaign (the paper's, or any scenario's) on worker threads, with progress
+//! bars, Ctrl-C handling, and the report: summary.json, trials.csv, report.md, figures (PNG,
+//! SVG) and one MCAP recording per trial.
 
-use super::print_json;
+use super::super::plumbing::{bar_style, cancel_on_ctrl_c, requested_threads};
+use super::super::print_json;
 use crate::cli::RunArgs;
 use anyhow::Context;
 use flowtank::campaign::{Campaign, TrialResult, TrialSpec};
 use flowtank::record::{RecordError, TrialRecorder};
 use flowtank::report::outputs::write_outputs;
-use flowtank::scenario::LoadedScenario;
 use flowtank_cosim::{Observer, Tick};
 use flowtank_seam::FieldFrame;
-use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget, ProgressStyle};
+use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget};
 use std::collections::BTreeMap;
-use std::path::PathBuf;
+use std::path::Path;
 use std::process::ExitCode;
+use std::sync::Mutex;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
-use std::sync::{Arc, Mutex};
-
-/// The paper's campaign, embedded so that `flowtank run` works with no file at hand.
-pub const EMBEDDED_SCENARIO: &str = include_str!("../../scenarios/paper-flow-sweep.toml");
 
 /// Progress, recording and cancellation of one trial.
 struct RunObserver<'a> {
@@ -82,58 +79,16 @@ fn slug(spec: &TrialSpec) -> String {
     )
 }
 
-/// `--out`, or `out/<scenario name>`.
-pub(super) fn output_dir(args: &RunArgs, name: &str) -> PathBuf {
-    args.out
-        .clone()
-        .unwrap_or_else(|| PathBuf::from("out").join(name))
-}
-
-/// A flag that Ctrl-C sets, so that runs can close their files and report what they have.
-pub(super) fn cancel_on_ctrl_c() -> Arc<AtomicBool> {
-    let cancel = Arc::new(AtomicBool::new(false));
-    let flag = Arc::clone(&cancel);
-    // A second handler cannot be installed (e.g. in tests); Ctrl-C then stops the process.
-    let _ = ctrlc::set_handler(move || flag.store(true, Ordering::Relaxed));
-    cancel
-}
-
-/// `--threads`, or every core; at least one.
-pub(super) fn requested_threads(args: &RunArgs) -> usize {
-    args.threads
-        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
-        .max(1)
-}
-
-/// Runs a scenario.
-pub fn run(args: &RunArgs) -> anyhow::Result<ExitCode> {
-    let loaded = match &args.scenario {
-        Some(path) => LoadedScenario::from_file(path)?,
-        None => LoadedScenario::from_text(
-            "<embedded paper-flow-sweep.toml>".into(),
-            EMBEDDED_SCENARIO.into(),
-        )?,
-    };
-    let name = loaded
-        .scenario
-        .name
-        .clone()
-        .unwrap_or_else(|| "scenario".into());
-    if loaded.scenario.flow.model == flowtank::scenario::FlowModelKind::Lbm
-        && loaded.scenario.flow.lbm.obstacle.is_some()
-    {
-        return super::channel::run(&loaded, args, &name);
-    }
-    let campaign = Campaign::with_backend(loaded, args.backend)?;
-    if let Some(backend) = &campaign.backend
-        && !args.json
-    {
-        eprintln!("lattice-Boltzmann backend: {backend}");
-    }
-    let out_dir = output_dir(args, &name);
-    std::fs::create_dir_all(&out_dir)
+/// Runs every trial of `campaign` and writes its outputs into `out_dir`.
+pub fn run(
+    campaign: &Campaign,
+    args: &RunArgs,
+    name: &str,
+    out_dir: &Path,
+) -> anyhow::Result<ExitCode> {
+    std::fs::create_dir_all(out_dir)
         .with_context(|| format!("cannot create the output folder {}", out_dir.display()))?;
-    let outputs = campaign.scenario.scenario.outputs.clone();
+    let outputs = campaign.scenario.scenario().outputs.clone();
     let record_dir = out_dir.join("recordings");
     if outputs.mcap {
         std::fs::create_dir_all(&record_dir)
@@ -141,10 +96,10 @@ pub fn run(args: &RunArgs) -> anyhow::Result<ExitCode> {
     }
     let cancel = cancel_on_ctrl_c();
     // a lattice already uses every core (rayon) or the GPU: its trials run one at a time
-    let threads = if campaign.placement.is_some() {
+    let threads = if campaign.scenario.lattice.is_some() {
         1
     } else {
-        requested_threads(args).min(campaign.trials.len().max(1))
+        requested_threads(args.threads).min(campaign.trials.len().max(1))
     };
     let progress = if args.json {
         MultiProgress::with_draw_target(ProgressDrawTarget::hidden())
@@ -152,18 +107,12 @@ pub fn run(args: &RunArgs) -> anyhow::Result<ExitCode> {
         MultiProgress::new()
     };
     let overall = progress.add(ProgressBar::new(campaign.trials.len() as u64));
-    overall.set_style(
-        ProgressStyle::with_template(
-            "{prefix:>8} [{bar:40}] {pos}/{len} trials  {elapsed_precise} (ETA {eta})",
-        )
-        .unwrap_or_else(|_| ProgressStyle::default_bar())
-        .progress_chars("=> "),
-    );
+    overall.set_style(bar_style(
+        "{prefix:>8} [{bar:40}] {pos}/{len} trials  {elapsed_precise} (ETA {eta})",
+    ));
     overall.set_prefix("campaign");
-    let trial_style = ProgressStyle::with_template("{prefix:>8} [{bar:40}] {msg}")
-        .unwrap_or_else(|_| ProgressStyle::default_bar())
-        .progress_chars("=> ");
-    let p = &campaign.scenario.scenario.protocol;
+    let trial_style = bar_style("{prefix:>8} [{bar:40}] {msg}");
+    let p = &campaign.scenario.scenario().protocol;
     let trial_length_ds = ((p.warmup.max_s + p.closed_loop_s) * 10.0) as u64;
     let next = AtomicUsize::new(0);
     let results: Mutex<Vec<Option<TrialResult>>> = Mutex::new(vec![None; campaign.trials.len()]);
@@ -172,14 +121,14 @@ pub fn run(args: &RunArgs) -> anyhow::Result<ExitCode> {
     std::thread::scope(|scope| {
         for worker in 0..threads {
             let (campaign, cancel, next, results, record_errors) =
-                (&campaign, &cancel, &next, &results, &record_errors);
+                (campaign, &cancel, &next, &results, &record_errors);
             let (progress, overall, trial_style, outputs, record_dir, name) = (
                 &progress,
                 &overall,
                 &trial_style,
                 &outputs,
                 &record_dir,
-                &name,
+                name,
             );
             scope.spawn(move || {
                 loop {
@@ -202,7 +151,7 @@ pub fn run(args: &RunArgs) -> anyhow::Result<ExitCode> {
                     ));
                     let recorder = if outputs.mcap {
                         let metadata = BTreeMap::from([
-                            ("scenario".to_owned(), name.clone()),
+                            ("scenario".to_owned(), name.to_owned()),
                             ("flowtank_version".to_owned(), version.to_owned()),
                             (
                                 "trial".to_owned(),
@@ -267,7 +216,7 @@ pub fn run(args: &RunArgs) -> anyhow::Result<ExitCode> {
         .flatten()
         .collect();
     let record_errors = record_errors.into_inner().unwrap_or_default();
-    let report = write_outputs(&campaign, &results, &out_dir, cancelled, &record_errors)?;
+    let report = write_outputs(campaign, &results, out_dir, cancelled, &record_errors)?;
     if args.json {
         print_json(&report.summary)?;
     } else {

@@ -1,0 +1,391 @@
+//! The checked scenario: every check a scenario must pass before anything runs, done once, and
+//! the block parameters resolved from it (what the campaign or the channel study assembles).
+//!
+//! [`LoadedScenario::check`] decides which study the scenario describes ([`Study`]), checks it
+//! as a whole (flow speeds, protocol, recording rates, the lattice's backend) and then builds
+//! every block a run would build (plant, controllers, schedule, flow model at every speed), so
+//! that a setting every trial would fail on is refused up front with its key, line and column.
+
+use flowtank_controller::block::EnvelopeController;
+use flowtank_controller::build::build_tracking;
+use flowtank_cosim::PlantSchedule;
+use flowtank_fsi::FlowError;
+use flowtank_fsi::coupling::LbmTank;
+use flowtank_fsi::lbm::gpu::{AdapterSummary, select_backend};
+use flowtank_fsi::lbm::{BackendChoice, ChannelFlow, LbmError, Placement};
+use flowtank_fsi::rom::{ReducedOrderFlow, RomParams};
+use flowtank_sim::SimError;
+use flowtank_sim::plant::{FishPlant, FishPlantParams};
+
+use super::plant::{FlowModelKind, MAX_TANK_SPEED_CM_S, speed_m_s};
+use super::{LoadedScenario, ResolvedController, Scenario, ScenarioError};
+
+/// Most trials a campaign may hold.
+pub const MAX_TRIALS: usize = 100_000;
+
+/// What a scenario describes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Study {
+    /// The paper's protocol: trials of the fish under each controller at each flow speed.
+    Trials,
+    /// A lattice-Boltzmann channel with a fixed obstacle and no body (`flow.model = "lbm"` with
+    /// `[flow.lbm.obstacle]`): forces and snapshots per flow speed.
+    Channel,
+}
+
+/// Where the lattice runs, chosen once per run.
+#[derive(Debug, Clone)]
+pub struct LatticeBackend {
+    pub placement: Placement,
+    /// The backend in words ("cpu (f32)", the GPU adapter).
+    pub description: String,
+    /// The GPU adapter, when the lattice runs on one.
+    pub adapter: Option<AdapterSummary>,
+}
+
+/// A scenario that passed every check, with its resolved controllers and lattice backend.
+#[derive(Debug, Clone)]
+pub struct CheckedScenario {
+    pub loaded: LoadedScenario,
+    pub study: Study,
+    /// The controllers of `[[controllers]]` (trials only; empty for a channel study).
+    pub controllers: Vec<ResolvedController>,
+    /// Where the lattice runs (`flow.model = "lbm"` only).
+    pub lattice: Option<LatticeBackend>,
+}
+
+impl LoadedScenario {
+    /// Checks the scenario as a whole and builds every block once, with the lattice on
+    /// `backend` (`--backend`) instead of the scenario's `flow.lbm.backend`.
+    ///
+    /// # Errors
+    /// The first setting that a run would fail on, with its key, line and column.
+    pub fn check(self, backend: Option<BackendChoice>) -> Result<CheckedScenario, ScenarioError> {
+        let s = &self.scenario;
+        let study = if s.flow.model == FlowModelKind::Lbm && s.flow.lbm.obstacle.is_some() {
+            Study::Channel
+        } else {
+            Study::Trials
+        };
+        check_speeds(&self)?;
+        let controllers = match study {
+            Study::Trials => self.resolve_controllers()?,
+            Study::Channel => Vec::new(),
+        };
+        let lattice = if s.flow.model == FlowModelKind::Lbm {
+            Some(lattice_backend(&self, backend)?)
+        } else {
+            None
+        };
+        let checked = CheckedScenario {
+            loaded: self,
+            study,
+            controllers,
+            lattice,
+        };
+        match study {
+            Study::Trials => checked.check_trials()?,
+            Study::Channel => checked.check_channel()?,
+        }
+        Ok(checked)
+    }
+}
+
+impl CheckedScenario {
+    /// The scenario as written.
+    #[must_use]
+    pub fn scenario(&self) -> &Scenario {
+        &self.loaded.scenario
+    }
+
+    /// An error about `key`, placed in the scenario's text.
+    pub fn error_at(&self, key: &str, message: impl Into<String>) -> ScenarioError {
+        self.loaded.error_at(key, message)
+    }
+
+    /// The lattice's placement (`flow.model = "lbm"`).
+    #[must_use]
+    pub fn placement(&self) -> Option<&Placement> {
+        self.lattice.as_ref().map(|l| &l.placement)
+    }
+
+    /// The plant's parameters, its sensors' noise seeded with `bend_seed` and `ft_seed`.
+    #[must_use]
+    pub fn plant_params(&self, bend_seed: u64, ft_seed: u64) -> FishPlantParams {
+        let s = self.scenario();
+        let mut body = s.body.clone();
+        // The body carries the strip added mass for the ROM's implicit reactive force, or as
+        // the lattice coupling's stabilisation (`flow.immersed.added_mass_stabilisation`).
+        body.hydrodynamic_added_mass = match s.flow.model {
+            FlowModelKind::Rom => s.flow.rom.reactive,
+            FlowModelKind::Lbm => s.flow.immersed.added_mass_stabilisation,
+            FlowModelKind::None => false,
+        };
+        if s.flow.model == FlowModelKind::Lbm {
+            body.hydrodynamic_added_mass_factor = s.flow.immersed.added_mass_factor;
+        }
+        body.water_density_kg_m3 = s.flow.water.density_kg_m3;
+        let mut bend = s.sensor.bend;
+        bend.seed = bend_seed;
+        let mut ft = s.sensor.force_torque;
+        ft.seed = ft_seed;
+        FishPlantParams {
+            body,
+            pneumatics: s.pneumatics,
+            bend_sensor: bend,
+            force_torque_sensor: ft,
+            mount: s.rigid,
+        }
+    }
+
+    /// The reduced-order flow's parameters.
+    #[must_use]
+    pub fn rom_params(&self) -> RomParams {
+        let rom = &self.scenario().flow.rom;
+        RomParams {
+            // The body carries the strip added mass (see FishBodyParams::hydrodynamic_added_mass).
+            added_mass_in_body: rom.reactive,
+            ..rom.clone()
+        }
+    }
+
+    /// The fish tank at `flow_speed_m_s` (`flow.model = "lbm"` without an obstacle).
+    ///
+    /// # Errors
+    /// The tank's refusal by key; no lattice backend (another flow model).
+    pub fn tank(&self, flow_speed_m_s: f64) -> Result<LbmTank, FlowError> {
+        let s = self.scenario();
+        let placement = self
+            .placement()
+            .ok_or_else(|| FlowError::BadBody("the lattice's backend was not chosen".into()))?;
+        LbmTank::new(
+            placement,
+            &s.flow.lbm,
+            s.flow.immersed,
+            flow_speed_m_s,
+            s.flow.water,
+            s.body.time_step_s,
+        )
+    }
+
+    /// The channel-flow study at `flow_speed_m_s` (`flow.model = "lbm"` with an obstacle).
+    ///
+    /// # Errors
+    /// The channel's refusal, placed at its scenario key.
+    pub fn channel(&self, flow_speed_m_s: f64) -> Result<ChannelFlow, ScenarioError> {
+        let s = self.scenario();
+        let placement = self
+            .placement()
+            .ok_or_else(|| self.error_at("flow.model", "the channel study needs the lattice"))?;
+        ChannelFlow::on(placement, &s.flow.lbm, flow_speed_m_s, s.flow.water)
+            .map_err(|e| self.error_at(&lbm_key(&e), e.to_string()))
+    }
+
+    /// The trials' checks: protocol, recording rates, and every block built once.
+    fn check_trials(&self) -> Result<(), ScenarioError> {
+        let s = self.scenario();
+        let p = &s.protocol;
+        if p.trials_per_condition == 0 {
+            return Err(self.error_at("protocol.trials_per_condition", "must be at least 1"));
+        }
+        if !(p.closed_loop_s.is_finite() && p.closed_loop_s > 0.0) {
+            return Err(self.error_at(
+                "protocol.closed_loop_s",
+                format!("{} s: must be > 0", p.closed_loop_s),
+            ));
+        }
+        let [t1, t2] = p.rmse_window_s;
+        if !(t1.is_finite() && t2.is_finite() && 0.0 <= t1 && t1 < t2 && t2 <= p.closed_loop_s) {
+            return Err(self.error_at(
+                "protocol.rmse_window_s",
+                format!(
+                    "[{t1}, {t2}] s must satisfy 0 <= t1 < t2 <= protocol.closed_loop_s = {}",
+                    p.closed_loop_s
+                ),
+            ));
+        }
+        p.warmup.validate().map_err(|e| self.sim_error(e))?;
+        self.check_flow_models()?;
+        let total = s
+            .flow
+            .speeds_cm_s
+            .len()
+            .checked_mul(p.trials_per_condition)
+            .and_then(|n| n.checked_mul(self.controllers.len()))
+            .filter(|&n| n <= MAX_TRIALS)
+            .ok_or_else(|| {
+                self.error_at(
+                    "protocol.trials_per_condition",
+                    format!(
+                        "{} speeds x {} trials x {} controllers: a campaign may have at most \
+                         {MAX_TRIALS} trials",
+                        s.flow.speeds_cm_s.len(),
+                        p.trials_per_condition,
+                        self.controllers.len()
+                    ),
+                )
+            })?;
+        debug_assert!(total <= MAX_TRIALS);
+        self.check_recording_rates()?;
+        self.check_blocks()
+    }
+
+    /// Every speed's flow model once, so a bad flow setting stops the campaign before any
+    /// trial runs.
+    fn check_flow_models(&self) -> Result<(), ScenarioError> {
+        let s = self.scenario();
+        match s.flow.model {
+            FlowModelKind::Rom => {
+                ReducedOrderFlow::new(self.rom_params(), s.flow.water, 0.0, 0)
+                    .map_err(|e| self.flow_error(e))?;
+            }
+            FlowModelKind::Lbm => {
+                for &v in &s.flow.speeds_cm_s {
+                    self.tank(speed_m_s(v)).map_err(|e| self.flow_error(e))?;
+                }
+            }
+            FlowModelKind::None => {}
+        }
+        Ok(())
+    }
+
+    fn check_recording_rates(&self) -> Result<(), ScenarioError> {
+        let o = &self.scenario().outputs;
+        for (key, rate) in [
+            ("outputs.signal_rate_hz", o.signal_rate_hz),
+            ("outputs.scene_rate_hz", o.scene_rate_hz),
+        ] {
+            if !(rate.is_finite() && rate > 0.0) {
+                return Err(self.error_at(key, format!("{rate} Hz: a recording rate must be > 0")));
+            }
+        }
+        // The flow-field frames of a trial whose flow model resolves the field (0: none).
+        let rate = o.snapshot_rate_hz;
+        if !(rate.is_finite() && rate >= 0.0) {
+            return Err(self.error_at(
+                "outputs.snapshot_rate_hz",
+                format!("{rate} Hz: the snapshot rate must be >= 0 (0: no snapshots)"),
+            ));
+        }
+        Ok(())
+    }
+
+    /// The plant, each controller block and its schedule, built once.
+    fn check_blocks(&self) -> Result<(), ScenarioError> {
+        let plant = FishPlant::new(&self.plant_params(0, 0)).map_err(|e| self.sim_error(e))?;
+        for (i, c) in self.controllers.iter().enumerate() {
+            let entry = format!("controllers[{i}]");
+            let tracking = build_tracking(&c.gains, c.reference, c.settings).map_err(|e| {
+                self.error_at(&super::controller::key_of(&e, &entry), e.to_string())
+            })?;
+            EnvelopeController::new(tracking, c.rhythm)
+                .map_err(|e| self.error_at("control.rate_hz", e.to_string()))?;
+            PlantSchedule::new(c.settings.dt_s, &plant)
+                .map_err(|e| self.error_at("body.time_step_s", e.to_string()))?;
+        }
+        Ok(())
+    }
+
+    /// Every speed's channel set up once, so a bad parameter stops the study before any time
+    /// is spent.
+    fn check_channel(&self) -> Result<(), ScenarioError> {
+        for &v in &self.scenario().flow.speeds_cm_s {
+            self.channel(speed_m_s(v))?;
+        }
+        Ok(())
+    }
+
+    fn sim_error(&self, e: SimError) -> ScenarioError {
+        match &e {
+            SimError::InvalidParameter { name, .. } => self.error_at(&sim_key(name), e.to_string()),
+            SimError::Diverged { .. } => self.error_at("body", e.to_string()),
+        }
+    }
+
+    fn flow_error(&self, e: FlowError) -> ScenarioError {
+        match &e {
+            FlowError::InvalidParameter { name, .. } => self.error_at(name, e.to_string()),
+            _ => self.error_at("flow", e.to_string()),
+        }
+    }
+}
+
+/// The flow speeds: at least one, each within the tank's range.
+fn check_speeds(scenario: &LoadedScenario) -> Result<(), ScenarioError> {
+    let speeds = &scenario.scenario.flow.speeds_cm_s;
+    for (i, v) in speeds.iter().enumerate() {
+        if !(v.is_finite() && *v >= 0.0 && *v <= MAX_TANK_SPEED_CM_S) {
+            return Err(scenario.error_at(
+                &format!("flow.speeds_cm_s[{i}]"),
+                format!("{v} cm/s is outside the tank's range [0, {MAX_TANK_SPEED_CM_S}] cm/s"),
+            ));
+        }
+    }
+    if speeds.is_empty() {
+        return Err(scenario.error_at("flow.speeds_cm_s", "give at least one flow speed"));
+    }
+    Ok(())
+}
+
+/// The lattice's backend, chosen once: `--backend` over `flow.lbm.backend`.
+fn lattice_backend(
+    scenario: &LoadedScenario,
+    backend: Option<BackendChoice>,
+) -> Result<LatticeBackend, ScenarioError> {
+    let params = &scenario.scenario.flow.lbm;
+    let choice = backend.unwrap_or(params.backend);
+    let selected = select_backend(choice).map_err(|e| {
+        scenario.error_at(
+            "flow.lbm.backend",
+            format!("backend `{}` was asked for: {e}", choice.name()),
+        )
+    })?;
+    let placement = selected
+        .placement(params.precision)
+        .map_err(|e| scenario.error_at("flow.lbm.precision", e.to_string()))?;
+    Ok(LatticeBackend {
+        placement,
+        description: selected.describe(),
+        adapter: selected.adapter().cloned(),
+    })
+}
+
+/// The scenario key of a body parameter's name.
+fn sim_key(name: &str) -> String {
+    let known = [
+        "body.",
+        "pneumatics.",
+        "sensor.",
+        "rigid.",
+        "flow.",
+        "protocol.",
+    ];
+    if known.iter().any(|k| name.starts_with(k)) {
+        name.to_owned()
+    } else if name.starts_with("regulator") || name.starts_with("valves") {
+        format!("pneumatics.{name}")
+    } else {
+        format!("body.{name}")
+    }
+}
+
+/// The scenario key of a channel-flow set-up error.
+fn lbm_key(e: &LbmError) -> String {
+    match e {
+        LbmError::InvalidParameter { name, .. } => match *name {
+            n if n.starts_with("obstacle.") => format!("flow.lbm.{n}"),
+            n if n.starts_with("turbulence.") => "flow.lbm.turbulence".to_owned(),
+            "duration_s" | "ramp_s" | "sponge_m" | "length_m" => format!("flow.lbm.{name}"),
+            // names inside the solver that differ from the scenario's keys
+            "height_m" => "flow.lbm.width_m".to_owned(),
+            "sponge width (cells)" => "flow.lbm.sponge_m".to_owned(),
+            "sponge.strength" => "flow.lbm.sponge_strength".to_owned(),
+            "velocity_m_s" => "flow.lbm.velocity_scale_m_s".to_owned(),
+            "lattice_velocity" => "flow.lbm.lattice_velocity".to_owned(),
+            _ => "flow.lbm".to_owned(),
+        },
+        LbmError::Mach { .. } => "flow.lbm.lattice_velocity".to_owned(),
+        LbmError::Resolution { .. } | LbmError::Tau { .. } => "flow.lbm.cells_across".to_owned(),
+        _ => "flow.lbm".to_owned(),
+    }
+}
