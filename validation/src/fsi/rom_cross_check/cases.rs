@@ -1,0 +1,428 @@
+//! The rows of the cross-check: each quantity with its reference (the linear theory, a bound
+//! or the other model), tolerance and source. The measured figures the sources quote were
+//! measured as docs/validation/rom-cross-check.md §5 records.
+
+use super::kinematics::Motion;
+use super::linear_theory::LinearTheory;
+use super::measurement::{Measurement, Setup, run, wrap};
+use crate::fsi::SUITE;
+use crate::{Case, CaseBuilder, Comparison};
+use flowtank_fsi::Water;
+use flowtank_fsi::lbm::Placement;
+
+/// The tank's bulk speeds [m/s] (the paper's 0, 5.10, 13.6, 22.7, 32.6 cm/s).
+pub const SPEEDS_M_S: [f64; 5] = [0.0, 0.051, 0.136, 0.227, 0.326];
+
+/// A speed in cm/s as the paper writes it (0, 5.10, 13.6, 22.7, 32.6).
+fn speed_label(speed_m_s: f64) -> String {
+    let cm = speed_m_s * 100.0;
+    if cm == 0.0 {
+        "0".into()
+    } else if cm < 10.0 {
+        format!("{cm:.2}")
+    } else {
+        format!("{cm:.1}")
+    }
+}
+
+/// Relative tolerance of the lattice's small-amplitude lateral force against the plate
+/// theory at cell `dx_m`: `0.1 + 15 dx / L`, first order in dx from above (the diffuse
+/// interface adds about two cells to the chord and the smeared boundary layer its viscous
+/// added mass; measured figures in docs/validation/rom-cross-check.md §5).
+fn plate_tolerance(dx_m: f64, length_m: f64) -> f64 {
+    0.1 + 15.0 * dx_m / length_m
+}
+
+/// The kinematics and the two models, as every row's source names them.
+const WHAT: &str = "prescribed travelling wave y = A_tip (s/L)^2 sin(omega t - k s) on the default \
+     fish midline (A_tip 40 mm, f 1.2 Hz, wavelength 1.5 L, 1 ms body steps), the reduced-order \
+     model (rom: elongated-body theory + resistive drag, no body-carried added mass, no inflow \
+     turbulence) against the lattice tank (lbm: 2D mid-plane, Smagorinsky BGK, forces strip-scaled \
+     by the local height, added-mass stabilisation off)";
+
+/// Still water, tip amplitude 4 mm: each model against its own linear theory.
+pub(super) fn small_amplitude_cases(
+    motion: &Motion,
+    setup: &Setup,
+    placement: &Placement,
+    grid: &str,
+    out: &mut Vec<Case>,
+) {
+    let case = "rom-cross-check-small-amplitude";
+    let small = Motion {
+        tip_amplitude_m: 0.004,
+        ..motion.clone()
+    };
+    let theory = small.linear_theory(0.0, Water::default().density_kg_m3);
+    let m = match run(&small, 0.0, setup, placement) {
+        Ok(m) => m,
+        Err(e) => {
+            out.push(Case::failed(
+                SUITE,
+                case,
+                "rom_lateral_force_over_linear_strip_theory",
+                1.0,
+                "1",
+                &e.to_string(),
+            ));
+            return;
+        }
+    };
+    let s1 = format!(
+        "Lighthill 1960 (J. Fluid Mech. 9:305) small-amplitude elongated-body theory, lateral force \
+         -d/dt sum m_a w ds with m_a = rho pi h^2 / 4 ({:.4} N here), on the {WHAT} at A_tip = 4 mm \
+         (KC = 2 pi A_tip / h = 0.4) in still water: the large-amplitude and drag terms are O(A/L) \
+         below it (measured -1.3 %); tolerance 5 %",
+        theory.strip.norm()
+    );
+    out.push(
+        CaseBuilder {
+            suite: SUITE,
+            case,
+            source: &s1,
+        }
+        .relative(
+            "rom_lateral_force_over_linear_strip_theory",
+            1.0,
+            m.rom.lateral_amplitude_n / theory.strip.norm(),
+            0.05,
+            "1",
+        ),
+    );
+    let tol = plate_tolerance(m.dx_m, small.length_m());
+    let s2 = format!(
+        "2D potential flow of the infinitely tall waving plate (non-circulatory at U = 0, zero total \
+         circulation; Gauss-Chebyshev solution of the singular integral equation, exact for the \
+         heaving plate rho pi (L/2)^2), strip-scaled by the local height: {:.4} N, {:.2} times the \
+         slender strip's; same wave at A_tip = 4 mm in still water, {grid}. The diffuse interface \
+         over-predicts at first order in dx (measured +28 % at 4 mm, +17 % at 2 mm cells): tolerance \
+         0.1 + 15 dx / L = {:.0} %",
+        theory.plate.norm(),
+        theory.ratio(),
+        100.0 * tol
+    );
+    let b = CaseBuilder {
+        suite: SUITE,
+        case,
+        source: &s2,
+    };
+    out.push(b.relative(
+        "lbm_lateral_force_over_linear_plate_theory",
+        1.0,
+        m.lbm.lateral_amplitude_n / theory.plate.norm(),
+        tol,
+        "1",
+    ));
+    let s3 = format!(
+        "phase of the plate theory's lateral force against the strip theory's, arg(F_plate / \
+         F_strip) = {:.1} deg (the plate's added mass weights the body's middle more than the tail), \
+         against the measured LBM - ROM phase at A_tip = 4 mm in still water (measured 4-6 deg \
+         below it at 4 and 2 mm cells); tolerance 15 deg",
+        theory.phase_rad().to_degrees()
+    );
+    out.push(phase_case(case, &theory, &m, 15.0, &s3));
+}
+
+/// The LBM − ROM phase of the lateral force's fundamental against the linear theories'
+/// `arg(F_plate / F_strip)`, within `tolerance_deg`.
+fn phase_case(
+    case: &str,
+    theory: &LinearTheory,
+    m: &Measurement,
+    tolerance_deg: f64,
+    source: &str,
+) -> Case {
+    Case::new(
+        SUITE,
+        case,
+        "lateral_force_phase_lbm_minus_rom_deg",
+        theory.phase_rad().to_degrees(),
+        wrap(m.lbm.lateral_phase_rad - m.rom.lateral_phase_rad).to_degrees(),
+        tolerance_deg,
+        "deg",
+        Comparison::Absolute,
+        source,
+    )
+}
+
+/// The robot's wave at each tank speed.
+pub(super) fn speed_cases(
+    motion: &Motion,
+    setup: &Setup,
+    placement: &Placement,
+    grid: &str,
+    rho: f64,
+    out: &mut Vec<Case>,
+) {
+    let mut previous: Option<Measurement> = None;
+    let mut still_water_thrust: Option<f64> = None;
+    for &speed in &SPEEDS_M_S {
+        let case = format!("rom-cross-check-{}cm_s", speed_label(speed));
+        let case = case.as_str();
+        let theory = motion.linear_theory(speed, rho);
+        let m = match run(motion, speed, setup, placement) {
+            Ok(m) => m,
+            Err(e) => {
+                out.push(Case::failed(
+                    SUITE,
+                    case,
+                    "lbm_thrust_n",
+                    0.0,
+                    "N",
+                    &e.to_string(),
+                ));
+                previous = None;
+                continue;
+            }
+        };
+        // thrust of each model: positive in still water, falling with the speed
+        for (name, model, prev) in [
+            ("rom", m.rom, previous.map(|p| p.rom.thrust_n)),
+            ("lbm", m.lbm, previous.map(|p| p.lbm.thrust_n)),
+        ] {
+            let quantity = format!("{name}_thrust_n");
+            if speed == 0.0 {
+                let src = format!(
+                    "a backward travelling wave in still water pushes water backwards: Lighthill's mean \
+                     thrust (m_a/2) <(dy/dt)^2> at the tail is positive, and no drag opposes it at \
+                     U = 0; {WHAT}; {grid}"
+                );
+                out.push(Case::new(
+                    SUITE,
+                    case,
+                    &quantity,
+                    0.0,
+                    model.thrust_n,
+                    0.0,
+                    "N",
+                    Comparison::AtLeast,
+                    &src,
+                ));
+            } else if let Some(p) = prev {
+                let src = format!(
+                    "the mean thrust falls with the speed: elongated-body theory's T(0) - T(U) grows \
+                     as U^2 (Lighthill 1960) and the drag grows with U; bound: the same model's thrust \
+                     at the next lower tank speed; {WHAT}; {grid}"
+                );
+                out.push(Case::new(
+                    SUITE,
+                    case,
+                    &quantity,
+                    p,
+                    model.thrust_n,
+                    0.0,
+                    "N",
+                    Comparison::AtMost,
+                    &src,
+                ));
+            }
+        }
+        if speed == 0.0 {
+            still_water_thrust = Some(m.rom.thrust_n);
+        }
+        if let Some(t0) = still_water_thrust {
+            let src = format!(
+                "the lattice tank's mean thrust minus the reduced-order model's, within the fast \
+                 model's still-water thrust ({t0:.4} N): measured +0.009, +0.004, -0.001, -0.019, -0.058 N at 4 mm \
+                 cells and +0.034, +0.031, +0.019, +0.004, -0.031 N at 2 mm cells from 0 to 32.6 cm/s, \
+                 the LBM's still-water thrust rising with resolution \
+                 (2D vortex shedding, 0.108/0.133/0.152 N at 4/2/1 mm) and its drag at the top speeds \
+                 above Blasius (the straight body's drag is 3-5 times Blasius' laminar friction at \
+                 2-4 mm cells, first order in dx); {WHAT}; {grid}"
+            );
+            out.push(Case::new(
+                SUITE,
+                case,
+                "thrust_difference_lbm_minus_rom_n",
+                0.0,
+                m.lbm.thrust_n - m.rom.thrust_n,
+                t0.abs(),
+                "N",
+                Comparison::Absolute,
+                &src,
+            ));
+        }
+        // lateral force of each model against its own linear theory
+        let large = "at A_tip = 40 mm (A/L = 0.17, tail slope up to 0.8) the linear theory \
+             over-predicts: the section's normal turns away from y (cos^2 of the tail angle = 0.6 on \
+             the lateral momentum) and the nonlinear terms take their share; measured 0.52-0.68 \
+             of it (rom) and 0.51-0.78 (lbm, 1-4 mm cells); tolerance 60 %";
+        let src = format!(
+            "small-amplitude elongated-body theory F = -i omega sum m_a w ds - U (m_a w)(L), \
+             m_a = rho pi h^2 / 4, w = (d/dt + U d/ds) y: {:.4} N; {large}; {WHAT}",
+            theory.strip.norm()
+        );
+        out.push(Case::new(
+            SUITE,
+            case,
+            "rom_lateral_force_amplitude_n",
+            theory.strip.norm(),
+            m.rom.lateral_amplitude_n,
+            0.6,
+            "N",
+            Comparison::Relative,
+            &src,
+        ));
+        let src = format!(
+            "2D unsteady thin-aerofoil theory of the waving plate (Wu 1961, J. Fluid Mech. 10:321; \
+             non-circulatory at U = 0), strip-scaled by the local height: {:.4} N; {large}; {WHAT}; \
+             {grid}",
+            theory.plate.norm()
+        );
+        out.push(Case::new(
+            SUITE,
+            case,
+            "lbm_lateral_force_amplitude_n",
+            theory.plate.norm(),
+            m.lbm.lateral_amplitude_n,
+            0.6,
+            "N",
+            Comparison::Relative,
+            &src,
+        ));
+        let src = format!(
+            "the strip assumption's two limits: the lattice's mid-plane is the infinitely tall plate \
+             (h >> L), the reduced-order model the slender body (h << L); their linear theories' \
+             ratio {:.2} at this speed (3.78 in still water, rising with U because the slender body's \
+             tail sheds the lateral momentum U (m_a w)(L)); the 3D body (h/L = 0.3) lies between, \
+             near the slender limit (Brennen 1982: a rectangular plate of aspect 3.4 has 0.85 of the \
+             strip added mass, notes/fsi.md 5.3). Measured 0.75-1.45 times the ratio (1-4 mm cells; \
+             the large-amplitude factors of the two differ); tolerance 60 %; {WHAT}; {grid}",
+            theory.ratio()
+        );
+        out.push(Case::new(
+            SUITE,
+            case,
+            "lateral_force_amplitude_ratio_lbm_over_rom",
+            theory.ratio(),
+            m.lbm.lateral_amplitude_n / m.rom.lateral_amplitude_n,
+            0.6,
+            "1",
+            Comparison::Relative,
+            &src,
+        ));
+        let src = format!(
+            "phase of the lateral force's fundamental, LBM minus ROM, against the linear theories' \
+             arg(F_plate / F_strip) = {:.1} deg at this speed; the ROM leads the tip's displacement \
+             by {:.0} deg, the LBM by {:.0} deg. The 2D plate sheds vortices at large amplitude, \
+             which adds a drag-like lag that grows as the grid is refined (measured -42 to +18 deg from \
+             the linear value at 1-4 mm cells); tolerance 45 deg; {WHAT}; {grid}",
+            theory.phase_rad().to_degrees(),
+            m.rom.lateral_phase_rad.to_degrees(),
+            m.lbm.lateral_phase_rad.to_degrees()
+        );
+        out.push(phase_case(case, &theory, &m, 45.0, &src));
+        let src = format!(
+            "Newton's third law between the markers' force on the body and the force the lattice \
+             received, per lattice step, over the whole run (CouplingReport::momentum_balance_error; \
+             rounding: measured below 1e-13); {grid}"
+        );
+        out.push(Case::new(
+            SUITE,
+            case,
+            "lbm_momentum_balance_error",
+            1e-9,
+            m.momentum_balance_error,
+            0.0,
+            "1",
+            Comparison::AtMost,
+            &src,
+        ));
+        let src = format!(
+            "largest no-slip error of the tank's markers over the measured periods, relative to the \
+             body's fastest point (3 conjugate-residual forcing iterations, Peskin's 4-point kernel; \
+             measured about 2 %); bound 5 %; {grid}"
+        );
+        out.push(Case::new(
+            SUITE,
+            case,
+            "lbm_no_slip_error",
+            0.05,
+            m.no_slip_error,
+            0.0,
+            "1",
+            Comparison::AtMost,
+            &src,
+        ));
+        previous = Some(m);
+    }
+}
+
+/// The straight body at rest in the top speed's stream: the drag both models give it.
+pub(super) fn straight_body_cases(
+    motion: &Motion,
+    setup: &Setup,
+    placement: &Placement,
+    grid: &str,
+    rho: f64,
+    out: &mut Vec<Case>,
+) {
+    let speed = SPEEDS_M_S[SPEEDS_M_S.len() - 1];
+    let case = format!("rom-cross-check-straight-body-{}cm_s", speed_label(speed));
+    let case = case.as_str();
+    let straight = Motion {
+        tip_amplitude_m: 0.0,
+        ..motion.clone()
+    };
+    // Blasius' laminar friction on both sides, strip-wise: rho C_f U^2 int h ds
+    let nu = Water::default().kinematic_viscosity_m2_s;
+    let cf = 1.328 / (speed * motion.length_m() / nu).sqrt();
+    let wetted: f64 = (0..motion.arc_m.len())
+        .map(|i| {
+            let (lo, hi) = motion.cell(i);
+            motion.heights_m[i] * (hi - lo)
+        })
+        .sum();
+    let blasius = rho * cf * speed * speed * wetted;
+    let m = match run(&straight, speed, setup, placement) {
+        Ok(m) => m,
+        Err(e) => {
+            out.push(Case::failed(
+                SUITE,
+                case,
+                "lbm_drag_over_blasius",
+                1.0,
+                "1",
+                &e.to_string(),
+            ));
+            return;
+        }
+    };
+    let src = format!(
+        "Blasius' laminar flat-plate friction on both sides, C_f = 1.328 / sqrt(Re_L) at Re_L = \
+         {:.2e}: {blasius:.5} N on the straight body at rest (the reduced-order model's resistive \
+         friction by construction)",
+        speed * motion.length_m() / nu
+    );
+    out.push(Case::new(
+        SUITE,
+        case,
+        "rom_drag_over_blasius",
+        1.0,
+        -m.rom.thrust_n / blasius,
+        1e-6,
+        "1",
+        Comparison::Relative,
+        &src,
+    ));
+    let bound = 1.0 + 300.0 * m.dx_m / motion.length_m();
+    let src = format!(
+        "the lattice tank's drag on the straight body against Blasius' laminar friction \
+         ({blasius:.5} N): the immersed boundary's diffuse interface (Peskin's 4-point kernel, two \
+         cells either side) and the unresolved boundary layer over-predict the skin friction at \
+         first order in dx (measured 5.0 at 4 mm, 3.0 at 2 mm cells); bound 1 + 300 dx / L = \
+         {bound:.1}. The flapping body's thrust deficit against the ROM at this speed carries this \
+         excess; {grid}"
+    );
+    out.push(Case::new(
+        SUITE,
+        case,
+        "lbm_drag_over_blasius",
+        bound,
+        -m.lbm.thrust_n / blasius,
+        0.0,
+        "1",
+        Comparison::AtMost,
+        &src,
+    ));
+}

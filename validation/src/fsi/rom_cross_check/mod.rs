@@ -1,0 +1,136 @@
+//! The reduced-order flow model against the lattice-Boltzmann tank, on the same prescribed
+//! body kinematics at each of the tank's five speeds, each model against its own linear
+//! theory (docs/validation/rom-cross-check.md).
+//!
+//! A pipeline of four stages, one file each: the prescribed midline motion
+//! (`kinematics.rs`), the linear (strip and plate) theories computed from it
+//! (`linear_theory.rs`), both models run on it and reduced to thrust and lateral-force
+//! harmonics (`measurement.rs`), and the rows with reference, tolerance and source
+//! (`cases.rs`); this file holds the suite entry, [`cases()`].
+//!
+//! Cases (`fsi` suite):
+//! - `rom-cross-check-small-amplitude`: A_tip = 4 mm in still water, where both theories hold:
+//!   the ROM's lateral force against the strip theory (5 %), the tank's against the plate
+//!   theory (`0.1 + 15 dx / L`: the immersed boundary over-predicts at first order in dx), and
+//!   the phase between the two models against the theories' (15 deg);
+//! - `rom-cross-check-<U>cm_s` at each tank speed, the robot's amplitude: each model's mean
+//!   thrust (positive in still water, falling with U), the thrust difference (within the ROM's
+//!   still-water thrust), each model's lateral-force amplitude against its own linear theory
+//!   and their ratio against the theories' ratio (60 %: the large-amplitude reduction, cos^2
+//!   of the tail angle ~ 0.6, is not the same in both), the phase difference (45 deg), the
+//!   coupling's momentum balance (1e-9) and no-slip error (5 %);
+//! - `rom-cross-check-straight-body-32.6cm_s`: the straight body at rest in the top speed's
+//!   stream, both drags against Blasius' laminar friction (the tank's excess is what it loses
+//!   in thrust against the ROM at the top speeds).
+//!
+//! Grids: quick 150 cells across the 0.6 m test section (dx = 4 mm), 1.0 m long, 2 start-up +
+//! 2 measured periods; full 300 cells (2 mm, the tank scenario's), 2 + 4 periods (run times
+//! in docs/validation/rom-cross-check.md §5).
+
+mod cases;
+mod kinematics;
+mod linear_theory;
+mod measurement;
+
+pub use cases::SPEEDS_M_S;
+pub use kinematics::Motion;
+pub use linear_theory::LinearTheory;
+pub use measurement::{BODY_STEP_S, Measurement, ModelForces, Setup, full, quick, run};
+
+use super::SUITE;
+use crate::lbm::Backend;
+use crate::{Case, SuiteOptions};
+use flowtank_fsi::Water;
+
+/// The cross-check cases: a small-amplitude wave in still water against each model's linear
+/// theory, the robot's wave at each tank speed (both models, their differences), and the
+/// straight body's drag at the top speed.
+pub fn cases(options: SuiteOptions) -> Vec<Case> {
+    let backend = match Backend::for_cases(options, SUITE, &["rom-cross-check"]) {
+        Ok(b) => b,
+        Err(failed) => return failed,
+    };
+    let motion = match Motion::default_fish() {
+        Ok(m) => m,
+        Err(e) => {
+            return vec![Case::failed(
+                SUITE,
+                "rom-cross-check",
+                "default fish body",
+                1.0,
+                "-",
+                &e,
+            )];
+        }
+    };
+    let setup = if options.quick { quick() } else { full() };
+    let placement = &backend.single;
+    let rho = Water::default().density_kg_m3;
+    let grid = format!(
+        "{} cells across 0.6 m (dx = {:.1} mm), {:.1} m test section, {} start-up + {} measured periods, {} backend",
+        setup.cells_across,
+        600.0 / setup.cells_across as f64,
+        setup.length_m,
+        setup.startup_periods,
+        setup.measured_periods,
+        backend.name()
+    );
+    let mut out = Vec::new();
+    cases::small_amplitude_cases(&motion, &setup, placement, &grid, &mut out);
+    cases::speed_cases(&motion, &setup, placement, &grid, rho, &mut out);
+    cases::straight_body_cases(&motion, &setup, placement, &grid, rho, &mut out);
+    out
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)] // tests may panic on what they check
+mod tests {
+    use super::*;
+    use std::time::Instant;
+
+    #[test]
+    #[ignore = "runs the case group (QUICK=0 for the full one) and prints it"]
+    fn print_cases() {
+        let quick = std::env::var("QUICK").map_or(true, |q| q != "0");
+        let clock = Instant::now();
+        let cases = cases(SuiteOptions { quick, gpu: false });
+        for c in &cases {
+            println!(
+                "{} {:<48} {:>12.5} {:>12.5} {:>9.3} {:?} {}",
+                c.case, c.quantity, c.reference, c.measured, c.tolerance, c.comparison, c.pass
+            );
+        }
+        println!("{:.1} s", clock.elapsed().as_secs_f64());
+    }
+
+    #[test]
+    #[ignore = "prints the measurements (cargo test --release ... -- --ignored --nocapture)"]
+    fn print_measurements() {
+        let mut m = Motion::default_fish().unwrap();
+        if let Ok(a) = std::env::var("AMP") {
+            m.tip_amplitude_m = a.parse().unwrap();
+        }
+        let mut setup = match std::env::var("SETUP").as_deref() {
+            Ok("full") => full(),
+            _ => quick(),
+        };
+        if let Ok(c) = std::env::var("CELLS") {
+            setup.cells_across = c.parse().unwrap();
+        }
+        if let Ok(p) = std::env::var("PERIODS") {
+            setup.measured_periods = p.parse().unwrap();
+        }
+        let speeds: Vec<f64> = std::env::var("SPEEDS").map_or(SPEEDS_M_S.to_vec(), |s| {
+            s.split(',').map(|v| v.parse().unwrap()).collect()
+        });
+        for u in speeds {
+            let r = run(&m, u, &setup, &Backend::cpu().single).unwrap();
+            let t = m.linear_theory(u, 998.0);
+            println!(
+                "{r:#?}\n{t:?} ratio {} phase {}",
+                t.ratio(),
+                t.phase_rad().to_degrees()
+            );
+        }
+    }
+}
