@@ -6,7 +6,8 @@
 //! (`kinematics.rs`), the linear (strip and plate) theories computed from it
 //! (`linear_theory.rs`), both models run on it and reduced to thrust and lateral-force
 //! harmonics (`measurement.rs`), and the rows with reference, tolerance and source
-//! (`cases.rs`); this file holds the suite entry, [`cases()`].
+//! (`cases.rs`); this file holds the suite entry, [`cases()`]. The same runs without pass or
+//! fail, at any grid, amplitude and speeds, are a study ([`run_study`], `study.rs`).
 //!
 //! Cases (`fsi` suite):
 //! - `rom-cross-check-small-amplitude`: A_tip = 4 mm in still water, where both theories hold:
@@ -31,11 +32,13 @@ mod cases;
 mod kinematics;
 mod linear_theory;
 mod measurement;
+mod study;
 
 pub use cases::SPEEDS_M_S;
 pub use kinematics::Motion;
 pub use linear_theory::LinearTheory;
 pub use measurement::{BODY_STEP_S, Measurement, ModelForces, Setup, full, quick, run};
+pub use study::{Study, StudyRow, run_study, study_table};
 
 use super::SUITE;
 use crate::lbm::Backend;
@@ -80,57 +83,4 @@ pub fn cases(options: SuiteOptions) -> Vec<Case> {
     cases::speed_cases(&motion, &setup, placement, &grid, rho, &mut out);
     cases::straight_body_cases(&motion, &setup, placement, &grid, rho, &mut out);
     out
-}
-
-#[cfg(test)]
-#[allow(clippy::unwrap_used)] // tests may panic on what they check
-mod tests {
-    use super::*;
-    use std::time::Instant;
-
-    #[test]
-    #[ignore = "runs the case group (QUICK=0 for the full one) and prints it"]
-    fn print_cases() {
-        let quick = std::env::var("QUICK").map_or(true, |q| q != "0");
-        let clock = Instant::now();
-        let cases = cases(SuiteOptions { quick, gpu: false });
-        for c in &cases {
-            println!(
-                "{} {:<48} {:>12.5} {:>12.5} {:>9.3} {:?} {}",
-                c.case, c.quantity, c.reference, c.measured, c.tolerance, c.comparison, c.pass
-            );
-        }
-        println!("{:.1} s", clock.elapsed().as_secs_f64());
-    }
-
-    #[test]
-    #[ignore = "prints the measurements (cargo test --release ... -- --ignored --nocapture)"]
-    fn print_measurements() {
-        let mut m = Motion::default_fish().unwrap();
-        if let Ok(a) = std::env::var("AMP") {
-            m.tip_amplitude_m = a.parse().unwrap();
-        }
-        let mut setup = match std::env::var("SETUP").as_deref() {
-            Ok("full") => full(),
-            _ => quick(),
-        };
-        if let Ok(c) = std::env::var("CELLS") {
-            setup.cells_across = c.parse().unwrap();
-        }
-        if let Ok(p) = std::env::var("PERIODS") {
-            setup.measured_periods = p.parse().unwrap();
-        }
-        let speeds: Vec<f64> = std::env::var("SPEEDS").map_or(SPEEDS_M_S.to_vec(), |s| {
-            s.split(',').map(|v| v.parse().unwrap()).collect()
-        });
-        for u in speeds {
-            let r = run(&m, u, &setup, &Backend::cpu().single).unwrap();
-            let t = m.linear_theory(u, 998.0);
-            println!(
-                "{r:#?}\n{t:?} ratio {} phase {}",
-                t.ratio(),
-                t.phase_rad().to_degrees()
-            );
-        }
-    }
 }
