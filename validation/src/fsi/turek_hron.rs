@@ -12,120 +12,41 @@
 //! do: mean = (max + min) / 2 and amplitude = (max - min) / 2 over the last periods of
 //! u_y(A), the frequency from the upward crossings of u_y(A) through its mean.
 //!
-//! **Model.** The lattice of the Schäfer-Turek cases ([`CylinderChannel`]: D2Q9
-//! incompressible TRT, the parabolic velocity inlet, the convective outlet, Bouzidi
-//! bounce-back on the cylinder). The bar is a Cosserat rod per unit depth (plane strain,
-//! `E' = E / (1 - nu^2)`, `EI = E' h^3 / 12`, shear `5/6 mu h`, clamped at its root along +x),
-//! kept in the x-y plane ([`planar`]), immersed through its contour (markers on both faces,
-//! retracted 0.3 cells into the bar as Breugem 2012 does, and on the tip; multi-direct forcing,
-//! Peskin's 4-point kernel), closed up to the cylinder (the root, below). Each rod step runs 2
-//! lattice steps with the markers carried along the nodes' velocities and gives the rod their
-//! mean force and couple (explicit, staggered coupling). The fluid inside the contour moves with the bar,
-//! so the markers' force includes its inertia: the bar's hydrodynamic force is
-//! `F_IB + rho_f h a` per length (Uhlmann 2005; h the bar's thickness), `a` over the last rod
-//! step, and the rod receives that. Drag and lift are the cylinder's momentum-exchange force
-//! plus the bar's (plus what the bar's kernels put into the cylinder), in N per metre of depth.
+//! **Model** (docs/validation/turek-hron.md §2). The lattice of the Schäfer-Turek cases
+//! ([`CylinderChannel`]: D2Q9 incompressible TRT, the parabolic velocity inlet, the convective
+//! outlet, Bouzidi bounce-back on the cylinder). The bar is a Cosserat rod per unit depth
+//! (plane strain, `E' = E / (1 - nu^2)`, `EI = E' h^3 / 12`, shear `5/6 mu h`, clamped at its
+//! root along +x), kept in the x-y plane ([`planar`]), immersed through its contour (markers on
+//! both faces, retracted 0.3 cells into the bar as Breugem 2012 does, and on the tip;
+//! multi-direct forcing, Peskin's 4-point kernel), closed up to the cylinder. Each rod step
+//! runs 2 lattice steps with the markers carried along the nodes' velocities and gives the rod
+//! their mean force and couple (explicit, staggered coupling). The fluid inside the contour
+//! moves with the bar, so the markers' force includes its inertia: the bar's hydrodynamic
+//! force is `F_IB + rho_f h a` per length (Uhlmann 2005; h the bar's thickness), `a` over the
+//! last rod step, and the rod receives that. Drag and lift are the cylinder's momentum-exchange
+//! force plus the bar's (plus what the bar's kernels put into the cylinder), in N per metre of
+//! depth.
 //!
-//! **Measured** (CPU, f32 lattice, u_mean = 0.04 lattice, implicitness 0.7; reference
-//! values of notes/fsi.md 2.3; `cargo run --release -- validate --suite fsi [--quick]`, the
-//! quick suite running the 20-cell FSI2 and the 4.5 s FSI3):
+//! **Why so** (each choice measured on these cases; the figures, the attempts and what they
+//! gave are in docs/validation/turek-hron.md):
+//! - the markers reach the cylinder, the part of a kernel inside it putting its force into the
+//!   cylinder: dropping them leaves a slot through the root that stops the shedding (§4);
+//! - the contour is retracted 0.3 cells: the diffuse interface's surface lies 0.3-0.4 cells
+//!   outside the markers, and an unretracted bar is hydrodynamically a cell thicker and
+//!   hardly sheds (§5, §7);
+//! - the bar receives the markers' couples, their forces sitting on the faces (§6);
+//! - the inflow starts at full speed, and FSI3's light bar is held straight for 0.3 s (§9);
+//! - the incompressible TRT: the compressible one's rigid-bar drag is +16 % (§10);
+//! - the rod is projected on the plane every step: a 0.2 Hz twist mode grows from round-off
+//!   (§11);
+//! - contour, not midline, markers: a plate of ~2 cells is too thin a bar (§12);
+//! - multi-direct forcing and no added-mass correction: conjugate residuals make FSI3 diverge
+//!   at release (§13);
+//! - rod implicitness 0.7 damps the stiff axial modes that the lagged forcing grows (§14);
+//! - FSI3 only at 30 cells per diameter, the one resolution found stable (§15, §16).
 //!
-//! | case, cells/D | u_y amp | f | u_x mean | drag mean | lift amp |
-//! |---|---|---|---|---|---|
-//! | FSI2, 20 (8 s) | 78.36e-3 (-2.8 %) | 1.900 (-5.0 %) | -13.78e-3 (-5.5 %) | 212.9 (+1.9 %) | 223.8 (-4.4 %) |
-//! | FSI2, 30 (12 s) | 80.20e-3 (-0.5 %) | 1.917 (-4.2 %) | -14.28e-3 (-2.0 %) | 213.9 (+2.4 %) | 231.1 (-1.3 %) |
-//! | FSI3, 30 (4.5 s) | 33.49e-3 (-2.6 %) | 5.297 (-0.1 %) | -2.687e-3 (-0.1 %) | 466.0 (+1.9 %) | 141.3 (-5.6 %) |
-//! | FSI3, 30 (6 s) | 33.49e-3 (-2.6 %) | 5.297 (-0.1 %) | -2.687e-3 (-0.1 %) | 466.0 (+1.9 %) | 141.3 (-5.7 %) |
-//!
-//! FSI3 on the way there (30 cells, 6 s; the rows above the last without the markers'
-//! couples on the bar):
-//!
-//! | bar in the lattice | u_y amp | f | u_x mean | lift amp |
-//! |---|---|---|---|---|
-//! | contour, markers next to the cylinder dropped, not retracted | 28.94e-3 (-16 %) | 5.472 | -2.04e-3 (-24 %) | 129.0 (-14 %) |
-//! | closed to the cylinder, not retracted | 32.20e-3 (-6.4 %) | 5.282 | -2.486e-3 (-7.6 %) | 130.9 (-12.6 %) |
-//! | closed, retracted 0.2 cells | 33.54e-3 (-2.4 %) | 5.284 | -2.69e-3 (0.0 %) | 142.4 (-4.9 %) |
-//! | closed, retracted 0.3 cells | 33.81e-3 (-1.7 %) | 5.296 | -2.736e-3 (+1.7 %) | 142.3 (-5.0 %) |
-//! | closed, retracted 0.4 cells | 35.21e-3 (+2.4 %) | 5.273 | -2.95e-3 (+9.7 %) | 142.1 (-5.1 %) |
-//! | closed, retracted 0.3 cells, with the couples (the model) | 33.49e-3 (-2.6 %) | 5.297 | -2.687e-3 (-0.1 %) | 141.3 (-5.7 %) |
-//!
-//! (The 0.2 and 0.4 rows counted the enclosed fluid on the retracted thickness, `h - 2 r`;
-//! at 0.3 that gave 34.39e-3, 5.278 Hz, -2.82e-3, 141.7.)
-//!
-//! **The root.** The bar's markers reach the cylinder: the lattice forces the cells next to
-//! the Bouzidi cylinder in its boundary pass (CPU and GPU), and the part of a marker's kernel
-//! inside the cylinder reads its rest and puts its force into the cylinder (it is added to drag
-//! and lift, the benchmark's body being cylinder and bar). Dropping the markers whose kernel
-//! reached the cylinder's boundary cells (5 of 216 at 30 cells) left a slot through the bar's
-//! root, a base bleed: a rigid contour bar in the CFD3 flow (U = 2, Re 200) then did not shed
-//! at all at 30 cells (lift amplitude 0.9 N/m over 5-10 s, against 437.8; the 2 cm Bouzidi bar
-//! gives 481).
-//!
-//! **The retraction.** The diffuse interface's effective surface lies about 0.3-0.4 cells
-//! outside the markers (the oscillating cylinder's added mass is +11.9 % at 30 cells for that
-//! reason), so an unretracted bar of 6 cells is hydrodynamically about 7 thick, and its wake
-//! hardly sheds: closed but unretracted, the rigid bar's CFD3 lift amplitude over 4-8 s was
-//! 33 N/m; retracted by 0.3 cells, 341 (still growing; the Bouzidi bar's 481). The 3-point
-//! kernel sheds too (273) but FSI3 diverges with it at release. The tip face is not retracted.
-//!
-//! **Checked, and not the cause.** The enclosed fluid's inertia against the lattice: the
-//! measured momentum of the fluid inside the contour changes at 1.05 times the rigid estimate
-//! `rho_f h a` (correlation 0.994). The rod's implicitness (0.7, 0.8, 1: u_y within 0.1 mm)
-//! and the Mach number (u_mean 0.04 and 0.05: the same 28.9e-3), both before the root fix.
-//! 10 forcing iterations on the rigid bar (41 N/m, against 33 with 3). Filling the section
-//! with marker lines (4 lines at 30 cells: lift -8.0 % before the retraction) was not adopted:
-//! in a heaving bar 8 cells thick the fluid inside a filled section followed the bar worse
-//! than inside the contour (the first harmonic of its mean velocity 8.4 % off, against 4.8 %).
-//!
-//! **The couples.** The markers' forces act on the faces, so the bar receives their couples
-//! too (`ImmersedRod::loads`); the enclosed fluid's rotary inertia, as small as the bar's own,
-//! stays in them (correcting it explicitly, as the translation is, diverged at release). They
-//! move FSI3 by about 1 % (u_y 33.81e-3 without, 33.49e-3 with).
-//!
-//! **Left open.** FSI3 converges in time but has no grid study: 36 and 40 cells diverge
-//! (below).
-//!
-//! FSI2's mean u_y (1.28e-3 against 1.23e-3) and FSI3's (1.48e-3 against 1.48e-3) agreed before
-//! these changes.
-//!
-//! **What it took** (each measured on these cases):
-//! - The inflow starts at full speed, not with T&H's 2 s ramp: with the ramp and the
-//!   convective outlet the incompressible model's density level rises (1.05 by 1.1 s), and
-//!   the immersed boundary, which divides its force by the local density (`2 rho`) while the
-//!   incompressible model's Guo shift is `F / 2` (rho_0 = 1), overshoots and diverges (a
-//!   rigid bar at rho = 1.05 diverges in 400 steps, at 0.95 it runs). That mismatch is fixed
-//!   since (`coupling::immersed` now forces incompressible operators with unit density; the
-//!   figures above were measured after the fix), but the ramp has not been tried again. The
-//!   periodic state does not depend on the start; FSI3's light bar is held straight for the first 0.3 s instead
-//!   (released into the impulsive start it diverges within 20 ms).
-//! - The compressible TRT is no alternative: the rigid-bar CFD2 drag is +16 % with it
-//!   (158.4 against 136.7; incompressible 140.3, +2.6 %).
-//! - The rod must stay planar: its section per metre of depth has a 0.2 Hz twist mode
-//!   (torsion stiffness `mu h^3 / 3` against the rotary inertia of a metre of depth) that the
-//!   flapping pumps up from round-off; FSI2 flapped periodically from 5.5 to 9 s, then the
-//!   directors had tilted by 0.2 out of the plane and the flapping collapsed.
-//! - Midline markers (a plate of ~2 cells) give too thin a bar: FSI2 u_y amplitude +16 %,
-//!   lift +31 % (20 and 30 cells alike); FSI3 u_y +33 %, u_x +84 %. The rigid-bar CFD3 lift
-//!   shows the same: +33 % midline, +53 % for a 2-cell Bouzidi plate, +10 % for the 2 cm
-//!   Bouzidi bar.
-//! - Conjugate-residual forcing (the default) makes FSI3 diverge right after release at any
-//!   modelled added mass (0 to 3000 kg/m with the correction, 10 to 40 with it at 30 cells;
-//!   as inertia only it lasts 2 s); multi-direct forcing (relaxation 1, 3 iterations) runs
-//!   without any. With it FSI3 needs no [`AddedMassCorrection`]: 0, 5 and 10 kg/m give the
-//!   same result (midline), 20 kg/m gives noisy forces, and on the contour any correction
-//!   diverges. FSI2 needs none either (with conjugate residuals, 100 kg/m ran, 300 diverged).
-//! - The rod's implicit midpoint rule (0.5) lets the stiff axial modes grow with the lagged
-//!   forcing (FSI2 diverged at 0.3 s); implicitness 0.7 damps them (the flapping's numerical
-//!   damping is ~(0.7 - 0.5) omega dt / 2 ~ 1e-3).
-//! - FSI3 is stable only at 30 cells per diameter: 20 cells is too coarse for Re 200 (the
-//!   lattice alone diverges at tau = 0.512, also with u = 0.06 or 0.08), and 36 and 40 cells
-//!   diverge within 50 ms of the release (also with the root closed, with 20 or 60 rod
-//!   elements at 40 cells, and with a 20 % heavier bar; at 30 cells 3 or 4 lattice steps per
-//!   rod step, u_mean 0.02, 0.03 or 0.06, and an enclosed-fluid estimate 0.5 or 1.2 times
-//!   `rho_f h` diverge too; a lattice-measured enclosed momentum diverged at release) (also with a smooth release, 5 or 10 kg/m of added
-//!   mass, 4 lattice steps per rod step, implicitness 1); at 30 cells so do 2 or 5 forcing
-//!   iterations and implicitness 0.6. FSI3 is at the edge of what the explicit coupling
-//!   holds with a bar as light as the fluid.
+//! Measured: quick and full suites, FSI2 and FSI3, all five quantities within the benchmark's
+//! 10 % (docs/validation/turek-hron.md §3).
 
 use super::SUITE;
 use crate::lbm::Backend;
@@ -155,7 +76,7 @@ pub const POINT_A_M: [f64; 2] = [0.6, 0.2];
 /// The solid's Poisson ratio.
 pub const POISSON: f64 = 0.4;
 /// T&H's inflow ramp `(1 - cos(pi t / 2)) / 2` [s] ([`Setup::ramp_s`]; the cases start at
-/// full speed instead, see the module documentation).
+/// full speed instead, docs/validation/turek-hron.md §9).
 pub const RAMP_S: f64 = 2.0;
 
 /// Where the bar leaves the cylinder, `0.2 + sqrt(0.05^2 - 0.01^2)` [m].
@@ -355,6 +276,7 @@ impl Setup {
         match self.section {
             Section::Midline => 0.0,
             // the physical section: the retracted markers' diffuse surface lies about on it
+            // (docs/validation/turek-hron.md §5)
             Section::Contour { thickness_m, .. } => FLUID_DENSITY_KG_M3 * thickness_m,
         }
     }
@@ -407,10 +329,9 @@ const PLANAR_TOLERANCE: f64 = 1e-12;
 /// `state` projected on the x-y plane, or `None` when it lies in it to
 /// [`PLANAR_TOLERANCE`]: the rod is 3D, and the bar's section per unit depth has a twist
 /// mode of 0.2 Hz (the torsional inertia of a metre of depth against the plate's torsion
-/// stiffness) that the flapping excites parametrically from round-off (FSI2: the director
-/// d1 tilted out of the plane by 1e-15 at 2 s, 2e-1 at 9.4 s, and the flapping collapsed).
-/// The benchmark is 2D: nodes at z = 0, element directors `d3` in the plane, `d2 = +z`,
-/// angular velocities about `d2` only.
+/// stiffness) that the flapping excites parametrically from round-off until the flapping
+/// collapses (docs/validation/turek-hron.md §11). The benchmark is 2D: nodes at z = 0,
+/// element directors `d3` in the plane, `d2 = +z`, angular velocities about `d2` only.
 #[must_use]
 pub fn planar(state: &RodState) -> Option<RodState> {
     let off = state
@@ -795,8 +716,9 @@ pub fn fsi2(cells: usize, elements: usize, duration_s: f64) -> Setup {
     }
 }
 
-/// FSI3 at 30 cells per diameter (the only resolution found stable, see the module
-/// documentation) for `duration_s`, the bar held for the first 0.3 s.
+/// FSI3 at 30 cells per diameter (the only resolution found stable,
+/// docs/validation/turek-hron.md §15) for `duration_s`, the bar held for the first 0.3 s
+/// (released into the impulsive start it diverges, §9).
 #[must_use]
 pub fn fsi3(duration_s: f64) -> Setup {
     Setup {
