@@ -1,5 +1,5 @@
 //! A rigid circular cylinder oscillating laterally in fluid at rest, against the Stokes-Wang
-//! in-line force.
+//! in-line force (docs/validation/morison.md).
 //!
 //! The cylinder (diameter `D`) is a ring of immersed-boundary markers, moved with the
 //! prescribed velocity `U(t) = U_m cos(omega t)` (after a smooth start) through a periodic box
@@ -15,68 +15,26 @@
 //! C_d = (3 pi^3 / (2 KC)) [(pi beta)^(-1/2) + (pi beta)^(-1) - (1/4) (pi beta)^(-3/2)]
 //! ```
 //!
-//! (Wang, "On high-frequency oscillatory viscous flows", J. Fluid Mech. 32, 55-68, 1968; as
-//! Sarpkaya, "Force on a circular cylinder in viscous oscillatory flow at low Keulegan-Carpenter
-//! numbers", J. Fluid Mech. 165, 61-71, 1986, writes them for the fixed cylinder in oscillating
-//! flow, whose inertia coefficient `C_m = 1 + C_a` also carries the Froude-Krylov force of the
-//! outer flow's pressure gradient: a body moving through still fluid feels no such force, so
-//! its inertia coefficient is `C_a`; the drag, a function of the relative velocity, is the
-//! same). Both coefficients are the large-`beta` expansion, to `(pi beta)^(-3/2)`, of Stokes'
-//! exact linear solution (Stokes, "On the effect of the internal friction of fluids on the
-//! motion of pendulums", Trans. Camb. Phil. Soc. 9, 8-106, 1851): `F = -rho pi a^2 k dU/dt`,
-//! `k = 1 + 4 K_1(lambda) / (lambda K_0(lambda))`, `lambda = a sqrt(i omega / nu)`, `a = D / 2`
-//! ([`stokes_exact`]; `C_a = Re k`, and the in-phase viscous part, linear in `U`, becomes
-//! `C_d = -3 pi^3 Im(k) / (8 KC)` by equating the fundamental of `|U| U`,
-//! `8 U_m^2 cos(omega t) / (3 pi)`). At `beta = 20` Wang's values and the exact ones differ by
-//! 3e-4 (`C_a`) and 1e-4 (`C_d`), relative (the unit test below).
+//! (Wang, J. Fluid Mech. 32, 55-68, 1968, as Sarpkaya, J. Fluid Mech. 165, 61-71, 1986,
+//! writes them, with `C_a = C_m - 1`: a body moving through still fluid feels no Froude-Krylov
+//! force), the large-`beta` expansion of Stokes' (1851) exact linear solution
+//! ([`stokes_exact`]; derivation in docs/validation/morison.md §2).
 //!
-//! Measurement:
+//! Measurement (docs/validation/morison.md §3):
 //!
-//! - The force the coupled step reports is the immersed-boundary force on the body. For a
-//!   closed body it includes the force that accelerates the fluid enclosed by the marker ring,
-//!   which moves rigidly with the body: the hydrodynamic force is
-//!   `F_hydro = F_IB + rho V_inside dU/dt`, `V_inside = pi D^2 / 4` (the rigid-body
-//!   approximation of the internal fluid: Feng & Michaelides, J. Comput. Phys. 195, 602-628,
-//!   2004; Uhlmann, J. Comput. Phys. 209, 448-476, 2005). Without it the fit gives `1 + C_a`.
-//! - In a periodic box the reaction of that force accelerates the whole fluid: its mean
-//!   velocity `u_box = P / (rho L^2)` (`P` the fluid's momentum, the sum of the forces on it so
-//!   far) is about `-(1 + C_a) (V / L^2) U`, and no mean pressure gradient drives it. Added
-//!   mass and Stokes drag act on the body's velocity relative to it, `W = U - u_box`; fitted
-//!   against `U` instead, `C_a` came out low by `3.4 (D / L)^2` (measured over boxes of 6 to
-//!   20 D at 20 and 30 cells per diameter; `C_a (1 + C_a) pi / 4 (D / L)^2 = 3.5 (D / L)^2`
-//!   estimated). Against `W`, `C_a` changes by 0.1 % and `C_d` by 0.6 % between boxes of 10 and
-//!   20 D.
-//! - The coefficients follow from the least-squares fit of `F_hydro` and `W` to
+//! - the hydrodynamic force is the immersed-boundary force plus the inertia of the fluid the
+//!   ring encloses, which moves rigidly with it, `F_hydro = F_IB + rho V_inside dU/dt`
+//!   (Uhlmann 2005; Feng & Michaelides 2004): without it the fit gives `1 + C_a`;
+//! - added mass and drag act on the body's velocity relative to the periodic box's mean flow
+//!   (the reaction of the body's force accelerates the whole fluid), `W = U - u_box`;
+//! - the coefficients follow from the least-squares fit of `F_hydro` and `W` to
 //!   `c_0 + c_1 cos(omega t) + s_1 sin(omega t)` over whole periods after the start (the
-//!   Fourier projection of Keulegan & Carpenter, "Forces on cylinders and plates in an
-//!   oscillating fluid", J. Res. Natl. Bur. Stand. 60, 423-440, 1958), as `coefficients` does.
+//!   Fourier projection of Keulegan & Carpenter 1958), as `coefficients` does.
 //!
-//! Resolution study (measured here, f32 storage; KC = 0.5, beta = 20, box 10 D, TRT
-//! tau = 0.545, Lambda = 1/4, `U_m` scaled as 1 / D, three forcing iterations; Wang:
-//! `C_a` 1.5066, `C_d` 13.169):
-//!
-//! | D (cells) | U_m     | C_a              | C_d             | no-slip error / U_m | run   |
-//! | --------- | ------- | ---------------- | --------------- | ------------------- | ----- |
-//! | 20        | 0.0075  | 1.8108 (+20.2 %) | 13.316 (+1.1 %) | 1.2e-3              | 1 s   |
-//! | 30        | 0.005   | 1.6855 (+11.9 %) | 13.451 (+2.1 %) | 8.7e-4              | 7 s   |
-//! | 40        | 0.00375 | 1.6323 (+8.3 %)  | 13.498 (+2.5 %) | 5.5e-4              | 22 s  |
-//! | 60        | 0.0025  | 1.5854 (+5.2 %)  | 13.522 (+2.7 %) | 4.2e-4              | 450 s |
-//!
-//! (run times on 2 shared cores under a load of 7 to 11). The added mass converges to Wang's at
-//! first order: its error fits `4.1 / D + 38 / D^2` (D in cells) to 1 % at all four
-//! resolutions. A cylinder of effective radius `a + delta` gives about
-//! `(1 + delta / a)^2 (1 + C_a) - 1` here (the displaced and the enclosed, rigidly moving fluid
-//! both grow), so the first-order term is an effective radius 0.4 cells larger than the marker
-//! ring's: the diffuse interface (the 4-point kernel spreads each marker's force over 4 x 4
-//! cells). The drag settles 2.7 % above Wang's: +0.8 % is the O(KC^2) nonlinearity (at 30 cells
-//! `C_d` came out 4.5 %, 2.1 %, 1.6 % above at KC 1, 0.5, 0.25: `3.1 % KC^2`), about +0.6 % the
-//! periodic images of a 10 D box. Other checks at 20 cells: three or eight forcing iterations,
-//! f32 or f64 storage change `C_a` and `C_d` by less than 0.3 %; the two fitted periods agree to
-//! 2e-4 (`C_a`) and 3e-3 (`C_d`). `U_m` and the box keep the box's lowest acoustic period
-//! `L / c_s` below 0.2 T (the box must be compact: at `L / (c_s T) = 0.7` the per-period drag
-//! coefficients scattered by 25 %); beta = 20 keeps the Stokes layer `D / sqrt(pi beta)` 3.8
-//! cells thick at 30 cells (at beta = 50 it is 1.6 cells at 20 cells and 2.4 at 30: `C_d` 6.5 %
-//! and 1.9 % low, `C_a` 24 % and 14 % high).
+//! The added mass converges to Wang's at first order in dx from above (the diffuse interface
+//! enlarges the cylinder by about 0.4 cells), the drag settles 2.7 % above it (the O(KC^2)
+//! nonlinearity and the box's periodic images): the resolution study is
+//! docs/validation/morison.md §4.
 
 use super::SUITE;
 use crate::lbm::Backend;
@@ -401,7 +359,7 @@ pub const fn fine() -> Setup {
 /// +11.9 %, +2.1 %, 8.7e-4; fine: +8.3 %, +2.5 %, 5.5e-4) plus a margin of about 2 points
 /// (f32 or f64 storage, the thread count and the forcing iterations move them by 0.3 % at
 /// most). The added mass's tolerance is the diffuse interface's O(dx) enlargement, not the
-/// reference's uncertainty (see the module's resolution study).
+/// reference's uncertainty (docs/validation/morison.md §4 and §6).
 const TOLERANCES: [(&str, f64, f64, f64); 2] = [
     ("oscillating-cylinder", 0.14, 0.05, 1.5e-3),
     ("oscillating-cylinder-fine", 0.10, 0.05, 1e-3),
