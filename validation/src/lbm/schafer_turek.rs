@@ -11,7 +11,8 @@
 //! velocity inlet (moving-wall bounce-back with the wall velocity where each link crosses the
 //! inlet), the anti-bounce-back pressure outlet (2D-1) or the convective outlet (2D-2),
 //! half-way bounce-back channel walls, Bouzidi interpolated bounce-back on the cylinder and
-//! momentum-exchange forces (see `flowtank_fsi::lbm::domain`).
+//! momentum-exchange forces (see `flowtank_fsi::lbm::domain`). The figures measured while the
+//! set-ups were chosen are in docs/validation/schafer-turek.md.
 
 use flowtank_fsi::lbm::domain::WallRule;
 use flowtank_fsi::lbm::{
@@ -127,7 +128,7 @@ impl Setup {
             None => Operator::Bgk { tau },
             // He & Luo's incompressible equilibrium: with the weakly compressible one the
             // velocity-inlet/pressure-outlet channel's Ma^2 density gradient raises c_D by ~4 %
-            // at u_max = 0.1 (measured: 5.82 vs 5.62 at 20 cells per diameter)
+            // at u_max = 0.1 (docs/validation/schafer-turek.md §2)
             Some(magic) => Operator::IncompressibleTrt { tau, magic },
         }
     }
@@ -396,22 +397,18 @@ pub const BOUNDS_2D_2: [(&str, f64, f64); 3] = [
 const SOURCE: &str = "Schäfer, Turek et al., Notes Numer. Fluid Mech. 52, 547-566 (1996): the \
      published interval of the benchmark (reference = its centre, tolerance = half its width)";
 
-/// The set-ups of the suite, at 60 cells per diameter (dx = D/60; 1320 x 246 cells).
+/// The set-ups of the suite, at 60 cells per diameter (dx = D/60; 1320 x 246 cells), Lambda =
+/// 1/4 (docs/validation/schafer-turek.md §2).
 ///
-/// 2D-1 at u_max = 0.1 with the pressure outlet (steady, so only the Mach number's O(Ma^2)
-/// bias matters: measured c_D 5.593 vs 5.594 at 0.05, 40 cells). Lambda = 1/4 (at 40 cells
-/// delta_p was 0.11742 with it, 0.11774 with 3/16 and 0.11813 with 1/12, c_D within 0.1 %).
+/// 2D-1 at u_max = 0.1 with the pressure outlet: steady, so only the Mach number's O(Ma^2)
+/// bias matters (§3).
 ///
 /// 2D-2 at u_max = 1/30 with the convective outlet. The anti-bounce-back outlet reflects
 /// sound (p fixed) and the velocity inlet reflects it back: the channel is a quarter-wave
 /// resonator with modes at (2n + 1) c_s / 4L, and the drag's oscillation at twice the shedding
 /// frequency sits at `2 f / (c_s / 4L) = 61 u_max` (St 0.3, L = 22 D) of the lowest mode in
-/// lattice units, independent of the resolution: at u_max = 0.05 that is 3.05, on the third
-/// mode, and c_D,max came out 3.283 with it against 3.258 with the convective outlet (40 cells,
-/// the same mean c_D 3.2255). u_max = 1/30 puts it at 2, between modes; the peak of c_L also
-/// carries an O(Ma^2) error (1.046, 1.000, 0.990 at u_max = 0.1, 0.05, 0.025, 40 cells).
-/// With the inlet fix, at 40 / 60 cells: c_D,max 3.242 / 3.239, c_L,max 0.981 / 0.993, St
-/// 0.301 / 0.301 (per-period scatter of the maxima 3e-4 over the last periods).
+/// lattice units, independent of the resolution; u_max = 1/30 puts it at 2, between modes,
+/// and keeps the peak lift's O(Ma^2) error small (the figures in §5).
 #[must_use]
 pub fn setups() -> (Setup, Setup) {
     (
@@ -434,11 +431,9 @@ pub fn setups() -> (Setup, Setup) {
 
 /// The Schäfer-Turek cases. The quick suite (CI) runs 2D-1 and checks `c_d` and `delta_p`;
 /// the full suite adds 2D-1's `c_l` and 2D-2 (10 s of physical time: at 60 cells the peaks
-/// settle to 3e-4 only after about 6.5 s). Measured at 60 cells per diameter: 2D-1 c_D
-/// 5.5789, c_L 0.01054, delta_p 0.11727. c_L settles (0.01019, 0.01052, 0.01054, 0.01054 at
-/// 20, 30, 40, 60 cells) since the inlet takes the wall velocity where each diagonal link
-/// crosses it; with the cell centre's velocity it converged at first order, 0.00918, 0.00984,
-/// 0.01002, 0.01018, 0.01032 at 20, 30, 40, 60, 80 cells (a spurious cross-flow of O(dx)).
+/// settle only after about 6.5 s, docs/validation/schafer-turek.md §6). 2D-1's c_L converges
+/// since the inlet takes the wall velocity where each diagonal link crosses it (with the cell
+/// centre's velocity, a spurious cross-flow of O(dx), §4).
 pub fn cases(options: crate::SuiteOptions) -> Vec<crate::Case> {
     use crate::{Case, CaseBuilder};
     let (s1, s2) = setups();
@@ -457,8 +452,7 @@ pub fn cases(options: crate::SuiteOptions) -> Vec<crate::Case> {
         case: "schafer-turek-2d-1",
         source: SOURCE,
     };
-    // f32 storage, twice as fast: at 40 cells c_D, c_L and delta_p agreed with f64 to 2e-5,
-    // 5e-4 and 3e-5 (relative)
+    // f32 storage, twice as fast, within 5e-4 of f64 (docs/validation/schafer-turek.md §3)
     match run_steady(placement, &s1, 1e-6, 2_000_000) {
         Ok(r) => {
             let [(q0, a0, b0), (q1, a1, b1_), (q2, a2, b2)] = BOUNDS_2D_1;
