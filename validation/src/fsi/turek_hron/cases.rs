@@ -1,0 +1,106 @@
+//! The cases: which benchmark runs on which set-up in the quick and the full suite, the
+//! quantities compared and their tolerance.
+
+use super::THICKNESS_M;
+use super::benchmark::{Benchmark, Reference};
+use super::measurement::Measured;
+use super::setup::Setup;
+use flowtank_fsi::coupling::SchemeChoice;
+use flowtank_fsi::coupling::rod::{ImmersedParams, Section};
+use flowtank_fsi::lbm::Outlet;
+
+/// One case of the suite: a name, its set-up and how many flapping periods it measures.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Variant {
+    /// Case name.
+    pub name: &'static str,
+    /// The coupled run.
+    pub setup: Setup,
+    /// Periods of u_y(A) measured at the end.
+    pub periods: usize,
+}
+
+/// The quantities and their units, in the order of [`quantities`].
+pub const QUANTITIES: [(&str, &str); 5] = [
+    ("uy_amplitude_m", "m"),
+    ("uy_frequency_hz", "Hz"),
+    ("ux_mean_m", "m"),
+    ("drag_mean_n", "N/m"),
+    ("lift_amplitude_n", "N/m"),
+];
+
+/// `(reference, measured)` of each of [`QUANTITIES`].
+#[must_use]
+pub fn quantities(reference: &Reference, m: &Measured) -> [(f64, f64); 5] {
+    [
+        (reference.uy_amplitude_m, m.uy_m[1]),
+        (reference.uy_frequency_hz, m.uy_frequency_hz),
+        (reference.ux_mean_m, m.ux_m[0]),
+        (reference.drag_mean_n, m.drag_n[0]),
+        (reference.lift_amplitude_n, m.lift_n[1]),
+    ]
+}
+
+/// Relative tolerance of every quantity (notes/fsi.md 2.4: Cosserat rod + IB-LBM, 10 %).
+pub const TOLERANCE: f64 = 0.10;
+
+/// FSI2 at `cells` per diameter for `duration_s`: the contour section, multi-direct
+/// forcing, no added mass (rho_s h = 200 kg/m per metre of depth).
+#[must_use]
+pub fn fsi2(cells: usize, elements: usize, duration_s: f64) -> Setup {
+    Setup {
+        benchmark: Benchmark::Fsi2,
+        cells_per_diameter: cells,
+        mean_velocity_lattice: 0.04,
+        trt_magic: 0.25,
+        elements,
+        lattice_steps_per_rod_step: 2,
+        added_mass_kg_m: 0.0,
+        section: Section::contour(THICKNESS_M),
+        duration_s,
+        implicitness: 0.7,
+        ramp_s: 0.0,
+        outlet: Outlet::Convective,
+        hold_s: 0.0,
+        correct_added_mass: true,
+        forcing: ImmersedParams {
+            scheme: SchemeChoice::MultiDirect,
+            ..ImmersedParams::default()
+        },
+    }
+}
+
+/// FSI3 at 30 cells per diameter (the only resolution found stable,
+/// docs/validation/turek-hron.md §15) for `duration_s`, the bar held for the first 0.3 s
+/// (released into the impulsive start it diverges, §9).
+#[must_use]
+pub fn fsi3(duration_s: f64) -> Setup {
+    Setup {
+        benchmark: Benchmark::Fsi3,
+        hold_s: 0.3,
+        ..fsi2(30, 30, duration_s)
+    }
+}
+
+/// The cases of the full or the quick suite (the quick one: FSI2 at 20 cells per diameter,
+/// FSI3 over a shorter run; both against the benchmark's 10 %).
+#[must_use]
+pub fn variants(quick: bool) -> Vec<Variant> {
+    let (fsi2_setup, fsi3_duration_s) = if quick {
+        (fsi2(20, 24, 8.0), 4.5)
+    } else {
+        (fsi2(30, 30, 12.0), 6.0)
+    };
+    vec![
+        Variant {
+            name: "turek-hron-fsi2",
+            setup: fsi2_setup,
+            periods: 2,
+        },
+        Variant {
+            name: "turek-hron-fsi3",
+            setup: fsi3(fsi3_duration_s),
+            periods: 3,
+        },
+    ]
+}
