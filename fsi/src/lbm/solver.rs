@@ -4,7 +4,7 @@
 
 use super::domain::{Channel, Domain};
 use super::lattice::Q;
-use super::storage::{Precision, Real};
+use super::storage::Precision;
 use super::{Boundaries, Fields, Lbm, LbmError, Operator};
 
 /// A D2Q9 lattice-Boltzmann flow on some backend. Reads (`macroscopic`, forces) may have to
@@ -116,73 +116,6 @@ pub(crate) fn check_cells(cells: &[usize], n: usize) -> Result<(), LbmError> {
             expected: "inside the lattice (y * nx + x < nx * ny)",
         }),
         None => Ok(()),
-    }
-}
-
-impl<T: Real> LatticeSolver for Lbm<T> {
-    fn nx(&self) -> usize {
-        Self::nx(self)
-    }
-    fn ny(&self) -> usize {
-        Self::ny(self)
-    }
-    fn steps(&self) -> u64 {
-        Self::steps(self)
-    }
-    fn operator(&self) -> Operator {
-        Self::operator(self)
-    }
-    fn domain(&self) -> Option<&Domain> {
-        Self::domain(self)
-    }
-    fn describe(&self) -> String {
-        format!(
-            "cpu ({})",
-            match T::PRECISION {
-                Precision::F64 => "f64",
-                _ => "f32",
-            }
-        )
-    }
-    fn init_populations(
-        &mut self,
-        init: &dyn Fn(usize, usize) -> [f64; Q],
-    ) -> Result<(), LbmError> {
-        Self::init_populations(self, init);
-        Ok(())
-    }
-    fn step(&mut self) -> Result<(), LbmError> {
-        Self::step(self);
-        Ok(())
-    }
-    fn run(&mut self, n: u64) -> Result<(), LbmError> {
-        Self::run(self, n);
-        Ok(())
-    }
-    fn set_force(&mut self, force: [f64; 2]) -> Result<(), LbmError> {
-        Self::set_force(self, force)
-    }
-    fn set_local_forces(&mut self, forces: &[((usize, usize), [f64; 2])]) -> Result<(), LbmError> {
-        Self::set_local_forces(self, forces)
-    }
-
-    fn macroscopic(&mut self) -> Result<Fields, LbmError> {
-        Ok(Self::macroscopic(self))
-    }
-    fn macroscopic_at(&mut self, cells: &[usize]) -> Result<Vec<[f64; 3]>, LbmError> {
-        Self::macroscopic_at(self, cells)
-    }
-    fn obstacle_forces(&mut self) -> Result<Vec<[f64; 2]>, LbmError> {
-        Ok(Self::obstacle_forces(self).to_vec())
-    }
-    fn mean_obstacle_forces(&mut self) -> Result<Vec<[f64; 2]>, LbmError> {
-        Ok(Self::mean_obstacle_forces(self))
-    }
-    fn is_finite(&mut self) -> Result<bool, LbmError> {
-        Ok(Self::is_finite(self))
-    }
-    fn total_mass(&mut self) -> Result<f64, LbmError> {
-        Ok(Self::total_mass(self))
     }
 }
 

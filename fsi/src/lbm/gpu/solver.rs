@@ -19,7 +19,8 @@ use crate::lbm::boundaries::Boundaries;
 use crate::lbm::domain::{Channel, DeviceTables, Domain};
 use crate::lbm::inlet::InletState;
 use crate::lbm::lattice::{Q, W};
-use crate::lbm::{Fields, Lbm, LbmError, MomentRule, Operator};
+use crate::lbm::moments::{MomentRule, fields_of};
+use crate::lbm::{Fields, Lbm, LbmError, Operator};
 use bytemuck::{Pod, Zeroable};
 use std::sync::Arc;
 
@@ -1078,7 +1079,7 @@ impl GpuLbm {
             steps: self.steps,
             ..self.host.moment_rule()
         };
-        let mut fields = crate::lbm::fields_of(&exact, rule);
+        let mut fields = fields_of(&exact, rule);
         self.host.add_local_half_force(&mut fields);
         Ok(fields)
     }
