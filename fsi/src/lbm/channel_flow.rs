@@ -16,9 +16,9 @@ use super::collision::DEFAULT_SMAGORINSKY_CONSTANT;
 use super::domain::{Channel, Outlet, Sponge, WallRule};
 use super::inlet::{Inlet, Profile, Turbulence};
 use super::obstacle::Shape;
-use super::solver::{LatticeSolver, Placement};
 use super::storage::Precision;
 use super::units::{LatticeUnits, OperatorKind, PhysicalChannel};
+use super::{LatticeSolver, Placement};
 use crate::fluid::Water;
 use serde::{Deserialize, Serialize};
 

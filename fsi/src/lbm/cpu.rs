@@ -13,8 +13,8 @@ use super::collision::{Collide, Operator, WithCollider, with_collider};
 use super::domain::{Channel, Domain};
 use super::kernel;
 use super::lattice::{self, CX, CY, Q};
+use super::lattice_solver::{self, LatticeSolver};
 use super::moments::{Fields, MomentRule, add_half_force, fields_of, moments_at};
-use super::solver::{self, LatticeSolver};
 use super::storage::{Populations, Precision, Real};
 use rayon::prelude::*;
 
@@ -434,7 +434,7 @@ impl<T: Real> Lbm<T> {
     /// # Errors
     /// [`LbmError::InvalidParameter`] for a cell index outside the lattice.
     pub fn macroscopic_at(&self, cells: &[usize]) -> Result<Vec<[f64; 3]>, LbmError> {
-        solver::check_cells(cells, self.nx() * self.ny())?;
+        lattice_solver::check_cells(cells, self.nx() * self.ny())?;
         let mut out = moments_at(&self.f, self.moment_rule(), cells);
         self.add_local_half_force_at(cells, &mut out);
         Ok(out)

@@ -14,8 +14,8 @@
 //!   reference flows; [`bench`](mod@bench): MLUPS against a STREAM-copy roofline measured in
 //!   the same call.
 //! - [`cpu`]: [`Lbm`], the CPU lattice that ties them together (the oracle of every GPU
-//!   kernel); `gpu` (feature `gpu`): its device twin; [`solver`]: the one interface over both
-//!   and where a lattice runs ([`Placement`]).
+//!   kernel); `gpu` (feature `gpu`): its device twin; [`lattice_solver`]: [`LatticeSolver`],
+//!   the one interface over both; [`placement`]: [`Placement`], where a lattice runs.
 //!
 //! [`Lbm`]'s state after `n` steps holds the post-collision populations of step `n - 1`;
 //! [`Lbm::macroscopic`] streams them (without colliding) to report the fields at time `n`.
@@ -32,10 +32,11 @@ pub mod gpu;
 pub mod inlet;
 pub mod kernel;
 pub mod lattice;
+pub mod lattice_solver;
 pub mod moments;
 pub mod obstacle;
+pub mod placement;
 pub mod reference;
-pub mod solver;
 pub mod storage;
 pub mod units;
 
@@ -47,9 +48,10 @@ pub use collision::Operator;
 pub use cpu::{Lbm, REDUCTION_CHUNK};
 pub use domain::{Channel, Domain, Outlet};
 pub use inlet::{Inlet, Profile, Turbulence};
+pub use lattice_solver::LatticeSolver;
 pub use moments::Fields;
 pub use obstacle::Shape;
-pub use solver::{LatticeSolver, Placement};
+pub use placement::Placement;
 pub use storage::{Populations, Precision, Real};
 pub use units::{LatticeUnits, PhysicalChannel};
 

@@ -1097,7 +1097,7 @@ impl GpuLbm {
     /// (before the device is touched), [`GpuError::Limit`] where the adapter cannot bind the
     /// read-out's buffers, device errors.
     pub fn macroscopic_at(&mut self, cells: &[usize]) -> Result<Vec<[f64; 3]>, GpuError> {
-        crate::lbm::solver::check_cells(cells, self.nx() * self.ny())?;
+        crate::lbm::lattice_solver::check_cells(cells, self.nx() * self.ny())?;
         if cells.is_empty() {
             return Ok(Vec::new());
         }

@@ -1,11 +1,10 @@
-//! One interface over the CPU lattice ([`Lbm`], f32 or f64) and the GPU lattice
+//! One interface over the CPU lattice ([`Lbm`](super::Lbm), f32 or f64) and the GPU lattice
 //! ([`GpuLbm`](super::gpu::GpuLbm)), so that a validation case, a channel run or a benchmark
 //! is written once and runs on either backend (`--backend`).
 
-use super::domain::{Channel, Domain};
+use super::domain::Domain;
 use super::lattice::Q;
-use super::storage::Precision;
-use super::{Boundaries, Fields, Lbm, LbmError, Operator};
+use super::{Fields, LbmError, Operator};
 
 /// A D2Q9 lattice-Boltzmann flow on some backend. Reads (`macroscopic`, forces) may have to
 /// wait for the device and download from it, hence `&mut self` and `Result`.
@@ -22,7 +21,8 @@ pub trait LatticeSolver: Send {
     fn domain(&self) -> Option<&Domain>;
     /// `"cpu (f32)"`, `"gpu (f16) on <adapter>"`, ...
     fn describe(&self) -> String;
-    /// Sets the initial pre-collision populations ([`Lbm::init_populations`]).
+    /// Sets the initial pre-collision populations
+    /// ([`Lbm::init_populations`](super::Lbm::init_populations)).
     ///
     /// # Errors
     /// Device errors.
@@ -38,7 +38,7 @@ pub trait LatticeSolver: Send {
     /// # Errors
     /// Device errors.
     fn run(&mut self, n: u64) -> Result<(), LbmError>;
-    /// Local force densities at cells ([`Lbm::set_local_forces`]).
+    /// Local force densities at cells ([`Lbm::set_local_forces`](super::Lbm::set_local_forces)).
     ///
     /// # Errors
     /// A cell outside the fluid interior, a non-finite force; device errors.
@@ -116,92 +116,5 @@ pub(crate) fn check_cells(cells: &[usize], n: usize) -> Result<(), LbmError> {
             expected: "inside the lattice (y * nx + x < nx * ny)",
         }),
         None => Ok(()),
-    }
-}
-
-/// Where a lattice runs: the CPU in a precision, or a GPU device.
-#[derive(Debug, Clone)]
-pub enum Placement {
-    /// The CPU path.
-    Cpu(Precision),
-    /// The GPU path on this device, with this storage.
-    #[cfg(feature = "gpu")]
-    Gpu(
-        std::sync::Arc<super::gpu::GpuContext>,
-        super::gpu::DeviceStorage,
-    ),
-}
-
-impl Placement {
-    /// A periodic or walled box ([`Lbm::new`]) on this placement.
-    ///
-    /// # Errors
-    /// The set-up checks; device errors; f16 on the CPU.
-    pub fn lattice(
-        &self,
-        nx: usize,
-        ny: usize,
-        operator: Operator,
-        boundaries: Boundaries,
-        force: [f64; 2],
-    ) -> Result<Box<dyn LatticeSolver>, LbmError> {
-        Ok(match self {
-            Self::Cpu(Precision::F64) => {
-                Box::new(Lbm::<f64>::new(nx, ny, operator, boundaries, force)?)
-            }
-            Self::Cpu(Precision::F32) => {
-                Box::new(Lbm::<f32>::new(nx, ny, operator, boundaries, force)?)
-            }
-            Self::Cpu(Precision::F16) => return Err(cpu_f16()),
-            #[cfg(feature = "gpu")]
-            Self::Gpu(ctx, storage) => Box::new(super::gpu::GpuLbm::new(
-                ctx, nx, ny, operator, boundaries, force, *storage,
-            )?),
-        })
-    }
-
-    /// A channel ([`Lbm::channel`]) on this placement.
-    ///
-    /// # Errors
-    /// The set-up checks; device errors; f16 on the CPU.
-    pub fn channel(
-        &self,
-        nx: usize,
-        ny: usize,
-        operator: Operator,
-        channel: Channel,
-        force: [f64; 2],
-    ) -> Result<Box<dyn LatticeSolver>, LbmError> {
-        Ok(match self {
-            Self::Cpu(Precision::F64) => {
-                Box::new(Lbm::<f64>::channel(nx, ny, operator, channel, force)?)
-            }
-            Self::Cpu(Precision::F32) => {
-                Box::new(Lbm::<f32>::channel(nx, ny, operator, channel, force)?)
-            }
-            Self::Cpu(Precision::F16) => return Err(cpu_f16()),
-            #[cfg(feature = "gpu")]
-            Self::Gpu(ctx, storage) => Box::new(super::gpu::GpuLbm::channel(
-                ctx, nx, ny, operator, channel, force, *storage,
-            )?),
-        })
-    }
-
-    /// `"cpu"` or `"gpu"`.
-    #[must_use]
-    pub const fn backend_name(&self) -> &'static str {
-        match self {
-            Self::Cpu(_) => "cpu",
-            #[cfg(feature = "gpu")]
-            Self::Gpu(..) => "gpu",
-        }
-    }
-}
-
-fn cpu_f16() -> LbmError {
-    LbmError::InvalidParameter {
-        name: "precision",
-        value: 16.0,
-        expected: "f32 or f64 on the CPU backend (f16 is a GPU storage format: `--backend gpu`)",
     }
 }
