@@ -99,7 +99,7 @@ pub struct Sponge {
 
 /// Where one population of a boundary cell comes from.
 #[derive(Debug, Clone, Copy, PartialEq)]
-enum Rule {
+pub(crate) enum Rule {
     /// From `plane` at `cell` (row-major index), as in the bulk.
     Pull { plane: u8, cell: u32 },
     /// `a f*_opp(i)(x_f) + b f*_plane(cell)`: Bouzidi's interpolated bounce-back on a link cut
@@ -121,10 +121,10 @@ enum Rule {
 
 /// A fluid cell with at least one non-bulk rule.
 #[derive(Debug, Clone, PartialEq)]
-struct BoundaryCell {
-    x: u32,
-    y: u32,
-    rules: [Rule; Q],
+pub(crate) struct BoundaryCell {
+    pub(crate) x: u32,
+    pub(crate) y: u32,
+    pub(crate) rules: [Rule; Q],
 }
 
 /// The precomputed channel.
@@ -661,89 +661,40 @@ impl Domain {
         }))
     }
 
-    /// The boundary pass flattened for the GPU path ([`super::gpu`]): the same rules, geometry
-    /// and layers, so that both paths run one precomputation.
-    #[must_use]
-    pub fn device_tables(&self) -> DeviceTables {
-        let mut rules = Vec::with_capacity(self.cells.len() * Q);
-        let mut rest_momentum = vec![[0.0; 2]; self.forces.len()];
-        for c in &self.cells {
-            for (i, r) in c.rules.iter().enumerate() {
-                rules.push(match *r {
-                    Rule::Pull { plane, cell } => DeviceRule {
-                        kind: 0,
-                        plane: u32::from(plane),
-                        cell,
-                        ..DeviceRule::default()
-                    },
-                    Rule::Link {
-                        a,
-                        b,
-                        plane,
-                        cell,
-                        c,
-                        obstacle,
-                    } => {
-                        // the device sums the deviation from rest of f_i + f*_opp; its rest
-                        // part 2 w_i, summed here in f64, is added back on the host
-                        let k = usize::from(obstacle);
-                        rest_momentum[k][0] -= f64::from(CX[i]) * 2.0 * W[i];
-                        rest_momentum[k][1] -= f64::from(CY[i]) * 2.0 * W[i];
-                        DeviceRule {
-                            kind: 1,
-                            plane: u32::from(plane),
-                            cell,
-                            obstacle: u32::from(obstacle),
-                            a: a as f32,
-                            b: b as f32,
-                            c: c as f32,
-                            pad: 0,
-                        }
-                    }
-                    Rule::Inlet => DeviceRule {
-                        kind: 2,
-                        ..DeviceRule::default()
-                    },
-                    Rule::Outlet => DeviceRule {
-                        kind: 3,
-                        ..DeviceRule::default()
-                    },
-                });
-            }
-        }
-        let sponge = if self.inlet.is_some() {
-            (0..self.ny)
-                .flat_map(|y| self.sponge_columns.iter().map(move |&(x, s)| (x, y, s)))
-                .filter(|&(x, y, _)| !self.solid[y * self.nx + x])
-                .map(|(x, y, sigma)| {
-                    [
-                        (y * self.nx + x) as u32,
-                        y as u32,
-                        (sigma as f32).to_bits(),
-                        0,
-                    ]
-                })
-                .collect()
-        } else {
-            Vec::new()
-        };
-        DeviceTables {
-            cells: self
-                .cells
-                .iter()
-                .map(|c| c.y * self.nx as u32 + c.x)
-                .collect(),
-            rules,
-            solid_cells: self.solid_cells.clone(),
-            sponge,
-            convective: self.channel.outlet == Outlet::Convective,
-            outlet_speed: self
-                .inlet
-                .as_ref()
-                .map_or(0.0, |s| s.inlet().profile.mean()),
-            has_inlet: self.inlet.is_some(),
-            rest_momentum,
-        }
+    /// Cells along x (the GPU tables' row-major indices).
+    #[cfg(feature = "gpu")]
+    pub(crate) const fn nx(&self) -> usize {
+        self.nx
+    }
+
+    /// Cells along y.
+    #[cfg(feature = "gpu")]
+    pub(crate) const fn ny(&self) -> usize {
+        self.ny
+    }
+
+    /// The boundary cells and their rules, in the boundary pass's order (the GPU tables).
+    #[cfg(feature = "gpu")]
+    pub(crate) fn boundary_cells(&self) -> &[BoundaryCell] {
+        &self.cells
+    }
+
+    /// Row-major indices of the cells inside obstacles (the GPU's solid reset).
+    #[cfg(feature = "gpu")]
+    pub(crate) fn solid_cells(&self) -> &[u32] {
+        &self.solid_cells
+    }
+
+    /// Absorbing-layer columns and their relaxation rates (the GPU's sponge list).
+    #[cfg(feature = "gpu")]
+    pub(crate) fn sponge_columns(&self) -> &[(usize, f64)] {
+        &self.sponge_columns
+    }
+
+    /// The inflow state (`None` without an inlet).
+    #[cfg(feature = "gpu")]
+    pub(crate) const fn inlet_state(&self) -> Option<&InletState> {
+        self.inlet.as_ref()
     }
 
     /// The convective outlet's memory (incoming populations 3, 6, 7 of the last column, per
@@ -774,50 +725,6 @@ impl Domain {
             *m = INCOMING_OUTLET.map(|i| f[i]);
         }
     }
-}
-
-/// One population rule of a boundary cell as the GPU reads it (`Rule` in
-/// `shaders/lbm_d2q9.wgsl`, 32 bytes): kind 0 pull, 1 interpolated link, 2 inlet, 3 outlet.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-#[repr(C)]
-pub struct DeviceRule {
-    /// 0 pull, 1 link, 2 inlet, 3 outlet.
-    pub kind: u32,
-    /// Source plane.
-    pub plane: u32,
-    /// Source cell.
-    pub cell: u32,
-    /// Obstacle of a link.
-    pub obstacle: u32,
-    /// Coefficient of `f*_opp(i)(x_f)`.
-    pub a: f32,
-    /// Coefficient of `f*_plane(cell)`.
-    pub b: f32,
-    /// Coefficient of `f*_i(x_f)`.
-    pub c: f32,
-    /// Padding.
-    pub pad: u32,
-}
-
-/// The channel's boundary pass as flat tables ([`Domain::device_tables`]).
-#[derive(Debug, Clone, PartialEq)]
-pub struct DeviceTables {
-    /// Row-major index of each boundary cell.
-    pub cells: Vec<u32>,
-    /// Nine rules per boundary cell.
-    pub rules: Vec<DeviceRule>,
-    /// Cells inside obstacles.
-    pub solid_cells: Vec<u32>,
-    /// Absorbing-layer cells: (cell, row, sigma as f32 bits, 0).
-    pub sponge: Vec<[u32; 4]>,
-    /// The outlet is convective (else anti-bounce-back pressure).
-    pub convective: bool,
-    /// Convective outlet speed (the inflow's mean).
-    pub outlet_speed: f64,
-    /// Whether there is an inlet.
-    pub has_inlet: bool,
-    /// Per obstacle, the rest part `-sum_links 2 w_i c_i` of the momentum exchange.
-    pub rest_momentum: Vec<[f64; 2]>,
 }
 
 /// Relaxes the populations of the sponge columns towards the inflow equilibrium of their

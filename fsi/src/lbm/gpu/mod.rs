@@ -7,12 +7,15 @@
 //! - [`solver`]: [`GpuLbm`], the device twin of [`super::Lbm`] (same operators, boundaries,
 //!   forcing, obstacles and forces; the set-up, the rule tables and the snapshot moments come
 //!   from the CPU code, so both paths share one geometry);
+//! - [`tables`]: the CPU's boundary rules, obstacles and absorbing layers flattened into the
+//!   device's tables;
 //! - [`bench`](mod@bench): MLUPS against a device-to-device copy measured in the same run.
 
 pub mod bench;
 pub mod context;
 pub mod shaders;
 pub mod solver;
+pub mod tables;
 
 pub use context::{AdapterSummary, GpuContext, GpuError, Selected, select_backend};
 pub use shaders::DeviceStorage;

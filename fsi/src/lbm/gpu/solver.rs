@@ -1,7 +1,7 @@
 //! [`GpuLbm`]: the lattice-Boltzmann flow on a wgpu device.
 //!
 //! Set-up goes through the CPU [`Lbm`] (the same parameter checks, obstacle rasterisation and
-//! boundary rules, [`Domain::device_tables`]); that lattice stays as the host mirror into which
+//! boundary rules, [`DeviceTables::of`]); that lattice stays as the host mirror into which
 //! the populations are downloaded for snapshots and references, so the moments of a snapshot are
 //! computed by the one CPU implementation. Per step the device runs, in the CPU's order: the bulk
 //! stream-collide, the boundary pass, the per-obstacle force reduction, the absorbing layers and
@@ -15,8 +15,9 @@
 
 use super::context::{GpuContext, GpuError};
 use super::shaders::{DeviceStorage, GATHER, KERNELS, Specialization, compose};
+use super::tables::DeviceTables;
 use crate::lbm::boundaries::Boundaries;
-use crate::lbm::domain::{Channel, DeviceTables, Domain};
+use crate::lbm::domain::{Channel, Domain};
 use crate::lbm::inlet::InletState;
 use crate::lbm::lattice::{Q, W};
 use crate::lbm::moments::{MomentRule, fields_of};
@@ -338,7 +339,7 @@ impl GpuLbm {
         };
         let tables = host
             .domain()
-            .map_or_else(empty_tables, Domain::device_tables);
+            .map_or_else(DeviceTables::default, DeviceTables::of);
         let force = host.force();
         let n_obstacles = tables.rest_momentum.len();
         let base = Params {
@@ -1301,19 +1302,6 @@ impl GpuLbm {
     /// Device errors.
     pub fn total_mass(&mut self) -> Result<f64, GpuError> {
         Ok(self.download()?.total_mass())
-    }
-}
-
-fn empty_tables() -> DeviceTables {
-    DeviceTables {
-        cells: Vec::new(),
-        rules: Vec::new(),
-        solid_cells: Vec::new(),
-        sponge: Vec::new(),
-        convective: false,
-        outlet_speed: 0.0,
-        has_inlet: false,
-        rest_momentum: Vec::new(),
     }
 }
 
