@@ -1,0 +1,276 @@
+//! The boundary pass of one step ([`Domain::apply`]): the boundary cells recomputed from the
+//! bulk sweep's source populations through their rules and collided (under their total force
+//! where they carry a local one), the obstacle forces by momentum exchange, the convective
+//! outlet's memory, the absorbing layers, the solid reset; and the read-out of one cell through
+//! the same rules ([`Domain::gather_cell`]). The inflow is evaluated once per step for every row
+//! and row edge.
+
+use super::sponge;
+use super::{BoundaryCell, Domain, INCOMING_OUTLET, Outlet, Rule};
+use crate::lbm::boundaries::wrap_x;
+use crate::lbm::collision::{Collide, Operator, WithCollider, with_collider};
+use crate::lbm::lattice::{CX, CY, OPP, Q, W};
+use crate::lbm::storage::{Populations, Real};
+
+impl Domain {
+    /// The inflow velocity of row `y` at step `step` (zero without an inlet).
+    #[must_use]
+    pub fn inflow(&self, y: usize, step: u64) -> (f64, f64) {
+        if self.inflow_step == Some(step) {
+            return self.inflow_rows[y];
+        }
+        self.inlet
+            .as_ref()
+            .map_or((0.0, 0.0), |s| s.velocity(y as f64 + 0.5, step))
+    }
+
+    /// The inflow velocity at the edge `y = edge` between rows `edge - 1` and `edge`.
+    fn inflow_at_edge(&self, edge: usize, step: u64) -> (f64, f64) {
+        if self.inflow_step == Some(step) {
+            return self.inflow_edges[edge];
+        }
+        self.inlet
+            .as_ref()
+            .map_or((0.0, 0.0), |s| s.velocity(edge as f64, step))
+    }
+
+    /// The inflow velocity for population `i` entering row `y` through the inlet: at the
+    /// point where its link crosses the inlet plane (the row's centre for `c_y = 0`, the edge
+    /// below it for `c_y = 1`, above it for `c_y = -1`).
+    fn inflow_on_link(&self, i: usize, y: usize, step: u64) -> (f64, f64) {
+        match CY[i] {
+            0 => self.inflow(y, step),
+            1 => self.inflow_at_edge(y, step),
+            _ => self.inflow_at_edge(y + 1, step),
+        }
+    }
+
+    /// Evaluates the inflow of every row and row edge at `step` once.
+    fn refresh_inflow(&mut self, step: u64) {
+        if self.inlet.is_none() || self.inflow_step == Some(step) {
+            return;
+        }
+        self.inflow_step = None;
+        let rows: Vec<(f64, f64)> = (0..self.ny).map(|y| self.inflow(y, step)).collect();
+        let edges: Vec<(f64, f64)> = (0..=self.ny)
+            .map(|e| self.inflow_at_edge(e, step))
+            .collect();
+        self.inflow_rows = rows;
+        self.inflow_edges = edges;
+        self.inflow_step = Some(step);
+    }
+
+    /// The streamed (pre-collision) populations of a boundary cell at the next time level.
+    fn gather<T: Real>(&self, src: &[&[T]; Q], c: &BoundaryCell, step: u64) -> [f64; Q] {
+        let nx = self.nx;
+        let (x, y) = (c.x as usize, c.y as usize);
+        let here = y * nx + x;
+        let star = |plane: usize, cell: usize| src[plane][cell].to_f64();
+        let mut f = [0.0; Q];
+        for i in 0..Q {
+            f[i] = match c.rules[i] {
+                Rule::Pull { plane, cell } => star(plane as usize, cell as usize),
+                Rule::Link {
+                    a,
+                    b,
+                    plane,
+                    cell,
+                    c,
+                    ..
+                } => {
+                    a * star(OPP[i], here)
+                        + b * star(plane as usize, cell as usize)
+                        + c * star(i, here)
+                }
+                Rule::Inlet => {
+                    let rho: f64 = if self.incompressible {
+                        1.0
+                    } else {
+                        (0..Q).map(|k| star(k, here)).sum()
+                    };
+                    let (ux, uy) = self.inflow_on_link(i, y, step);
+                    let cu = f64::from(CX[i]) * ux + f64::from(CY[i]) * uy;
+                    star(OPP[i], here) + 6.0 * W[i] * rho * cu
+                }
+                Rule::Outlet => match self.channel.outlet {
+                    Outlet::Pressure => {
+                        let (ux, uy) = extrapolated_velocity(src, nx, x, y, self.incompressible);
+                        let cu = f64::from(CX[i]) * ux + f64::from(CY[i]) * uy;
+                        let usq = ux * ux + uy * uy;
+                        -star(OPP[i], here) + 2.0 * W[i] * (1.0 + 4.5 * cu * cu - 1.5 * usq)
+                    }
+                    Outlet::Convective => {
+                        // f_i(N - 1, t + 1): the bulk pull rule of the neighbour
+                        let s = self.channel.walls.source(i, y, self.ny);
+                        let nb = star(s.plane, s.row * nx + wrap_x(x - 1, s.dx, nx));
+                        let lambda = self
+                            .inlet
+                            .as_ref()
+                            .map_or(0.0, |s| s.inlet().profile.mean());
+                        let k = INCOMING_OUTLET.iter().position(|&d| d == i).unwrap_or(0);
+                        (self.outlet_memory[y][k] + lambda * nb) / (1.0 + lambda)
+                    }
+                },
+            };
+        }
+        f
+    }
+
+    /// The boundary pass of one step: recomputes the boundary cells of `dst` from `src` (the
+    /// post-collision populations the bulk sweep read), accumulates the obstacle forces and
+    /// resets the solid cells to rest. `step` is the index of the step being taken;
+    /// `local_force` (sorted by cell, as
+    /// [`Lbm::set_local_forces`](crate::lbm::Lbm::set_local_forces) keeps it) adds to `force` at
+    /// the boundary cells it names.
+    pub fn apply<T: Real>(
+        &mut self,
+        src: &Populations<T>,
+        dst: &mut Populations<T>,
+        operator: Operator,
+        force: [f64; 2],
+        local_force: &[(usize, [f64; 2])],
+        step: u64,
+    ) {
+        struct Pass<'a, T> {
+            domain: &'a mut Domain,
+            src: &'a Populations<T>,
+            dst: &'a mut Populations<T>,
+            operator: Operator,
+            force: [f64; 2],
+            local_force: &'a [(usize, [f64; 2])],
+            step: u64,
+        }
+        // a boundary cell with a local force (an immersed body's kernel reaching an
+        // obstacle) collides under its total force: the one collision, built for that force
+        struct Forced<'a, T> {
+            f: &'a mut [T; Q],
+        }
+        impl<T: Real> WithCollider<T> for Forced<'_, T> {
+            type Output = ();
+            fn apply<C: Collide<T>>(self, op: &C) {
+                op.collide(self.f);
+            }
+        }
+        impl<T: Real> WithCollider<T> for Pass<'_, T> {
+            type Output = ();
+            fn apply<C: Collide<T>>(self, op: &C) {
+                let d = self.domain;
+                let planes = self.src.planes();
+                d.refresh_inflow(self.step);
+                d.previous_forces.clone_from(&d.forces);
+                for f in &mut d.forces {
+                    *f = [0.0; 2];
+                }
+                let mut forces = core::mem::take(&mut d.forces);
+                let mut memory = d.outlet_memory.clone();
+                for c in &d.cells {
+                    let f = d.gather(&planes, c, self.step);
+                    let here = c.y as usize * d.nx + c.x as usize;
+                    for i in 0..Q {
+                        match c.rules[i] {
+                            Rule::Link { obstacle, .. } => {
+                                let out = planes[OPP[i]][here].to_f64();
+                                let m = out + f[i];
+                                // the fluid gains c_i (f_i + f*_opp): the obstacle the opposite
+                                forces[obstacle as usize][0] -= f64::from(CX[i]) * m;
+                                forces[obstacle as usize][1] -= f64::from(CY[i]) * m;
+                            }
+                            Rule::Outlet => {
+                                if let Some(k) = INCOMING_OUTLET.iter().position(|&d| d == i) {
+                                    memory[c.y as usize][k] = f[i];
+                                }
+                            }
+                            _ => {}
+                        }
+                    }
+                    let mut g: [T; Q] = core::array::from_fn(|i| T::from_f64(f[i]));
+                    match self.local_force.binary_search_by_key(&here, |e| e.0) {
+                        Ok(k) => {
+                            let lf = self.local_force[k].1;
+                            let total = [self.force[0] + lf[0], self.force[1] + lf[1]];
+                            with_collider(self.operator, total, Forced { f: &mut g });
+                        }
+                        Err(_) => op.collide(&mut g),
+                    }
+                    for (i, v) in g.iter().enumerate() {
+                        self.dst.set(i, c.x as usize, c.y as usize, *v);
+                    }
+                }
+                d.forces = forces;
+                d.outlet_memory = memory;
+                if d.inlet.is_some() && !d.sponge_columns.is_empty() {
+                    sponge::relax(self.dst, &d.sponge_columns, &d.inflow_rows, &d.solid);
+                }
+                let nx = d.nx;
+                for &s in &d.solid_cells {
+                    let (x, y) = (s as usize % nx, s as usize / nx);
+                    for (i, w) in W.iter().enumerate() {
+                        self.dst.set(i, x, y, T::from_f64(*w));
+                    }
+                }
+            }
+        }
+        with_collider(
+            operator,
+            force,
+            Pass {
+                domain: self,
+                src,
+                dst,
+                operator,
+                force,
+                local_force,
+                step,
+            },
+        );
+    }
+
+    /// The streamed populations of cell (`x`, `y`) from `src` (the state after `step` steps),
+    /// applying the boundary rules where they differ from the bulk: `None` for a solid cell.
+    #[must_use]
+    pub fn gather_cell<T: Real>(
+        &self,
+        src: &Populations<T>,
+        x: usize,
+        y: usize,
+        step: u64,
+    ) -> Option<[f64; Q]> {
+        if self.solid[y * self.nx + x] {
+            return None;
+        }
+        let planes = src.planes();
+        if let Some(c) = self.cells.get(self.index[y * self.nx + x] as usize) {
+            return Some(self.gather(&planes, c, step));
+        }
+        let walls = self.channel.walls;
+        Some(core::array::from_fn(|i| {
+            let s = walls.source(i, y, self.ny);
+            planes[s.plane][s.row * self.nx + wrap_x(x, s.dx, self.nx)].to_f64()
+        }))
+    }
+}
+
+/// `u_w = u(N) + (u(N) - u(N-1)) / 2` from the post-collision moments of the last two columns
+/// (collision conserves mass and momentum, so these are the moments at the current time).
+fn extrapolated_velocity<T: Real>(
+    src: &[&[T]; Q],
+    nx: usize,
+    x: usize,
+    y: usize,
+    incompressible: bool,
+) -> (f64, f64) {
+    let u = |x: usize| {
+        let c = y * nx + x;
+        let (mut rho, mut jx, mut jy) = (0.0, 0.0, 0.0);
+        for i in 0..Q {
+            let v = src[i][c].to_f64();
+            rho += v;
+            jx += v * f64::from(CX[i]);
+            jy += v * f64::from(CY[i]);
+        }
+        let m = if incompressible { 1.0 } else { rho };
+        (jx / m, jy / m)
+    };
+    let (a, b) = (u(x), u(x - 1));
+    (1.5 * a.0 - 0.5 * b.0, 1.5 * a.1 - 0.5 * b.1)
+}
