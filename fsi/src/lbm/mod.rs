@@ -10,9 +10,9 @@
 //!   two-lattice pull kernel (rayon over row blocks); [`domain`]: inlet, outlet, obstacles
 //!   (interpolated bounce-back, momentum-exchange forces), absorbing layers; [`inlet`],
 //!   [`obstacle`]: their geometry and inflow; [`moments`]: density and velocity of a state;
-//!   [`channel_flow`]: the tank's mid-plane in physical units; [`reference`]: analytic
-//!   reference flows; [`bench`](mod@bench): MLUPS against a STREAM-copy roofline measured in
-//!   the same call.
+//!   [`channel_flow`]: the tank's mid-plane in physical units; [`reference`](mod@reference):
+//!   analytic reference flows; [`bench`](mod@bench): MLUPS against a STREAM-copy roofline
+//!   measured in the same call.
 //! - [`cpu`]: [`Lbm`], the CPU lattice that ties them together (the oracle of every GPU
 //!   kernel); `gpu` (feature `gpu`): its device twin; [`lattice_solver`]: [`LatticeSolver`],
 //!   the one interface over both; [`placement`]: [`Placement`], where a lattice runs.
