@@ -170,7 +170,8 @@ impl GpuLbm {
     /// rules at boundary cells, rest inside obstacles; f32, from the shifted populations) and
     /// `3 * cells.len()` floats are read back; the density is `1 + d` and the local forces'
     /// half is added in f64 on the host. Agrees with [`Self::macroscopic`] to f32 rounding
-    /// (see `fsi/tests/lbm_gpu.rs`). The list and read-out buffers are kept between calls.
+    /// (see `fsi/tests/lbm_gpu_read_out.rs`). The list and read-out buffers are kept between
+    /// calls.
     ///
     /// # Errors
     /// [`LbmError::InvalidParameter`](crate::lbm::LbmError) for a cell outside the lattice
