@@ -1,4 +1,4 @@
-// The boundary pass (fsi/src/lbm/domain.rs `Domain::apply`): after the bulk step, every cell
+// The boundary pass (fsi/src/lbm/domain/pass.rs `Domain::apply`): after the bulk step, every cell
 // next to an inlet, outlet or obstacle is recomputed from the source lattice with its nine
 // precomputed rules (moving-wall inlet, anti-bounce-back or convective outlet, Bouzidi / central
 // linear interpolated bounce-back), collided with the same operator and written over the bulk

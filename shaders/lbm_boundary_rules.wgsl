@@ -1,5 +1,5 @@
 // The streamed populations of a boundary cell under its nine precomputed rules
-// (fsi/src/lbm/domain.rs `Domain::apply`): the one implementation of the boundary-cell rules,
+// (fsi/src/lbm/domain/pass.rs `Domain::apply`): the one implementation of the boundary-cell rules,
 // shared by the boundary pass (lbm_boundary.wgsl, which collides the result) and the moments
 // read-out at a list of cells (lbm_gather.wgsl, which reports its moments). Not a kernel: the
 // Rust side composes it after the collision into the kernels that name it

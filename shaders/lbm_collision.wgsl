@@ -1,12 +1,12 @@
-// The collision operators of fsi/src/lbm/collision.rs, on the shifted populations
+// The collision operators of fsi/src/lbm/collision/, on the shifted populations
 // g_i = f_i - w_i ("DDF shifting": Lehmann, Krause, Amati, Sega, Harting & Gekle, PRE 106,
 // 015308, 2022; the CPU path stores f_i). Every GPU kernel works with g: the density deviation
 // d = sum g_i (rho = 1 + d) and the momentum j = sum c_i g_i are sums of small numbers, and the
 // equilibria are written as w_i [d (1 + X_i) + X_i], X_i = 3 c.u + 9/2 (c.u)^2 - 3/2 u^2, so f32
 // resolves the deviations from rest (~3 w u) to 1e-7 of themselves instead of 1e-7 of w_i: at
 // u ~ 1e-3 the CPU's f32 path loses a relative 1e-5 per step, this one 1e-7 (its round-off is
-// below the CPU's, see fsi/tests/lbm_gpu.rs). Algebraically each operator is the CPU's
-// (substitute f = g + w); they are compared in fsi/tests/lbm_gpu.rs.
+// below the CPU's, see fsi/tests/lbm_gpu_*.rs). Algebraically each operator is the CPU's
+// (substitute f = g + w); they are compared in fsi/tests/lbm_gpu_kernels.rs.
 //
 // OPERATOR and FORCED are specialisation constants: 0 BGK, 1 TRT, 2 Smagorinsky-BGK,
 // 3 recursive-regularised BGK, 4 regularised + Smagorinsky, 5 TRT towards He & Luo's

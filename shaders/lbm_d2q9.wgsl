@@ -57,7 +57,7 @@ struct Params {
 
 @group(1) @binding(0) var<uniform> P: Params;
 
-// One population rule of a boundary cell (fsi/src/lbm/domain.rs `Rule`): kind 0 pull from
+// One population rule of a boundary cell (fsi/src/lbm/domain/rules.rs `Rule`): kind 0 pull from
 // (plane, cell); 1 interpolated bounce-back a f*_opp(here) + b f*_plane(cell) + c f*_i(here) on
 // a link of `obstacle`; 2 inlet; 3 outlet.
 struct Rule {

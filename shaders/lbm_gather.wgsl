@@ -1,4 +1,4 @@
-// Moments at a list of cells (fsi/src/lbm/mod.rs `MomentRule::cell`, what `Lbm::macroscopic`
+// Moments at a list of cells (fsi/src/lbm/moments.rs `MomentRule::cell`, what `Lbm::macroscopic`
 // reports there): what the immersed boundary reads every step, so only the cells under the
 // markers' kernels leave the device instead of the whole lattice. Each entry of the list is a
 // cell (x + y nx) and how its populations stream: the bulk pull rule, the nine rules of boundary

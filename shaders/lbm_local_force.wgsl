@@ -1,4 +1,4 @@
-// Cells with a local force density (fsi/src/lbm/mod.rs `Lbm::set_local_forces`): after the bulk
+// Cells with a local force density (fsi/src/lbm/cpu.rs `Lbm::set_local_forces`): after the bulk
 // step each is recomputed from the same pulled populations and collided with Guo forcing under
 // its total force, uniform plus local (this pipeline is always built with FORCED). A boundary
 // cell's force is handed to the boundary kernel instead, which recomputes that cell with its own

@@ -1,6 +1,6 @@
-// Absorbing layers (fsi/src/lbm/domain.rs `sponge`): the destination populations of each layer
-// cell relax towards the equilibrium of the inflow state of its row, f <- f + sigma (f_eq - f)
-// (the same for the shifted g = f - w).
+// Absorbing layers (fsi/src/lbm/domain/sponge.rs `relax`): the destination populations of each
+// layer cell relax towards the equilibrium of the inflow state of its row,
+// f <- f + sigma (f_eq - f) (the same for the shifted g = f - w).
 
 @compute @workgroup_size(64, 1, 1)
 fn sponge(@builtin(global_invocation_id) gid: vec3<u32>,
