@@ -33,12 +33,14 @@
 //! then is theirs to keep.
 
 pub mod bench;
+pub mod error;
 pub mod observer;
 pub mod schedule;
 pub mod trial;
 pub mod warmup;
 
-pub use observer::{NoObserver, Observer, Tick};
+pub use error::TrialError;
+pub use observer::{NoObserver, Observer, Stage, Tick};
 pub use schedule::{PlantSchedule, apply_flow_loads};
-pub use trial::{BLOW_UP_SPEED_M_S, ClosedLoopRecord, Stage, Trial, TrialError, TrialOutcome};
+pub use trial::{BLOW_UP_SPEED_M_S, ClosedLoopRecord, Trial, TrialOutcome};
 pub use warmup::{WarmupMonitor, WarmupParams};

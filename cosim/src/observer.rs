@@ -4,8 +4,6 @@ use flowtank_controller::block::{ControllerOutput, SensorSample};
 use flowtank_seam::{FieldFrame, Vec3};
 use flowtank_sim::plant::PlantOutputs;
 
-use crate::trial::Stage;
-
 /// What an observer sees each controller tick.
 #[derive(Debug, Clone, Copy)]
 pub struct Tick<'a> {
@@ -49,3 +47,19 @@ pub trait Observer {
 pub struct NoObserver;
 
 impl Observer for NoObserver {}
+
+/// Which stage a tick belongs to.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Stage {
+    WarmUp,
+    ClosedLoop,
+}
+
+impl Stage {
+    pub(crate) fn name(self) -> &'static str {
+        match self {
+            Stage::WarmUp => "open-loop warm-up",
+            Stage::ClosedLoop => "closed loop",
+        }
+    }
+}

@@ -6,7 +6,7 @@
 //! under the mean chamber moment since its last step. The flow model is evaluated at the start
 //! of every rod step.
 
-use crate::trial::TrialError;
+use crate::error::TrialError;
 use flowtank_controller::valves::ValvePattern;
 use flowtank_fsi::FlowModel;
 use flowtank_seam::{BodyView, Loads};

@@ -5,44 +5,14 @@ use flowtank_controller::block::EnvelopeController;
 use flowtank_fsi::FlowModel;
 use flowtank_sim::plant::FishPlant;
 
-use crate::observer::{Observer, Tick};
+use crate::error::TrialError;
+use crate::observer::{Observer, Stage, Tick};
 use crate::schedule::PlantSchedule;
 use crate::warmup::{WarmupMonitor, WarmupParams};
 
 /// Node speed beyond which the body is considered to have blown up [m/s] (the tail moves at
 /// well under 1 m/s; 50 m/s is not a physical state of the fish).
 pub const BLOW_UP_SPEED_M_S: f64 = 50.0;
-
-/// Why a trial stopped early.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum TrialError {
-    /// The plant or the flow failed at `time_s`.
-    #[error("the trial diverged at t = {time_s:.4} s ({stage}): {cause}")]
-    Diverged {
-        time_s: f64,
-        stage: &'static str,
-        cause: String,
-    },
-    /// The blocks do not fit together.
-    #[error("the trial cannot be assembled: {0}")]
-    Setup(String),
-}
-
-/// Which stage a tick belongs to.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Stage {
-    WarmUp,
-    ClosedLoop,
-}
-
-impl Stage {
-    fn name(self) -> &'static str {
-        match self {
-            Stage::WarmUp => "open-loop warm-up",
-            Stage::ClosedLoop => "closed loop",
-        }
-    }
-}
 
 /// Closed-loop signals at the controller rate: what the analysis needs.
 #[derive(Debug, Clone, Default, PartialEq)]

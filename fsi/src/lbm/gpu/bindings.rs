@@ -6,10 +6,15 @@
 
 use super::context::GpuContext;
 use super::shaders::{DeviceStorage, KERNELS, Specialization, compose};
-use super::solver::{BATCH, FORCE_RING};
 use super::tables::DeviceTables;
 use crate::lbm::lattice::Q;
 use bytemuck::{Pod, Zeroable};
+
+/// Steps recorded per command buffer.
+pub const BATCH: usize = 64;
+
+/// Steps of obstacle forces kept on the device.
+pub const FORCE_RING: usize = 2 * BATCH;
 
 /// Bytes per parameter slot (the uniform dynamic-offset alignment wgpu guarantees).
 pub(super) const PARAM_SLOT: u64 = 256;
@@ -378,4 +383,11 @@ pub(super) fn storage_entry(binding: u32, read_only: bool) -> wgpu::BindGroupLay
         },
         count: None,
     }
+}
+
+/// A 1D range of `n` invocations as a grid of 64-wide workgroups within the per-dimension limit.
+pub(super) fn linear_groups(n: u32, max: u32) -> (u32, u32) {
+    let groups = n.div_ceil(64);
+    let gx = groups.min(max);
+    (gx, groups.div_ceil(gx))
 }

@@ -3,12 +3,12 @@
 //! from the downloaded state in f64), the moments at a list of cells computed on the device
 //! (`shaders/lbm_gather.wgsl`, [`Gather`]), the total mass and the divergence check.
 
+use super::bindings::linear_groups;
 use super::bindings::{AUX_FLAGS, AUX_INFLOW, AUX_OUTLET_MEMORY, storage_entry};
 use super::context::GpuError;
 use super::planes::{decode_planes, decode_planes_f64};
 use super::shaders::{GATHER, KERNELS, compose};
 use super::solver::GpuLbm;
-use super::stepping::linear_groups;
 use crate::lbm::lattice::W;
 use crate::lbm::moments::{MomentRule, fields_of};
 use crate::lbm::{Fields, Lbm, Populations};

@@ -37,6 +37,7 @@
 //! `lattice_solver.rs` (the [`LatticeSolver`](crate::lbm::LatticeSolver) impl).
 
 use super::bindings::{Aux, Params, Pipelines};
+pub use super::bindings::{BATCH, FORCE_RING};
 use super::context::GpuContext;
 use super::moments::Gather;
 use super::shaders::{DeviceStorage, Specialization};
@@ -44,11 +45,6 @@ use crate::lbm::domain::Domain;
 use crate::lbm::inlet::InletState;
 use crate::lbm::{Lbm, Operator};
 use std::sync::Arc;
-
-/// Steps recorded per command buffer.
-pub const BATCH: usize = 64;
-/// Steps of obstacle forces kept on the device.
-pub const FORCE_RING: usize = 2 * BATCH;
 
 /// A D2Q9 lattice-Boltzmann flow on the GPU (f32 arithmetic; f32 or f16 storage).
 #[derive(Debug)]

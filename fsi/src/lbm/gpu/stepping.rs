@@ -6,8 +6,9 @@
 use super::bindings::{
     AUX_FORCES, AUX_INFLOW, AUX_LOCAL_FORCES, Aux, PARAM_SLOT, Params, Pipelines,
 };
+use super::bindings::{BATCH, FORCE_RING, linear_groups};
 use super::context::GpuError;
-use super::solver::{BATCH, FORCE_RING, GpuLbm};
+use super::solver::GpuLbm;
 
 impl GpuLbm {
     /// Changes the uniform body-force density from the next step (see
@@ -275,11 +276,4 @@ impl GpuLbm {
             _ => vec![[0.0; 2]; k],
         })
     }
-}
-
-/// A 1D range of `n` invocations as a grid of 64-wide workgroups within the per-dimension limit.
-pub(super) fn linear_groups(n: u32, max: u32) -> (u32, u32) {
-    let groups = n.div_ceil(64);
-    let gx = groups.min(max);
-    (gx, groups.div_ceil(gx))
 }
