@@ -4,7 +4,7 @@
 //! discretised by backward Euler. A raw backward difference is unsafe here: with the learning
 //! term's direct gain (about 0.55 for the paper's design) adding to kp, the effective derivative
 //! gain on a relative-degree-one plant pushes the sampled 1 kHz loop past its Nyquist limit
-//! (`shared/notes/ctl.md` §2.3: spectral radius 1.117 raw, 1 - 1.4e-7 with tau_f = 10 ms).
+//! (docs/controller.md §4: spectral radius 1.117 raw, 1 - 1.4e-7 with tau_f = 10 ms).
 //! The reference's derivative is analytic, so only the measurement is differentiated.
 
 use crate::error::{ControllerError, check_range};

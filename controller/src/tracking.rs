@@ -2,7 +2,7 @@
 //!
 //! Sign. With LC(s) = -mu b d_p / q_pi (eq. 8), eq. 9 as printed, U = -(kp + ki/s + LC) F,
 //! reverses the learning term: at low frequency LC ~ -(mu/T)/s, so "-LC" is an integral action
-//! of the wrong sign, and the loop is unstable on every test plant (`shared/notes/ctl.md` §2).
+//! of the wrong sign, and the loop is unstable on every test plant (docs/controller.md §2).
 //! The learning estimate must reinforce the integral action:
 //!     U = -kp F - ki int F + xi_hat,   xi_hat = LC(s) F,
 //! which is what [`LearningSign::Corrected`] implements. [`LearningSign::AsPrinted`] exists only

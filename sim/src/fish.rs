@@ -37,7 +37,7 @@ pub struct FishBodyParams {
     /// width w = 12 EI / (E t³) = 68.1 mm (the body height).
     pub foil_flexural_stiffness_n_m2: f64,
     /// Foil density: polyester (PET) shim stock, 1380 kg/m³ (typical PET datasheet value,
-    /// as in notes/rod.md §2).
+    /// as in docs/rod.md §2).
     pub foil_density_kg_m3: f64,
     /// Foil Poisson ratio: PET ≈ 0.38.
     pub foil_poisson_ratio: f64,

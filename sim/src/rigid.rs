@@ -14,7 +14,7 @@
 //! point of the cuff each step.
 //!
 //! The F/T reading is computed by Newton-Euler on the hanging subtree, not from rapier's
-//! solver impulses (which are an undocumented internal; see notes/eco.md section 2.1, the way
+//! solver impulses (which are an undocumented internal; see docs/rigid-bodies.md §1 and §2, the way
 //! MuJoCo's force/torque sensors and Drake's reaction-force port do it): the wrench the
 //! subtree exerts on the mast, about the sensor origin,
 //!

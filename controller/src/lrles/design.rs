@@ -333,7 +333,7 @@ mod tests {
     fn paper_design_has_the_published_slowest_pole_and_21_states() {
         let d = LrlesDesign::new(&LrlesParams::paper(30.0)).unwrap();
         assert_eq!(d.poles.len(), 21);
-        // mpmath, 60 digits (shared/notes/ctl.md §3.3)
+        // mpmath, 60 digits (docs/controller.md §5)
         assert!((d.max_real_root() + 1.5215791001195066e-4).abs() < 1e-15);
         assert_eq!(d.modes.len(), 12); // 3 real + 9 pairs
     }

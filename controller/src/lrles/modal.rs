@@ -6,7 +6,7 @@
 //! with c_i = 2 for one representative of a conjugate pair and 1 for a real pole.
 //! |lambda| < 1 exactly when Re p < 0, so stability is decided mode by mode and never by the
 //! eigenvalues of an ill-conditioned companion matrix; a single degree-21 difference equation
-//! would have roots at |z| ~ 1.35 in f64 (`shared/notes/ctl.md` §4). f32 coefficients are not
+//! would have roots at |z| ~ 1.35 in f64 (docs/controller.md §7). f32 coefficients are not
 //! enough either (13 % response error), hence f64 throughout.
 
 use crate::error::{ControllerError, check_range};

@@ -11,7 +11,7 @@
 //! the force spread onto them goes into the obstacle ([`ImmersedStep::absorbed_by_obstacles`]).
 //! So a beam clamped to a cylinder is closed up to the cylinder's surface; dropping the
 //! markers there leaves a slot through the beam's root, a base bleed that damped the
-//! Turek-Hron FSI3 flapping by 16 % (validation/src/fsi/turek_hron.rs).
+//! Turek-Hron FSI3 flapping by 16 % (docs/validation/turek-hron.md §4).
 
 use crate::ibm::{
     DeltaKernel, ForcingScheme, Grid, IbmError, Markers, Transfer, multi_direct_forcing,
@@ -118,7 +118,7 @@ pub fn step_with_body_in(
     // Guo's half-force velocity shift is F / (2 rho) with the lattice's density, but
     // F / 2 for He & Luo's incompressible model (its velocity is j, not j / rho): dividing by
     // the density field there over-forces wherever rho > 1 (a bar started at rho = 1.05
-    // diverged in 400 steps; validation/src/fsi/turek_hron.rs)
+    // diverged in 400 steps; docs/validation/turek-hron.md §9)
     let density = if lattice.operator().is_incompressible() {
         crate::ibm::Density::Uniform(1.0)
     } else {

@@ -47,7 +47,7 @@ pub enum Section {
     /// it). On the Turek-Hron bar at 30 cells it decides whether the wake sheds: a rigid bar
     /// in the CFD3 flow gives a lift amplitude of 341 N/m over 4-8 s retracted by 0.3 cells and
     /// 33 unretracted, and FSI3's u_y amplitude is 33.8e-3 against 32.2e-3 (reference 34.38e-3;
-    /// validation/src/fsi/turek_hron.rs). The tip face is not retracted.
+    /// docs/validation/turek-hron.md §5). The tip face is not retracted.
     Contour {
         /// Thickness across the midline [m].
         thickness_m: f64,
@@ -106,7 +106,7 @@ pub enum SchemeChoice {
     /// Wang, Fan & Luo's multi-direct forcing (relaxation 1): about 5/8 of the error left per
     /// iteration with the 4-point kernel. More forgiving for a body as light as the fluid:
     /// Turek–Hron FSI3 diverged within 20 ms of release with conjugate residuals and runs with
-    /// this (`validation/src/fsi/turek_hron.rs`); the fish needs the added-mass stabilisation
+    /// this (docs/validation/turek-hron.md §13); the fish needs the added-mass stabilisation
     /// with either.
     MultiDirect,
 }

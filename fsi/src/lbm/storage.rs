@@ -3,7 +3,7 @@
 //! Layout: nine planes, plane `i` holds `f_i` for every cell, row-major (`x` fastest):
 //! `data[i * stride + y * nx + x]`. The plane stride is `nx * ny` plus a pad of three cache
 //! lines: with power-of-two planes (1024², 2048²) the 18 concurrent streams of the kernel fall
-//! onto the same cache sets and the kernel runs 1.5-2.7x slower (notes/lbm.md §2.3).
+//! onto the same cache sets and the kernel runs 1.5-2.7x slower (docs/lbm.md §3).
 
 use super::lattice::Q;
 use core::fmt::Debug;

@@ -13,7 +13,7 @@
 //! α = ½ is the implicit midpoint rule: second order and, for the quadratic energy of small
 //! vibrations, exactly energy conserving (the discrete work F_α·Δx equals −ΔU), with bounded
 //! energy error otherwise (it is symplectic). Its stability does not depend on the stiff
-//! shear/stretch waves that limit explicit schemes to ~1 µs here (notes/rod.md §2).
+//! shear/stretch waves that limit explicit schemes to ~1 µs here (docs/rod.md §2).
 //!
 //! The nonlinear system is solved by Newton's method on the block-tridiagonal Jacobian
 //! `M/(αΔt²) + gyroscopic + α K` (block Thomas, O(n)). After the first iteration the

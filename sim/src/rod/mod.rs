@@ -1,7 +1,7 @@
 //! A 3D discrete Cosserat rod for the fish body (Gazzola, Dudte, McCormick & Mahadevan 2018,
 //! "Forward and inverse problems in the mechanics of soft filaments", R. Soc. open sci.
 //! 5:171628), integrated implicitly so that the stiff backbone foil (E = 1.24 GPa) can be
-//! stepped at 0.1–1 ms instead of the ~1 µs an explicit scheme needs (notes/rod.md §2).
+//! stepped at 0.1–1 ms instead of the ~1 µs an explicit scheme needs (docs/rod.md §2).
 //!
 //! * [`state`]: node positions/velocities, element quaternions/angular velocities.
 //! * [`math`]: vectors, 3x3 matrices, quaternions, SO(3) exp/log and Jacobians.

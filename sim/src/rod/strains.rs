@@ -6,7 +6,7 @@
 //! * Voronoi j between elements j−1 and j: κ_j = Log(Q_{j−1}ᵀ Q_j)/D̂_j (the rotation vector of
 //!   the relative rotation per rest length). Voronoi 0 sits between the clamp frame and
 //!   element 0 with D̂_0 = l̂_0/2, which places the clamp exactly at s = 0 (no half-element
-//!   offset, unlike clamping element 0's director: see notes/rod.md §1).
+//!   offset, unlike clamping element 0's director: see docs/rod.md §1).
 
 // Index loops over 3- and 6-component blocks read like the formulas they implement.
 #![allow(clippy::needless_range_loop)]

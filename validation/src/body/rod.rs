@@ -515,7 +515,7 @@ fn turek_hron(which: TurekHron) -> Vec<Case> {
     let b = CaseBuilder {
         suite: SUITE,
         case,
-        source: "Turek & Hron 2006 CSM benchmark (FeatFlow CSM table, level 5+1; notes/fsi.md 2.3); rod with plane-strain EI = E h^3/(12(1-nu^2)), shear k = 5/6, clamped at the bar root, 50 elements",
+        source: "Turek & Hron 2006 CSM benchmark (FeatFlow CSM table, level 5+1; docs/fsi-benchmarks.md §2); rod with plane-strain EI = E h^3/(12(1-nu^2)), shear k = 5/6, clamped at the bar root, 50 elements",
     };
     match turek_hron_tip(mu, 50) {
         Ok((ux, uy)) => vec![

@@ -2,7 +2,7 @@
 //! the closed-loop behaviour of PID and PID-LRLES at 1 kHz.
 //!
 //! References: the closed forms of eq. 5-8; the high-precision (mpmath, 60 digits) poles and the
-//! golden step/sine vectors of `shared/notes/ctl.md` (§3.3, §4.2, computed independently in
+//! golden step/sine vectors of docs/controller.md §5 and §8 (computed independently in
 //! Python with scipy's dlsim on the structured form and cross-checked to 1e-8).
 
 pub mod plants;
@@ -85,7 +85,7 @@ fn pade_cases() -> Vec<Case> {
     let phase = CaseBuilder {
         suite: SUITE,
         case: "pade-phase",
-        source: "ctl.md §3.4 (mpmath): arg(Pade_7(j x) e^{j x}) = 1.05e-4 rad at x = 2 pi (delay T at w0), 3.10 rad at x = 6 pi (delay 3T)",
+        source: "docs/controller.md §6 (mpmath): arg(Pade_7(j x) e^{j x}) = 1.05e-4 rad at x = 2 pi (delay T at w0), 3.10 rad at x = 6 pi (delay 3T)",
     };
     vec![
         b.at_most("max_rel_coefficient_error_m7", 1e-15, worst, "1"),
@@ -168,7 +168,7 @@ fn paper_design_cases(design: &LrlesDesign) -> Vec<Case> {
     let b = CaseBuilder {
         suite: SUITE,
         case: "lrles-paper-design",
-        source: "eq. 8 with Table 2; poles from mpmath at 60 digits (ctl.md §3.3); DC gain mu b/(1-beta); Tustin map of the slowest pole",
+        source: "eq. 8 with Table 2; poles from mpmath at 60 digits (docs/controller.md §5); DC gain mu b/(1-beta); Tustin map of the slowest pole",
     };
     let mut out = vec![
         b.absolute("lc_states", 21.0, design.poles.len() as f64, 0.0, "1"),
@@ -203,7 +203,7 @@ fn paper_design_cases(design: &LrlesDesign) -> Vec<Case> {
             let w0 = TAU / PERIOD_S;
             out.push(
                 CaseBuilder {
-                    source: "ctl.md §3.4: |LC(j w0)| = 1.076 for the paper's design",
+                    source: "docs/controller.md §6: |LC(j w0)| = 1.076 for the paper's design",
                     ..b
                 }
                 .relative(
@@ -224,7 +224,7 @@ fn paper_design_cases(design: &LrlesDesign) -> Vec<Case> {
             let golden = CaseBuilder {
                 suite: SUITE,
                 case: "lrles-golden-step",
-                source: "ctl.md §4.2: unit step through modal-Tustin LC, cross-checked against the structured form with scipy dlsim to 1.1e-8",
+                source: "docs/controller.md §8: unit step through modal-Tustin LC, cross-checked against the structured form with scipy dlsim to 1.1e-8",
             };
             let mut step_values = Vec::new();
             for k in 0..=120_000usize {
@@ -243,7 +243,7 @@ fn paper_design_cases(design: &LrlesDesign) -> Vec<Case> {
             filter.reset();
             let sine = CaseBuilder {
                 case: "lrles-golden-sine",
-                source: "ctl.md §4.2: F_k = sin(w0 k dt) through modal-Tustin LC",
+                source: "docs/controller.md §8: F_k = sin(w0 k dt) through modal-Tustin LC",
                 ..golden
             };
             let mut sine_values = Vec::new();
@@ -391,7 +391,7 @@ fn closed_loop_cases() -> Vec<Case> {
     let mut out = Vec::new();
     for (second_order, plant) in [(false, "first-order"), (true, "second-order")] {
         let case = format!("sign-{plant}-plant");
-        let source = "ctl.md §2: eq. 9 as printed makes the learning term positive feedback (diverges in 0.16-7.3 s); with xi = LC F added the loop converges and does at least as well as PI(F) alone";
+        let source = "docs/controller.md §2: eq. 9 as printed makes the learning term positive feedback (diverges in 0.16-7.3 s); with xi = LC F added the loop converges and does at least as well as PI(F) alone";
         let b = CaseBuilder {
             suite: SUITE,
             case: &case,
@@ -438,7 +438,7 @@ fn closed_loop_cases() -> Vec<Case> {
     let b = CaseBuilder {
         suite: SUITE,
         case: "closed-loop-comparison",
-        source: "ctl.md §5: PID-LRLES below the PID baseline; p = 3, m = 15 restores the learning gain at w0 and lowers the error several-fold over 10 periods",
+        source: "docs/controller.md §9: PID-LRLES below the PID baseline; p = 3, m = 15 restores the learning gain at w0 and lowers the error several-fold over 10 periods",
     };
     let learn_periods = 10;
     let pid = run(

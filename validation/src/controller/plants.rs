@@ -2,7 +2,7 @@
 //!
 //! They stand in for the fish when a property of the control law itself is checked (the sign
 //! of the learning term, learning from cycle to cycle, anti-windup): first-order envelope lag
-//! tau q' = -(1 + kappa) q + g (u + d(t)) (`shared/notes/ctl.md` §2.3 and §5), and a
+//! tau q' = -(1 + kappa) q + g (u + d(t)) (docs/controller.md §3), and a
 //! second-order lag q'' + 2 zeta wn q' + wn^2 q = wn^2 g (u + d(t)).
 
 use core::f64::consts::TAU;
@@ -18,7 +18,7 @@ pub struct PeriodicDisturbance {
 }
 
 impl PeriodicDisturbance {
-    /// The disturbance of ctl.md §2.3: 0.2 + 0.3 sin(w0 t + 0.5) + 0.15 sin(2 w0 t + 1).
+    /// The disturbance of docs/controller.md §3: 0.2 + 0.3 sin(w0 t + 0.5) + 0.15 sin(2 w0 t + 1).
     pub fn sign_study(period_s: f64) -> Self {
         Self {
             bias: 0.2,
@@ -92,7 +92,7 @@ pub struct SecondOrderPlant {
 }
 
 impl SecondOrderPlant {
-    /// wn = 2 rad/s, zeta = 0.7 (ctl.md §2.3).
+    /// wn = 2 rad/s, zeta = 0.7 (docs/controller.md §3).
     pub fn sign_study() -> Self {
         Self {
             natural_frequency_rad_s: 2.0,

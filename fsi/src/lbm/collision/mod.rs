@@ -6,7 +6,7 @@
 //! Every operator computes in the storage type `T` (f32 storage: f32 arithmetic and an f32
 //! square root; f64 storage: f64 throughout) and treats the populations by opposite pairs
 //! (`i`, `opp(i)`: one symmetric and one antisymmetric part per pair), so that the row kernel
-//! vectorises with little arithmetic (notes/lbm.md section 2.4: Smagorinsky-BGK is compute-bound
+//! vectorises with little arithmetic (docs/lbm.md §4: Smagorinsky-BGK is compute-bound
 //! on this CPU when it is not).
 //!
 //! The parts: [`operator`] (the run-time choice, [`Operator`], and its checks); this file (the

@@ -286,7 +286,7 @@ pub(super) fn speed_cases(
              ratio {:.2} at this speed (3.78 in still water, rising with U because the slender body's \
              tail sheds the lateral momentum U (m_a w)(L)); the 3D body (h/L = 0.3) lies between, \
              near the slender limit (Brennen 1982: a rectangular plate of aspect 3.4 has 0.85 of the \
-             strip added mass, notes/fsi.md 5.3). Measured 0.75-1.45 times the ratio (1-4 mm cells; \
+             strip added mass, docs/fsi-benchmarks.md §5). Measured 0.75-1.45 times the ratio (1-4 mm cells; \
              the large-amplitude factors of the two differ); tolerance 60 %; {WHAT}; {grid}",
             theory.ratio()
         );

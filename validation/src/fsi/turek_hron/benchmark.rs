@@ -14,7 +14,7 @@ pub enum Benchmark {
     Fsi3,
 }
 
-/// The published values (notes/fsi.md 2.3).
+/// The published values (docs/fsi-benchmarks.md §2).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Reference {
     /// Mean of u_x(A) [m].
@@ -70,12 +70,12 @@ impl Benchmark {
             Self::Fsi2 => {
                 "Turek & Hron 2006 (LNCSE 53, 371-385) FSI2: -14.58e-3 +- 12.44e-3 [3.8], \
                  1.23e-3 +- 80.6e-3 [2.0], drag 208.83 +- 73.75, lift 0.88 +- 234.2, as quoted \
-                 by pyfsi/CoCoNuT evaluate_benchmark.py and the NREL PVade docs (notes/fsi.md 2.3)"
+                 by pyfsi/CoCoNuT evaluate_benchmark.py and the NREL PVade docs (docs/fsi-benchmarks.md §2)"
             }
             Self::Fsi3 => {
                 "Turek & Hron 2006 (LNCSE 53, 371-385) FSI3: -2.69e-3 +- 2.53e-3 [10.9], \
                  1.48e-3 +- 34.38e-3 [5.3], drag 457.3 +- 22.66, lift 2.22 +- 149.78, as quoted \
-                 by the solids4foam HronTurekFsi3 tutorial (notes/fsi.md 2.3)"
+                 by the solids4foam HronTurekFsi3 tutorial (docs/fsi-benchmarks.md §2)"
             }
         }
     }

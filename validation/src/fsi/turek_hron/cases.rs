@@ -41,7 +41,7 @@ pub fn quantities(reference: &Reference, m: &Measured) -> [(f64, f64); 5] {
     ]
 }
 
-/// Relative tolerance of every quantity (notes/fsi.md 2.4: Cosserat rod + IB-LBM, 10 %).
+/// Relative tolerance of every quantity (docs/fsi-benchmarks.md §3: Cosserat rod + IB-LBM, 10 %).
 pub const TOLERANCE: f64 = 0.10;
 
 /// FSI2 at `cells` per diameter for `duration_s`: the contour section, multi-direct

@@ -2,7 +2,7 @@
 //! flapping in the cylinder's wake (S. Turek, J. Hron, "Proposal for numerical benchmarking
 //! of fluid-structure interaction between an elastic object and laminar incompressible flow",
 //! in Bungartz & Schäfer (eds.), Fluid-Structure Interaction, LNCSE 53, Springer 2006,
-//! pp. 371-385; notes/fsi.md section 2).
+//! pp. 371-385; docs/fsi-benchmarks.md §1).
 //!
 //! Geometry: the channel [0, 2.5] x [0, 0.41] m, the cylinder of radius 0.05 m at (0.2, 0.2),
 //! the bar of thickness h = 0.02 m from the circle (x = 0.2 + sqrt(0.05^2 - 0.01^2) = 0.24899)
