@@ -122,10 +122,10 @@ pub struct RunArgs {
 
 #[derive(Debug, Args)]
 pub struct ValidateArgs {
-    /// Suite to run (default: all). Suites: controller, body, lbm.
-    #[arg(long)]
+    /// Suite to run (default: all). Suites: controller, body, lbm, fsi.
+    #[arg(long, conflicts_with = "study")]
     pub suite: Option<String>,
-    /// Run the quick subset (what CI runs).
+    /// Run the quick subset (what CI runs); with `--study`, the study's quick grid.
     #[arg(long)]
     pub quick: bool,
     /// Print one JSON document on stdout instead of text.
@@ -134,6 +134,34 @@ pub struct ValidateArgs {
     /// Backend of the lattice-Boltzmann suite: `cpu` (default), `gpu`, `auto`.
     #[arg(long, default_value = "cpu")]
     pub backend: BackendChoice,
+    /// Run a study instead of the suites: the measurements behind a suite's tolerances, a row
+    /// per setting and no pass or fail. Studies: rom-cross-check (the reduced-order flow and
+    /// the lattice tank on the same prescribed body wave, with the linear strip and plate
+    /// theories, at each speed; 300 cells across and 2 + 4 periods, `--quick` 150 and 2 + 2).
+    #[arg(long)]
+    pub study: Option<String>,
+    #[command(flatten)]
+    pub study_settings: StudySettings,
+}
+
+/// Settings of `validate --study rom-cross-check` (each overrides the study's default).
+#[derive(Debug, Args)]
+pub struct StudySettings {
+    /// Lattice cells across the 0.6 m test section.
+    #[arg(long, requires = "study")]
+    pub cells_across: Option<usize>,
+    /// Flapping periods before the measurement (the first is the smooth start).
+    #[arg(long, requires = "study")]
+    pub startup_periods: Option<usize>,
+    /// Flapping periods measured.
+    #[arg(long, requires = "study")]
+    pub measured_periods: Option<usize>,
+    /// Tip half-amplitude of the body wave [m] (default 0.04, the robot's).
+    #[arg(long, requires = "study")]
+    pub tip_amplitude_m: Option<f64>,
+    /// Flow speeds [cm/s], comma-separated (default: the paper's five).
+    #[arg(long, requires = "study", value_delimiter = ',')]
+    pub speeds_cm_s: Option<Vec<f64>>,
 }
 
 #[derive(Debug, Args)]

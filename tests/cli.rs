@@ -270,3 +270,55 @@ fn lbm_bench_reports_the_headline_and_every_case() {
     assert_eq!(v["bytes_per_update"], 72); // 9 reads + 9 writes of f32
     assert!(v["cases"].as_array().unwrap().len() >= 4);
 }
+
+#[test]
+fn validate_study_prints_one_row_per_speed_with_both_models_and_the_theories() {
+    let out = flowtank(&[
+        "validate",
+        "--study",
+        "rom-cross-check",
+        "--quick",
+        "--cells-across",
+        "60",
+        "--startup-periods",
+        "1",
+        "--measured-periods",
+        "1",
+        "--speeds-cm-s",
+        "0,22.7",
+        "--json",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v = json(&out);
+    assert_eq!(v["study"], "rom-cross-check");
+    let rows = v["rows"].as_array().unwrap();
+    assert_eq!(rows.len(), 2);
+    assert!((rows[1]["speed_m_s"].as_f64().unwrap() - 0.227).abs() < 1e-12);
+    // 0.6 m across 60 cells
+    assert!((rows[0]["dx_m"].as_f64().unwrap() - 0.01).abs() < 1e-12);
+    for r in rows {
+        for key in [
+            "rom_lateral_amplitude_n",
+            "lbm_lateral_amplitude_n",
+            "strip_theory_n",
+        ] {
+            let f = r[key].as_f64().unwrap();
+            assert!(f.is_finite() && f > 0.0, "{key} = {f}");
+        }
+    }
+}
+
+#[test]
+fn validate_refuses_an_unknown_study_and_study_settings_without_a_study() {
+    let out = flowtank(&["validate", "--study", "no-such-study"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("rom-cross-check"));
+    let out = flowtank(&["validate", "--cells-across", "60"]);
+    assert_eq!(out.status.code(), Some(2));
+    let out = flowtank(&["validate", "--study", "rom-cross-check", "--suite", "fsi"]);
+    assert_eq!(out.status.code(), Some(2));
+}

@@ -6,8 +6,11 @@ use anyhow::bail;
 use flowtank_validation::{Case, Comparison, SUITES, SuiteOptions, suite};
 use std::process::ExitCode;
 
-/// Runs the selected suites; exit 1 if any case fails.
+/// Runs the selected suites; exit 1 if any case fails. With `--study`, runs that study.
 pub fn run(args: &ValidateArgs) -> anyhow::Result<ExitCode> {
+    if let Some(name) = &args.study {
+        return study(name, args);
+    }
     let selected: Vec<_> = match &args.suite {
         Some(name) => match suite(name) {
             Some(s) => vec![s],
@@ -86,4 +89,46 @@ pub fn run(args: &ValidateArgs) -> anyhow::Result<ExitCode> {
     } else {
         ExitCode::from(1)
     })
+}
+
+/// `validate --study NAME`: a study's rows (no pass or fail; exit 0 when it ran).
+fn study(name: &str, args: &ValidateArgs) -> anyhow::Result<ExitCode> {
+    use flowtank::scenario::speed_m_s;
+    use flowtank_validation::fsi::rom_cross_check::{Study, run_study, study_table};
+    use flowtank_validation::lbm::Backend;
+    if name != "rom-cross-check" {
+        bail!("unknown study `{name}`; studies: rom-cross-check");
+    }
+    let settings = &args.study_settings;
+    let mut study = Study::new(args.quick);
+    if let Some(n) = settings.cells_across {
+        study.setup.cells_across = n;
+    }
+    if let Some(n) = settings.startup_periods {
+        study.setup.startup_periods = n;
+    }
+    if let Some(n) = settings.measured_periods {
+        study.setup.measured_periods = n;
+    }
+    if let Some(a) = settings.tip_amplitude_m {
+        study.tip_amplitude_m = a;
+    }
+    if let Some(v) = &settings.speeds_cm_s {
+        study.speeds_m_s = v.iter().map(|&u| speed_m_s(u)).collect();
+    }
+    let options = SuiteOptions {
+        quick: args.quick,
+        gpu: args.backend == flowtank_fsi::lbm::BackendChoice::Gpu,
+    };
+    let backend = Backend::of(options)?;
+    if !args.json {
+        eprintln!("running study `{name}`: {study:?}");
+    }
+    let rows = run_study(&study, &backend.single).map_err(|e| anyhow::anyhow!("{e}"))?;
+    if args.json {
+        print_json(&serde_json::json!({ "study": name, "rows": rows }))?;
+    } else {
+        print!("{}", study_table(&rows));
+    }
+    Ok(ExitCode::SUCCESS)
 }
