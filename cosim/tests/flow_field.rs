@@ -3,11 +3,8 @@
 
 #![allow(clippy::unwrap_used)] // tests may panic on what they check
 
-use flowtank_controller::block::EnvelopeController;
-use flowtank_controller::build::{LoopSettings, build_tracking};
-use flowtank_controller::presets::preset;
-use flowtank_controller::reference::EnvelopeReference;
-use flowtank_controller::valves::ValveRhythm;
+mod common;
+
 use flowtank_cosim::{Observer, Tick, Trial, TrialError, WarmupParams};
 use flowtank_fsi::Water;
 use flowtank_fsi::flow::{BodyView, FieldFrame, FlowError, FlowModel, Loads};
@@ -65,14 +62,7 @@ impl FlowModel for FieldFlow {
 
 /// `added_mass_in_body`: the body carries the strip added mass (with the reduced-order flow).
 fn trial(flow: Box<dyn FlowModel + Send>, added_mass_in_body: bool) -> Trial {
-    let gains = preset("paper-pid").unwrap().gains;
-    let tracking = build_tracking(
-        &gains,
-        EnvelopeReference::paper_flow_study(),
-        LoopSettings::default(),
-    )
-    .unwrap();
-    let controller = EnvelopeController::new(tracking, ValveRhythm::paper()).unwrap();
+    let controller = common::paper_controller("paper-pid");
     let mut params = FishPlantParams::default();
     params.body.hydrodynamic_added_mass = added_mass_in_body;
     let plant = FishPlant::new(&params).unwrap();

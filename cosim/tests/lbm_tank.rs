@@ -3,11 +3,8 @@
 
 #![allow(clippy::unwrap_used)] // tests may panic on what they check
 
-use flowtank_controller::block::EnvelopeController;
-use flowtank_controller::build::{LoopSettings, build_tracking};
-use flowtank_controller::presets::preset;
-use flowtank_controller::reference::EnvelopeReference;
-use flowtank_controller::valves::ValveRhythm;
+mod common;
+
 use flowtank_cosim::{NoObserver, Trial, TrialError, TrialOutcome, WarmupParams};
 use flowtank_fsi::Water;
 use flowtank_fsi::coupling::{LbmTank, TankParams};
@@ -27,14 +24,7 @@ fn small_tank() -> ChannelFlowParams {
 }
 
 fn trial(speed_m_s: f64, stabilised: bool) -> Result<TrialOutcome, TrialError> {
-    let gains = preset("paper-pid-lrles").unwrap().gains;
-    let tracking = build_tracking(
-        &gains,
-        EnvelopeReference::paper_flow_study(),
-        LoopSettings::default(),
-    )
-    .unwrap();
-    let controller = EnvelopeController::new(tracking, ValveRhythm::paper()).unwrap();
+    let controller = common::paper_controller("paper-pid-lrles");
     let tank_params = TankParams {
         mount_m: Some([0.2, 0.2]),
         added_mass_stabilisation: stabilised,

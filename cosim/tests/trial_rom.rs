@@ -2,11 +2,8 @@
 
 #![allow(clippy::unwrap_used)] // tests may panic on what they check
 
-use flowtank_controller::block::EnvelopeController;
-use flowtank_controller::build::{LoopSettings, build_tracking};
-use flowtank_controller::presets::preset;
-use flowtank_controller::reference::EnvelopeReference;
-use flowtank_controller::valves::ValveRhythm;
+mod common;
+
 use flowtank_cosim::{NoObserver, Trial, WarmupParams};
 use flowtank_fsi::Water;
 use flowtank_fsi::rom::{ReducedOrderFlow, RomParams};
@@ -14,14 +11,7 @@ use flowtank_sim::plant::{FishPlant, FishPlantParams};
 use std::time::Instant;
 
 fn trial(speed_m_s: f64, closed_loop_s: f64) -> Trial {
-    let gains = preset("paper-pid-lrles").unwrap().gains;
-    let tracking = build_tracking(
-        &gains,
-        EnvelopeReference::paper_flow_study(),
-        LoopSettings::default(),
-    )
-    .unwrap();
-    let controller = EnvelopeController::new(tracking, ValveRhythm::paper()).unwrap();
+    let controller = common::paper_controller("paper-pid-lrles");
     let mut params = FishPlantParams::default();
     params.body.hydrodynamic_added_mass = true;
     let plant = FishPlant::new(&params).unwrap();
