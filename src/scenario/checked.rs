@@ -206,8 +206,7 @@ impl CheckedScenario {
         }
         p.warmup.validate().map_err(|e| self.sim_error(e))?;
         self.check_flow_models()?;
-        let total = s
-            .flow
+        s.flow
             .speeds_cm_s
             .len()
             .checked_mul(p.trials_per_condition)
@@ -225,7 +224,6 @@ impl CheckedScenario {
                     ),
                 )
             })?;
-        debug_assert!(total <= MAX_TRIALS);
         self.check_recording_rates()?;
         self.check_blocks()
     }
@@ -387,5 +385,57 @@ fn lbm_key(e: &LbmError) -> String {
         LbmError::Mach { .. } => "flow.lbm.lattice_velocity".to_owned(),
         LbmError::Resolution { .. } | LbmError::Tau { .. } => "flow.lbm.cells_across".to_owned(),
         _ => "flow.lbm".to_owned(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn check(text: &str) -> Result<CheckedScenario, ScenarioError> {
+        LoadedScenario::from_text("test.toml".into(), text.into())?.check(None)
+    }
+
+    #[test]
+    fn a_trial_count_that_overflows_is_refused_by_key_not_wrapped() {
+        // 5 speeds x 2^63 trials x 1 controller wraps a usize product to a small number
+        let e = check(
+            "[[controllers]]\nname = \"PID\"\npreset = \"paper-pid\"\n\
+             [protocol]\ntrials_per_condition = 9223372036854775808\n",
+        )
+        .unwrap_err();
+        assert_eq!(
+            e.key.as_deref(),
+            Some("protocol.trials_per_condition"),
+            "{e}"
+        );
+        assert!(e.message.contains("at most 100000"), "{e}");
+        assert_eq!((e.line, e.column), (5, 24), "{e}");
+    }
+
+    #[test]
+    fn a_flow_speed_outside_the_tank_is_refused_with_its_index() {
+        let e = check("[flow]\nspeeds_cm_s = [0.0, 151.0]\n").unwrap_err();
+        assert_eq!(e.key.as_deref(), Some("flow.speeds_cm_s[1]"), "{e}");
+        let e = check("[flow]\nspeeds_cm_s = []\n").unwrap_err();
+        assert_eq!(e.key.as_deref(), Some("flow.speeds_cm_s"), "{e}");
+    }
+
+    #[test]
+    fn the_study_is_the_channel_only_with_the_lattice_and_an_obstacle() {
+        let trials = check(
+            "[[controllers]]\nname = \"PID\"\npreset = \"paper-pid\"\n[flow]\nspeeds_cm_s = [0.0]\n",
+        )
+        .unwrap();
+        assert_eq!(trials.study, Study::Trials);
+        assert!(trials.lattice.is_none() && !trials.controllers.is_empty());
+        let channel = check(
+            "[flow]\nmodel = \"lbm\"\nspeeds_cm_s = [10.0]\n[flow.lbm]\nbackend = \"cpu\"\n\
+             length_m = 0.4\nwidth_m = 0.2\ncells_across = 40\nduration_s = 0.1\nsponge_m = [0.02, 0.05]\n\
+             [flow.lbm.obstacle]\nshape = \"circle\"\ncenter_m = [0.1, 0.1]\ndiameter_m = 0.02\n",
+        )
+        .unwrap();
+        assert_eq!(channel.study, Study::Channel);
+        assert!(channel.lattice.is_some() && channel.controllers.is_empty());
     }
 }
