@@ -31,6 +31,17 @@ pub enum Command {
     /// envelope RMSE against the reference next to the measured one and the correlation of
     /// simulated and measured envelope.
     Calibrate(CalibrateArgs),
+    /// Simulate a scenario on a recording's clock and compare the two.
+    ///
+    /// Reads a recorded trial of the real fish (the format of shared/data/static-water-pid.csv),
+    /// runs the scenario's trial (default: the embedded static-water-calibrated.toml) with its
+    /// clock started where the recording's loop closes, and reports over the window from 10 s
+    /// after the reference starts to the end: the RMSE, the make-up of the error (mean, the
+    /// reference's three harmonics, the band around the flapping frequency, the 0.1-0.6 Hz
+    /// band, the rest), the envelope's dominant slow oscillation and the command's
+    /// statistics, each beside its agreement target; writes comparison.json and a figure.
+    /// Exits with status 1 when a target is missed.
+    Compare(CompareArgs),
     /// Controller tools: gain pre-validation report and the list of presets.
     #[command(subcommand)]
     Controller(ControllerCommand),
@@ -96,6 +107,24 @@ pub struct CalibrateArgs {
     /// Simulations the fit may use.
     #[arg(long, default_value_t = 60)]
     pub max_evaluations: usize,
+    /// Print one JSON document on stdout instead of text.
+    #[arg(long)]
+    pub json: bool,
+}
+
+#[derive(Debug, Args)]
+pub struct CompareArgs {
+    /// The recorded trial (CSV: four (sample index, value) column pairs at 1 kHz).
+    #[arg(long)]
+    pub data: PathBuf,
+    /// Scenario of the trial (default: the embedded static-water-calibrated.toml).
+    pub scenario: Option<PathBuf>,
+    /// The scenario's controller to simulate (default: its first trial's).
+    #[arg(long)]
+    pub controller: Option<String>,
+    /// Output folder (default: out/compare-<scenario name>).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
     /// Print one JSON document on stdout instead of text.
     #[arg(long)]
     pub json: bool,

@@ -4,6 +4,7 @@
 pub mod analysis;
 pub mod calibration;
 pub mod campaign;
+pub mod measured;
 pub mod record;
 pub mod report;
 pub mod scenario;

@@ -3,8 +3,14 @@
 //! - [`rmse`]: RMSE of the tracking error over a window (eq. 10);
 //! - [`descriptive`]: mean, standard deviation and interquartile range of per-trial RMSE, and
 //!   the crate's one quantile (type 7, also used by the report's figures);
-//! - [`wilcoxon`]: the paired Wilcoxon signed-rank test (scipy.stats.wilcoxon's defaults).
+//! - [`wilcoxon`]: the paired Wilcoxon signed-rank test (scipy.stats.wilcoxon's defaults);
+//! - [`forces`]: statistics of a force record (mean drag, lift RMS, shedding frequency);
+//! - [`decomposition`]: the make-up of a tracking error (mean, the reference's harmonics, the
+//!   flapping band, the slow oscillations, the rest);
+//! - [`comparison`]: a simulated trial beside a recorded one, with the agreement targets.
 
+pub mod comparison;
+pub mod decomposition;
 pub mod descriptive;
 pub mod forces;
 pub mod rmse;

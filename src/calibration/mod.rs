@@ -8,12 +8,12 @@
 //! the data's 1 kHz clock; w = 0.25 weighs the command (command units ~0.8) against the
 //! envelope (rad ~0.6).
 
-pub mod data;
 pub mod nelder_mead;
+pub mod replay;
 
 use crate::campaign::Campaign;
+use crate::measured::RecordedTrial;
 use crate::scenario::LoadedScenario;
-use data::MeasuredTrial;
 use flowtank_cosim::NoObserver;
 use serde::Serialize;
 
@@ -46,7 +46,7 @@ pub struct FitQuality {
 /// The experiment: a base scenario and the data, with the clock offset between them.
 pub struct Calibration {
     pub base: LoadedScenario,
-    pub data: MeasuredTrial,
+    pub data: RecordedTrial,
     /// File time at which the loop closes (trial time 0) [s].
     pub closed_loop_start_file_s: f64,
 }

@@ -4,8 +4,8 @@
 use super::print_json;
 use crate::cli::CalibrateArgs;
 use anyhow::{Context, bail};
-use flowtank::calibration::data::MeasuredTrial;
 use flowtank::calibration::{Calibration, FitQuality, PARAMETERS, nelder_mead};
+use flowtank::measured::RecordedTrial;
 use flowtank::scenario::LoadedScenario;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::process::ExitCode;
@@ -19,7 +19,7 @@ pub const CLOSED_LOOP_START_FILE_S: f64 = 3.8;
 
 /// Runs the calibration.
 pub fn run(args: &CalibrateArgs) -> anyhow::Result<ExitCode> {
-    let data = MeasuredTrial::from_csv(&args.data).map_err(anyhow::Error::msg)?;
+    let data = RecordedTrial::from_csv(&args.data)?;
     let base = match &args.base {
         Some(p) => LoadedScenario::from_file(p)?,
         None => LoadedScenario::from_text(

@@ -1,7 +1,8 @@
 //! The run report of a campaign: its written outputs ([`outputs`]: trials.csv, report.md,
 //! summary.json) and the paper's two publication figures, Figure "dynamic_flow_tracking"
 //! ([`tracking_figure`]) and Figure "error_statistics" ([`error_statistics_figure`]), each
-//! written as PNG and SVG (`figures/`, with the violins' densities from [`Kde`]).
+//! written as PNG and SVG (`figures/`, with the violins' densities from [`Kde`]), and the figure
+//! of `flowtank compare` ([`comparison_figure`]).
 
 mod figures;
 mod kde;
@@ -9,7 +10,7 @@ pub mod outputs;
 
 pub use figures::{
     ERROR_FIGURE_HEIGHT_PX, FigureError, InputError, TRACKING_HEADER_PX, TRACKING_PANEL_HEIGHT_PX,
-    TRACKING_PANEL_WIDTH_PX, TrialSeries, TrialStatistic, controller_color,
+    TRACKING_PANEL_WIDTH_PX, TrialSeries, TrialStatistic, comparison_figure, controller_color,
     error_statistics_figure, error_statistics_figure_size, format_flow_speed_cm_s, tracking_figure,
     tracking_figure_size,
 };

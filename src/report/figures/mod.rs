@@ -11,10 +11,12 @@
 //! - `style`: fonts, colours, text sizes, line styles and the PNG + SVG writer;
 //! - `axes`: value ranges, tick decimals, the category axis, the flow-speed labels;
 //! - `tracking` (with `decimate`): Figure "dynamic_flow_tracking";
-//! - `error_statistics` (with `violin`, `box_stats`): Figure "error_statistics".
+//! - `error_statistics` (with `violin`, `box_stats`): Figure "error_statistics";
+//! - `comparison`: a simulated trial beside a recorded one (`flowtank compare`).
 
 mod axes;
 mod box_stats;
+mod comparison;
 mod decimate;
 mod error;
 mod error_statistics;
@@ -29,6 +31,7 @@ mod violin;
 mod tests;
 
 pub use axes::format_flow_speed_cm_s;
+pub use comparison::comparison_figure;
 pub use error::{FigureError, InputError};
 pub use error_statistics::{
     ERROR_FIGURE_HEIGHT_PX, error_statistics_figure, error_statistics_figure_size,
