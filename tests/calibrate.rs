@@ -67,7 +67,7 @@ fn a_malformed_data_file_is_refused_with_its_line() {
     let bad = std::env::temp_dir().join(format!("flowtank-bad-data-{}.csv", std::process::id()));
     std::fs::write(
         &bad,
-        "header\n0,0.9,0,0.6,0,0.6,0,0\n1,0.9,1,oops,1,0.6,1,0\n",
+        "c,c,q,q,r,r,e,e\n0,0.9,0,0.6,0,0.6,0,0\n1,0.9,1,oops,1,0.6,1,0\n",
     )
     .unwrap();
     let run = Command::new(env!("CARGO_BIN_EXE_flowtank"))

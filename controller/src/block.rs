@@ -1,12 +1,17 @@
 //! The controller as one block of the co-simulation: sensor sample in, regulator command and
 //! valve pattern out, stepped at its own fixed rate (1 kHz in the paper).
 //!
-//! Per tick, in this order: (1) push the sensor's current sample into the envelope
-//! reconstructor (ignored if not new), (2) read the envelope, (3) step the tracking law,
-//! (4) read the valve rhythm at the tick time. Before closed loop starts (warm-up) the block
-//! runs steps 1, 2 and 4 with an open-loop command.
+//! Per tick, in this order: (1) push the sensor's current sample into the envelope estimator
+//! (ignored if not new), (2) read the envelope, (3) step the tracking law, (4) coerce the
+//! command into the drive range of the output stage (what reaches the regulator), (5) read
+//! the valve rhythm at the tick time. Before closed loop starts (warm-up) the block runs steps
+//! 1, 2, 4 and 5 with an open-loop command.
+//!
+//! The drive range models the lab's target, which coerces the controller's output into
+//! [0.71, 2.0] before its analogue output while it logs, and integrates, the raw value
+//! (docs/signal-chain.md §3); by default the range is unbounded and the drive is the command.
 
-use crate::envelope::EnvelopeReconstructor;
+use crate::envelope::{Envelope, EnvelopeKind};
 use crate::error::ControllerError;
 use crate::tracking::{TrackingController, TrackingOutput};
 use crate::valves::{ValvePattern, ValveRhythm};
@@ -27,31 +32,62 @@ pub struct ControllerOutput {
     pub envelope_rad: f64,
     /// The tracking law's signals (zero during open loop).
     pub tracking: TrackingOutput,
-    /// Regulator command [command units].
+    /// The controller's command, as logged [command units].
     pub command: f64,
+    /// What reaches the regulator: the command coerced into the drive range.
+    pub drive: f64,
     /// Valve states.
     pub valves: ValvePattern,
     /// Whether the tracking law produced the command.
     pub closed_loop: bool,
 }
 
-/// Envelope reconstructor + tracking law + valve rhythm.
+/// Envelope estimator + tracking law + output stage + valve rhythm.
 #[derive(Debug, Clone)]
 pub struct EnvelopeController {
-    envelope: EnvelopeReconstructor,
+    envelope: Envelope,
     tracking: TrackingController,
     rhythm: ValveRhythm,
+    drive_range: [f64; 2],
 }
 
 impl EnvelopeController {
-    /// The envelope window is one flapping period of `rhythm`.
+    /// The paper's envelope (the sliding maximum over one flapping period of `rhythm`) and an
+    /// unbounded drive range.
     pub fn new(tracking: TrackingController, rhythm: ValveRhythm) -> Result<Self, ControllerError> {
-        let envelope = EnvelopeReconstructor::new(rhythm.period_s(), tracking.dt_s())?;
+        Self::with_envelope(tracking, rhythm, EnvelopeKind::SlidingMax)
+    }
+
+    /// As [`Self::new`] with the envelope estimator `kind`.
+    pub fn with_envelope(
+        tracking: TrackingController,
+        rhythm: ValveRhythm,
+        kind: EnvelopeKind,
+    ) -> Result<Self, ControllerError> {
+        let envelope = Envelope::new(kind, rhythm.period_s(), tracking.dt_s())?;
         Ok(Self {
             envelope,
             tracking,
             rhythm,
+            drive_range: [f64::NEG_INFINITY, f64::INFINITY],
         })
+    }
+
+    /// Coerces the drive into `[min, max]` (the output stage of the target).
+    pub fn with_drive_range(mut self, min: f64, max: f64) -> Result<Self, ControllerError> {
+        if min.is_nan() || max.is_nan() || min >= max {
+            return Err(ControllerError::OutOfRange {
+                name: "command.drive_min",
+                value: min,
+                expected: "below command.drive_max",
+            });
+        }
+        self.drive_range = [min, max];
+        Ok(self)
+    }
+
+    fn drive(&self, command: f64) -> f64 {
+        command.clamp(self.drive_range[0], self.drive_range[1])
     }
 
     /// The tracking law.
@@ -77,10 +113,12 @@ impl EnvelopeController {
         command: f64,
     ) -> ControllerOutput {
         self.envelope.push(sensor.sample_time_s, sensor.angle_rad);
+        let command = self.tracking.limits().clamp(command);
         ControllerOutput {
             envelope_rad: self.envelope.value_rad(time_s),
             tracking: TrackingOutput::default(),
-            command: self.tracking.limits().clamp(command),
+            command,
+            drive: self.drive(command),
             valves: self.rhythm.pattern_at(time_s),
             closed_loop: false,
         }
@@ -101,6 +139,7 @@ impl EnvelopeController {
             envelope_rad,
             tracking,
             command: tracking.command,
+            drive: self.drive(tracking.command),
             valves: self.rhythm.pattern_at(time_s),
             closed_loop: true,
         }

@@ -2,7 +2,8 @@
 //!
 //! Blocks, each stepped once per control tick (1 kHz in the paper):
 //! - [`reference`]: the envelope reference q*(t) (eq. 1);
-//! - [`envelope`]: the bending-angle envelope reconstructor (sliding max of |angle|);
+//! - [`envelope`]: the bending-angle envelope (the paper's sliding max of |angle|, or the lab
+//!   target's smoothed newest peak);
 //! - [`feedback`]: the error e = q - q* and the filtered feedback signal F (eq. 2);
 //! - [`pid`]: the PID block in both parameterisations (eq. 3-5);
 //! - [`pade`] and [`lrles`]: the Padé-approximated repetitive learning filter LC(s) (eq. 6-8)

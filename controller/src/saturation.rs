@@ -4,7 +4,8 @@
 //! states (int e, and LC's modes, whose slowest pole is a near-integrator at -1.5e-4 rad/s for
 //! the paper's design) are advanced in a tick only if doing so does not drive the unsaturated
 //! command further past the active limit ("conditional integration", applied to all memory at
-//! once so the two paths cannot wind up against each other).
+//! once so the two paths cannot wind up against each other). The lab's target has no such rule
+//! (its integrator runs free, docs/signal-chain.md §2): `anti_windup = false` turns it off.
 
 use crate::error::{ControllerError, check_range};
 
@@ -18,6 +19,8 @@ pub struct CommandLimits {
     pub min: f64,
     /// Upper command limit [command units].
     pub max: f64,
+    /// Conditional integration at the limits (off: the memory always advances).
+    pub anti_windup: bool,
 }
 
 impl CommandLimits {
@@ -31,7 +34,21 @@ impl CommandLimits {
                 expected: "below command.max",
             });
         }
-        Ok(Self { bias, min, max })
+        Ok(Self {
+            bias,
+            min,
+            max,
+            anti_windup: true,
+        })
+    }
+
+    /// The same limits with the anti-windup rule on or off.
+    #[must_use]
+    pub const fn with_anti_windup(self, anti_windup: bool) -> Self {
+        Self {
+            anti_windup,
+            ..self
+        }
     }
 
     /// No limits, no bias (for analysis on linear plants).
@@ -40,6 +57,7 @@ impl CommandLimits {
             bias: 0.0,
             min: f64::NEG_INFINITY,
             max: f64::INFINITY,
+            anti_windup: true,
         }
     }
 
@@ -50,6 +68,7 @@ impl CommandLimits {
             bias: 0.0,
             min: 0.0,
             max: 1.1,
+            anti_windup: true,
         }
     }
 
@@ -61,7 +80,9 @@ impl CommandLimits {
     /// Anti-windup rule: may the memory advance, given the unsaturated command with memory
     /// advanced (`advanced`) and held (`held`)?
     pub fn may_advance(&self, advanced: f64, held: f64) -> bool {
-        if advanced > self.max {
+        if !self.anti_windup {
+            true
+        } else if advanced > self.max {
             advanced <= held
         } else if advanced < self.min {
             advanced >= held

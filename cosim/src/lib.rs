@@ -43,4 +43,4 @@ pub use error::TrialError;
 pub use observer::{NoObserver, Observer, Stage, Tick};
 pub use schedule::{PlantSchedule, apply_flow_loads};
 pub use trial::{BLOW_UP_SPEED_M_S, ClosedLoopRecord, Trial, TrialOutcome};
-pub use warmup::{WarmupMonitor, WarmupParams};
+pub use warmup::{LoopClosing, WarmupMonitor, WarmupParams};

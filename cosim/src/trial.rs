@@ -8,7 +8,7 @@ use flowtank_sim::plant::FishPlant;
 use crate::error::TrialError;
 use crate::observer::{Observer, Stage, Tick};
 use crate::schedule::PlantSchedule;
-use crate::warmup::{WarmupMonitor, WarmupParams};
+use crate::warmup::{LoopClosing, WarmupMonitor, WarmupParams};
 
 /// Node speed beyond which the body is considered to have blown up [m/s] (the tail moves at
 /// well under 1 m/s; 50 m/s is not a physical state of the fish).
@@ -85,7 +85,7 @@ impl Trial {
                 }
             };
             schedule
-                .advance_tick(&mut self.plant, self.flow.as_mut(), out.command, out.valves)
+                .advance_tick(&mut self.plant, self.flow.as_mut(), out.drive, out.valves)
                 .map_err(|(time_s, cause)| TrialError::Diverged {
                     time_s,
                     stage: stage.name(),
@@ -125,12 +125,14 @@ impl Trial {
                         stage = Stage::ClosedLoop;
                         closed_loop_start = time_s + dt_c;
                         outcome_warmup = (closed_loop_start, monitor.steady());
-                        // Bumpless: the first closed-loop command equals the warm-up command.
-                        let reference = self.controller.tracking().reference().value_rad(0.0);
-                        let warm = self.warmup.command;
-                        self.controller
-                            .tracking_mut()
-                            .preload_for_command(warm, out.envelope_rad - reference);
+                        if self.warmup.closing == LoopClosing::Bumpless {
+                            // the first closed-loop command equals the warm-up command
+                            let reference = self.controller.tracking().reference().value_rad(0.0);
+                            let warm = self.warmup.command;
+                            self.controller
+                                .tracking_mut()
+                                .preload_for_command(warm, out.envelope_rad - reference);
+                        }
                     }
                 }
                 Stage::ClosedLoop => {

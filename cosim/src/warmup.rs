@@ -24,6 +24,22 @@ pub struct WarmupParams {
     pub tolerance_rad: f64,
     /// Consecutive steady periods required.
     pub steady_periods: usize,
+    /// How the loop closes at the end of the warm-up.
+    pub closing: LoopClosing,
+}
+
+/// How the loop closes after the warm-up.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum LoopClosing {
+    /// The integrator is preloaded so that the first closed-loop command equals the warm-up
+    /// command (the default: a trial that starts on its operating point).
+    #[default]
+    Bumpless,
+    /// Every controller state starts at zero, as on the lab's target, whose controller starts
+    /// after the warm-up with its integrator at 0 (docs/signal-chain.md §2): the command jumps
+    /// to the law's output (0.979 -> 0.355 in the recorded static-water trial).
+    FromZero,
 }
 
 impl Default for WarmupParams {
@@ -34,6 +50,7 @@ impl Default for WarmupParams {
             max_s: 20.0,
             tolerance_rad: 0.005,
             steady_periods: 3,
+            closing: LoopClosing::Bumpless,
         }
     }
 }

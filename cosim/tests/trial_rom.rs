@@ -81,3 +81,90 @@ fn a_diverging_body_ends_the_trial_with_the_time_and_the_cause() {
     }
     assert!(text.contains("diverged at t ="), "{text}");
 }
+
+/// The first closed-loop tick and the warm-up tick before it.
+#[derive(Default)]
+struct Switch {
+    last_warmup_command: f64,
+    last_warmup_envelope_rad: f64,
+    first: Option<(f64, f64, f64)>,
+}
+
+impl flowtank_cosim::Observer for Switch {
+    fn tick(&mut self, tick: &flowtank_cosim::Tick<'_>) {
+        match tick.stage {
+            flowtank_cosim::Stage::WarmUp => {
+                self.last_warmup_command = tick.controller.command;
+                self.last_warmup_envelope_rad = tick.controller.envelope_rad;
+            }
+            flowtank_cosim::Stage::ClosedLoop => {
+                if self.first.is_none() {
+                    let s = tick.controller.tracking.signals;
+                    self.first = Some((tick.controller.command, s.error_rad, s.error_rate_rad_s));
+                }
+            }
+        }
+    }
+    fn cancelled(&self) -> bool {
+        self.first.is_some()
+    }
+}
+
+fn switch(closing: flowtank_cosim::LoopClosing) -> Switch {
+    use flowtank_controller::block::EnvelopeController;
+    use flowtank_controller::build::{LoopSettings, build_tracking};
+    use flowtank_controller::pid::EFormGains;
+    use flowtank_controller::presets::PresetGains;
+    use flowtank_controller::reference::EnvelopeReference;
+    use flowtank_controller::saturation::CommandLimits;
+    use flowtank_controller::valves::ValveRhythm;
+    // the recorded target's law: raw derivative, no anti-windup, no limits
+    let settings = LoopSettings {
+        derivative_filter_s: 0.0,
+        limits: CommandLimits::unlimited().with_anti_windup(false),
+        ..LoopSettings::default()
+    };
+    let gains = PresetGains::Pid(EFormGains::new(1.5, 0.29, 0.15).unwrap());
+    let tracking = build_tracking(&gains, EnvelopeReference::paper_flow_study(), settings).unwrap();
+    let controller = EnvelopeController::new(tracking, ValveRhythm::paper()).unwrap();
+    let mut t = trial(0.0, 1.0);
+    t.controller = controller;
+    t.warmup = WarmupParams {
+        min_s: 2.0,
+        max_s: 2.0,
+        command: 0.979,
+        closing,
+        ..WarmupParams::default()
+    };
+    let mut obs = Switch::default();
+    t.run(&mut obs).unwrap();
+    obs
+}
+
+#[test]
+fn a_bumpless_switch_starts_on_the_warm_up_command() {
+    let s = switch(flowtank_cosim::LoopClosing::Bumpless);
+    let (first, e1, rate) = s.first.unwrap();
+    // the preload makes P + I equal the warm-up command at the last warm-up error e0 (the
+    // envelope then against q*(0)); the first tick adds only what moved since: the error's
+    // change, one integrator step and the derivative (which starts from -dq*/dt)
+    let reference = flowtank_controller::reference::EnvelopeReference::paper_flow_study();
+    let e0 = s.last_warmup_envelope_rad - reference.value_rad(0.0);
+    let expected = s.last_warmup_command - 1.5 * (e1 - e0) - 0.29 * e1 * 1e-3 - 0.15 * rate;
+    assert!(
+        (first - expected).abs() < 1e-12,
+        "{first} vs {expected}: e1 {e1} e0 {e0} rate {rate}"
+    );
+    assert!((first - s.last_warmup_command).abs() < 0.01, "{first}");
+}
+
+#[test]
+fn a_loop_closed_from_zero_starts_at_the_laws_output_with_an_empty_integrator() {
+    let s = switch(flowtank_cosim::LoopClosing::FromZero);
+    let (first, e, rate) = s.first.unwrap();
+    // U = -(Kp e + Ki (0 + e dt) + Kd de/dt): the integrator held nothing from the warm-up
+    let law = -(1.5 * e + 0.29 * e * 1e-3 + 0.15 * rate);
+    assert!((first - law).abs() < 1e-12, "{first} vs {law}");
+    // and the command jumps away from the warm-up's, as on the lab's target
+    assert!((first - s.last_warmup_command).abs() > 0.1, "{first}");
+}

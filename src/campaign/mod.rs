@@ -171,7 +171,9 @@ impl Campaign {
             start_time_s: spec.start_phase_s,
             ..resolved.rhythm
         };
-        let controller = EnvelopeController::new(tracking, rhythm).map_err(|e| setup(&e))?;
+        let controller = EnvelopeController::with_envelope(tracking, rhythm, resolved.envelope)
+            .and_then(|c| c.with_drive_range(resolved.drive_range[0], resolved.drive_range[1]))
+            .map_err(|e| setup(&e))?;
         let plant = FishPlant::new(
             &self
                 .scenario

@@ -276,8 +276,11 @@ impl CheckedScenario {
             let tracking = build_tracking(&c.gains, c.reference, c.settings).map_err(|e| {
                 self.error_at(&super::controller::key_of(&e, &entry), e.to_string())
             })?;
-            EnvelopeController::new(tracking, c.rhythm)
-                .map_err(|e| self.error_at("control.rate_hz", e.to_string()))?;
+            EnvelopeController::with_envelope(tracking, c.rhythm, c.envelope)
+                .and_then(|b| b.with_drive_range(c.drive_range[0], c.drive_range[1]))
+                .map_err(|e| {
+                    self.error_at(&super::controller::key_of(&e, "control"), e.to_string())
+                })?;
             PlantSchedule::new(c.settings.dt_s, &plant)
                 .map_err(|e| self.error_at("body.time_step_s", e.to_string()))?;
         }
@@ -437,5 +440,36 @@ mod tests {
         .unwrap();
         assert_eq!(channel.study, Study::Channel);
         assert!(channel.lattice.is_some() && channel.controllers.is_empty());
+    }
+
+    #[test]
+    fn the_recorded_signal_chain_is_checked_by_key() {
+        let pid = "[[controllers]]\nname = \"PID\"\npreset = \"paper-pid\"\n[flow]\nspeeds_cm_s = [0.0]\n";
+        let ok = check(&format!(
+            "{pid}[control]\nderivative_filter_s = 0.0\nanti_windup = false\n\
+             [control.command]\nmin = -inf\nmax = inf\ndrive_min = 0.71\ndrive_max = 2.0\n\
+             [control.envelope]\nestimator = \"peak-filter\"\nwidth = 10\n\
+             [protocol.warmup]\nclosing = \"from-zero\"\n"
+        ))
+        .unwrap();
+        let c = &ok.controllers[0];
+        assert_eq!(c.drive_range, [0.71, 2.0]);
+        assert!(!c.settings.limits.anti_windup);
+        let e = check(&format!(
+            "{pid}[control.envelope]\nestimator = \"peak-filter\"\nwidth = 2\n"
+        ))
+        .unwrap_err();
+        assert_eq!(e.key.as_deref(), Some("control.envelope.width"), "{e}");
+        let e = check(&format!(
+            "{pid}[control.command]\ndrive_min = 2.0\ndrive_max = 1.0\n"
+        ))
+        .unwrap_err();
+        assert_eq!(e.key.as_deref(), Some("control.command.drive_min"), "{e}");
+        // an unknown estimator is a parse error at its line
+        let e = check(&format!(
+            "{pid}[control.envelope]\nestimator = \"median\"\n"
+        ))
+        .unwrap_err();
+        assert_eq!(e.line, 7, "{e}");
     }
 }

@@ -39,6 +39,7 @@
 use super::{LoadedScenario, ScenarioError};
 use flowtank_controller::ControllerError;
 use flowtank_controller::build::LoopSettings;
+use flowtank_controller::envelope::EnvelopeKind;
 use flowtank_controller::lrles::LrlesParams;
 use flowtank_controller::lrles::design::LrlesDesign;
 use flowtank_controller::pid::{EFormGains, FFormGains};
@@ -97,13 +98,19 @@ impl Default for RhythmSpec {
     }
 }
 
-/// `[control.command]`: bias and saturation of the regulator command.
+/// `[control.command]`: bias and saturation of the regulator command, and the output stage's
+/// drive range.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct CommandSpec {
     pub bias: f64,
     pub min: f64,
     pub max: f64,
+    /// The output stage coerces the command into [drive_min, drive_max] on its way to the
+    /// regulator; the logged command and the integrator see the command itself (the lab's
+    /// target: [0.71, 2.0]; default: unbounded).
+    pub drive_min: f64,
+    pub drive_max: f64,
 }
 
 impl Default for CommandSpec {
@@ -113,17 +120,27 @@ impl Default for CommandSpec {
             bias: c.bias,
             min: c.min,
             max: c.max,
+            drive_min: f64::NEG_INFINITY,
+            drive_max: f64::INFINITY,
         }
     }
 }
 
-/// `[control]`: loop rate, derivative filter and command limits.
+/// `[control]`: loop rate, derivative filter, anti-windup, command limits, the envelope
+/// estimator.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ControlSpec {
     pub rate_hz: f64,
+    /// Time constant of the derivative's filter [s]; 0 differentiates raw, one tick at a time,
+    /// as the lab's target does.
     pub derivative_filter_s: f64,
+    /// Conditional integration at the command limits (the lab's target has none).
+    pub anti_windup: bool,
     pub command: CommandSpec,
+    /// `[control.envelope]`: `estimator = "sliding-max"` (the paper's, default) or
+    /// `"peak-filter"` (the lab's target, with its constants).
+    pub envelope: EnvelopeKind,
 }
 
 impl Default for ControlSpec {
@@ -132,7 +149,9 @@ impl Default for ControlSpec {
         Self {
             rate_hz: 1.0 / s.dt_s,
             derivative_filter_s: s.derivative_filter_s,
+            anti_windup: s.limits.anti_windup,
             command: CommandSpec::default(),
+            envelope: EnvelopeKind::default(),
         }
     }
 }
@@ -191,6 +210,10 @@ pub struct ResolvedController {
     pub settings: LoopSettings,
     pub reference: EnvelopeReference,
     pub rhythm: ValveRhythm,
+    /// The envelope estimator.
+    pub envelope: EnvelopeKind,
+    /// The output stage's drive range [command units].
+    pub drive_range: [f64; 2],
 }
 
 /// Scenario key of a parameter named in a controller error.
@@ -205,7 +228,9 @@ pub(crate) fn key_of(error: &ControllerError, entry: &str) -> String {
             "period_s" => "reference.period_s".to_owned(),
             "derivative_filter_s" => "control.derivative_filter_s".to_owned(),
             "dt_s" => "control.rate_hz".to_owned(),
-            other if other.starts_with("command.") => format!("control.{other}"),
+            other if other.starts_with("command.") || other.starts_with("envelope.") => {
+                format!("control.{other}")
+            }
             other => other.to_owned(),
         },
         ControllerError::WeightCount { .. } | ControllerError::WeightSum { .. } => {
@@ -399,7 +424,18 @@ pub fn resolve_all(scenario: &LoadedScenario) -> Result<Vec<ResolvedController>,
         ));
     }
     let limits = CommandLimits::new(c.command.bias, c.command.min, c.command.max)
-        .map_err(|e| at(&key_of(&e, "control"), e))?;
+        .map_err(|e| at(&key_of(&e, "control"), e))?
+        .with_anti_windup(c.anti_windup);
+    let (drive_min, drive_max) = (c.command.drive_min, c.command.drive_max);
+    if drive_min.is_nan() || drive_max.is_nan() || drive_min >= drive_max {
+        return Err(scenario.error_at(
+            "control.command.drive_min",
+            format!("[{drive_min}, {drive_max}]: the drive range needs drive_min < drive_max"),
+        ));
+    }
+    if let EnvelopeKind::PeakFilter(p) = &c.envelope {
+        p.validate().map_err(|e| at(&key_of(&e, "control"), e))?;
+    }
     if !(c.derivative_filter_s >= 0.0 && c.derivative_filter_s.is_finite()) {
         return Err(scenario.error_at(
             "control.derivative_filter_s",
@@ -438,6 +474,8 @@ pub fn resolve_all(scenario: &LoadedScenario) -> Result<Vec<ResolvedController>,
                 settings,
                 reference,
                 rhythm,
+                envelope: c.envelope,
+                drive_range: [drive_min, drive_max],
             })
         })
         .collect()

@@ -30,6 +30,8 @@ pub(super) fn summary_json(
                 "dt_s": c.settings.dt_s,
                 "derivative_filter_s": c.settings.derivative_filter_s,
                 "command_limits": c.settings.limits,
+                "drive_range": c.drive_range,
+                "envelope": c.envelope,
             })).collect::<Vec<_>>(),
             "body": s.body,
             "pneumatics": s.pneumatics,

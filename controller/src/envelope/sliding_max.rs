@@ -1,4 +1,4 @@
-//! Bending-angle envelope reconstructor.
+//! The sliding maximum of |angle| over one flapping period (the paper's envelope).
 //!
 //! The paper takes "the cycle-wise maximum of the absolute bending angle". Here that is a sliding
 //! maximum of |angle| over the last flapping period, so the envelope is defined at every tick
