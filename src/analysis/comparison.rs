@@ -182,30 +182,21 @@ fn agreement(rec: &TrialSummary, sim: &TrialSummary) -> Vec<Agreement> {
             0.003,
         ));
     }
-    rows.push(row(
-        "flapping band rms",
-        "rad",
-        rec.error.flapping_band_rms,
-        sim.error.flapping_band_rms,
-        0.30,
-        0.003,
-    ));
-    rows.push(row(
-        "low band rms",
-        "rad",
-        rec.error.low_band_rms,
-        sim.error.low_band_rms,
-        0.30,
-        0.003,
-    ));
-    rows.push(row(
-        "rest rms",
-        "rad",
-        rec.error.rest_rms,
-        sim.error.rest_rms,
-        0.30,
-        0.003,
-    ));
+    for (quantity, recorded, simulated) in [
+        (
+            "flapping band rms",
+            rec.error.flapping_band_rms,
+            sim.error.flapping_band_rms,
+        ),
+        (
+            "low band rms",
+            rec.error.low_band_rms,
+            sim.error.low_band_rms,
+        ),
+        ("rest rms", rec.error.rest_rms, sim.error.rest_rms),
+    ] {
+        rows.push(row(quantity, "rad", recorded, simulated, 0.30, 0.003));
+    }
     rows.push(row(
         "slow oscillation frequency",
         "Hz",

@@ -104,16 +104,12 @@ pub struct PeakFilterEnvelope {
     a1: f64,
     a2: f64,
     prefiltered: f64,
-    /// The last `width` pre-filtered samples, oldest first from `head`.
-    window: Vec<f64>,
-    window_len: usize,
-    window_head: usize,
+    /// The last `width` pre-filtered samples.
+    window: Ring,
     peak: f64,
     smoothed: f64,
     /// The last `mean_samples` smoothed values.
-    history: Vec<f64>,
-    history_len: usize,
-    history_head: usize,
+    history: Ring,
     value: f64,
     last_sample_time_s: f64,
     /// Fixed sums of the quadratic fit over u = j - (width - 1) / 2, j = 0..width.
@@ -138,14 +134,10 @@ impl PeakFilterEnvelope {
             a1: params.filter_step_s / (params.prefilter_s + params.filter_step_s),
             a2: params.filter_step_s / (params.smoothing_s + params.filter_step_s),
             prefiltered: 0.0,
-            window: vec![0.0; params.width],
-            window_len: 0,
-            window_head: 0,
+            window: Ring::new(params.width),
             peak: 0.0,
             smoothed: 0.0,
-            history: vec![0.0; params.mean_samples],
-            history_len: 0,
-            history_head: 0,
+            history: Ring::new(params.mean_samples),
             value: 0.0,
             last_sample_time_s: f64::NEG_INFINITY,
             s0,
@@ -181,18 +173,14 @@ impl PeakFilterEnvelope {
         }
         self.last_sample_time_s = time_s;
         self.prefiltered += self.a1 * (libm::fabs(angle_rad) - self.prefiltered);
-        self.push_window(self.prefiltered);
+        self.window.push(self.prefiltered);
         if let Some(p) = self.peak_at_middle() {
             self.peak = p;
         }
         self.smoothed += self.a2 * (self.peak - self.smoothed);
-        self.push_history(self.smoothed);
-        let n = self.history_len;
-        let cap = self.history.len();
-        let sum: f64 = (0..n)
-            .map(|k| self.history[(self.history_head + k) % cap])
-            .sum();
-        self.value = sum / n as f64;
+        self.history.push(self.smoothed);
+        let n = self.history.len();
+        self.value = (0..n).map(|k| self.history.get(k)).sum::<f64>() / n as f64;
     }
 
     /// The envelope (held between samples) [rad].
@@ -200,40 +188,18 @@ impl PeakFilterEnvelope {
         self.value
     }
 
-    fn push_window(&mut self, x: f64) {
-        let cap = self.window.len();
-        if self.window_len < cap {
-            self.window[(self.window_head + self.window_len) % cap] = x;
-            self.window_len += 1;
-        } else {
-            self.window[self.window_head] = x;
-            self.window_head = (self.window_head + 1) % cap;
-        }
-    }
-
-    fn push_history(&mut self, x: f64) {
-        let cap = self.history.len();
-        if self.history_len < cap {
-            self.history[(self.history_head + self.history_len) % cap] = x;
-            self.history_len += 1;
-        } else {
-            self.history[self.history_head] = x;
-            self.history_head = (self.history_head + 1) % cap;
-        }
-    }
-
     /// The quadratic `a u^2 + b u + d` fitted over the full window (u = 0 at its middle); a
     /// peak when it opens downwards with its vertex within half a sample of the middle and at
     /// or above the threshold.
     fn peak_at_middle(&self) -> Option<f64> {
-        let w = self.window.len();
-        if self.window_len < w {
+        let w = self.window.capacity();
+        if self.window.len() < w {
             return None;
         }
         let c = (w as f64 - 1.0) / 2.0;
         let (mut sx, mut sux, mut su2x) = (0.0, 0.0, 0.0);
         for j in 0..w {
-            let x = self.window[(self.window_head + j) % w];
+            let x = self.window.get(j);
             let u = j as f64 - c;
             sx += x;
             sux += u * x;
@@ -251,6 +217,48 @@ impl PeakFilterEnvelope {
         let vertex = -b / (2.0 * a);
         let height = d - b * b / (4.0 * a);
         ((-0.5..0.5).contains(&vertex) && height >= self.params.threshold_rad).then_some(height)
+    }
+}
+
+/// A fixed-capacity ring of the newest values, oldest first.
+#[derive(Debug, Clone)]
+struct Ring {
+    values: Vec<f64>,
+    len: usize,
+    head: usize,
+}
+
+impl Ring {
+    fn new(capacity: usize) -> Self {
+        Self {
+            values: vec![0.0; capacity],
+            len: 0,
+            head: 0,
+        }
+    }
+
+    fn capacity(&self) -> usize {
+        self.values.len()
+    }
+
+    fn len(&self) -> usize {
+        self.len
+    }
+
+    /// The `k`-th value, oldest first.
+    fn get(&self, k: usize) -> f64 {
+        self.values[(self.head + k) % self.values.len()]
+    }
+
+    fn push(&mut self, x: f64) {
+        let cap = self.values.len();
+        if self.len < cap {
+            self.values[(self.head + self.len) % cap] = x;
+            self.len += 1;
+        } else {
+            self.values[self.head] = x;
+            self.head = (self.head + 1) % cap;
+        }
     }
 }
 
