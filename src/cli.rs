@@ -25,11 +25,14 @@ pub enum Command {
     Run(RunArgs),
     /// Fit the plant to the measured static-water PID trial and write the calibrated scenario.
     ///
-    /// Simulates the measured trial (U = 0, reference 0.6 + 0.1 sin(2 pi t / 30), the PID of
-    /// Table 2) and fits the chambers' moment gain and the body's damping time by least squares
-    /// on the envelope and the command over the closed-loop window (Nelder-Mead). Prints the
-    /// envelope RMSE against the reference next to the measured one and the correlation of
-    /// simulated and measured envelope.
+    /// Simulates the measured trial with the recorded signal chain (the base scenario; default
+    /// the embedded static-water-base.toml) and fits the chambers' moment gain, the supply and
+    /// exhaust valves' conductances, the body's damping and the regulator's lag to the
+    /// recorded envelope, command and error make-up over the whole closed loop, start-up
+    /// included, averaged over seeded realisations (Nelder-Mead on the logarithms). Reports each
+    /// parameter with its uncertainty and whether the recording identifies it, and
+    /// cross-validates: fits the first half, predicts the second. Never replaces an existing
+    /// file without --force.
     Calibrate(CalibrateArgs),
     /// Simulate a scenario on a recording's clock and compare the two.
     ///
@@ -104,9 +107,21 @@ pub struct CalibrateArgs {
     /// Where to write the calibrated scenario.
     #[arg(long, default_value = "scenarios/static-water-calibrated.toml")]
     pub out: PathBuf,
-    /// Simulations the fit may use.
-    #[arg(long, default_value_t = 60)]
+    /// Replace `--out` if it exists.
+    #[arg(long)]
+    pub force: bool,
+    /// Simulations of the cost each fit may use (each simulates every realisation).
+    #[arg(long, default_value_t = 120)]
     pub max_evaluations: usize,
+    /// Simulated realisations per evaluation (start phase and sensor noise seeded apart).
+    #[arg(long, default_value_t = 4)]
+    pub realisations: usize,
+    /// Skip the cross-validation (fit the first half of the closed loop, predict the second).
+    #[arg(long)]
+    pub no_cross_validation: bool,
+    /// Skip the uncertainty (the cost's curvature: 2 n^2 + 1 more evaluations).
+    #[arg(long)]
+    pub no_uncertainty: bool,
     /// Print one JSON document on stdout instead of text.
     #[arg(long)]
     pub json: bool,

@@ -1,5 +1,6 @@
 //! End-to-end: `flowtank calibrate` on the measured static-water trial (a few simulations)
-//! improves the fit, writes a scenario that flowtank reads back, and refuses a malformed file.
+//! does not worsen the fit, writes a scenario that flowtank reads back, refuses a malformed file,
+//! and never replaces an existing file without `--force`.
 
 #![allow(clippy::unwrap_used)] // tests may panic on what they check
 
@@ -26,7 +27,11 @@ fn a_short_calibration_does_not_worsen_the_fit_and_writes_a_readable_scenario() 
             "--out",
             out.to_str().unwrap(),
             "--max-evaluations",
-            "4",
+            "7",
+            "--realisations",
+            "1",
+            "--no-cross-validation",
+            "--no-uncertainty",
             "--json",
         ])
         .output()
@@ -39,11 +44,15 @@ fn a_short_calibration_does_not_worsen_the_fit_and_writes_a_readable_scenario() 
     let v: serde_json::Value = serde_json::from_slice(&run.stdout).unwrap();
     let (before, after) = (
         v["before"]["cost"].as_f64().unwrap(),
-        v["after"]["cost"].as_f64().unwrap(),
+        v["fit"]["cost"]["cost"].as_f64().unwrap(),
     );
     assert!(after <= before, "cost rose from {before} to {after}");
     // The measured trial's RMSE from 10 s after the reference starts: 0.047 rad (data README).
-    assert!((v["after"]["measured_rmse_rad"].as_f64().unwrap() - 0.0475).abs() < 1e-3);
+    let recorded = &v["comparison_of_one_realisation"]["recorded"]["rmse_rad"];
+    assert!(
+        (recorded.as_f64().unwrap() - 0.0472).abs() < 1e-3,
+        "{recorded}"
+    );
     let report = Command::new(env!("CARGO_BIN_EXE_flowtank"))
         .args([
             "controller",
@@ -77,6 +86,7 @@ fn a_malformed_data_file_is_refused_with_its_line() {
             bad.to_str().unwrap(),
             "--out",
             "/dev/null",
+            "--force",
         ])
         .output()
         .unwrap();
@@ -84,4 +94,25 @@ fn a_malformed_data_file_is_refused_with_its_line() {
     let stderr = String::from_utf8_lossy(&run.stderr);
     assert!(stderr.contains(":3:"), "{stderr}");
     let _ = std::fs::remove_file(&bad);
+}
+
+#[test]
+fn an_existing_scenario_is_not_replaced_without_force() {
+    let out = std::env::temp_dir().join(format!("flowtank-existing-{}.toml", std::process::id()));
+    std::fs::write(&out, "# mine\n").unwrap();
+    let run = Command::new(env!("CARGO_BIN_EXE_flowtank"))
+        .args([
+            "calibrate",
+            "--data",
+            "no-such-recording.csv",
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(run.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert!(stderr.contains("--force"), "{stderr}");
+    assert_eq!(std::fs::read_to_string(&out).unwrap(), "# mine\n");
+    let _ = std::fs::remove_file(&out);
 }

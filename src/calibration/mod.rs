@@ -1,132 +1,107 @@
-//! Calibration of the plant against the measured static-water PID trial
-//! (`shared/data/static-water-pid.csv`): a least-squares fit of the simulated envelope and
-//! command to the measured ones over the closed-loop part, by Nelder-Mead on log-parameters.
+//! Calibration of the plant against a recorded trial of the real fish: the parameters of
+//! [`parameters`] are fitted so that the simulated trials, replayed on the recording's clock
+//! ([`replay`]) with the recorded signal chain of the base scenario, match the recording over
+//! a window that includes the start-up ([`objective`]); [`fit`] minimises the cost (Nelder-Mead
+//! on the parameters' logarithms, within bounds), estimates each parameter's uncertainty from
+//! the cost's curvature and says which the recording does not determine.
 //!
-//! Parameters fitted: the chambers' moment gain k_m (`pneumatics.actuation.moment_gain_n_m_per_pa`)
-//! and the body's Kelvin-Voigt damping time (`body.damping_time_s`). Cost:
-//! mean((q_sim - q_meas)^2) + w mean((u_sim - u_meas)^2) over the comparison window, both on
-//! the data's 1 kHz clock; w = 0.25 weighs the command (command units ~0.8) against the
-//! envelope (rad ~0.6).
+//! The stages: a [`Calibration`] (the base scenario, the recording, its events, the number of
+//! realisations per evaluation) -> [`objective::Target`] (the recorded side of a window) ->
+//! [`fit::fit`] -> [`fit::uncertainty`]; the command (`flowtank calibrate`) adds the
+//! cross-validation (fit the first half, predict the second) and writes the scenario.
 
+pub mod fit;
 pub mod nelder_mead;
+pub mod objective;
+pub mod parameters;
 pub mod replay;
 
+use crate::analysis::comparison::TrialSignals;
 use crate::campaign::Campaign;
-use crate::measured::RecordedTrial;
+use crate::measured::{Events, RecordedTrial};
 use crate::scenario::LoadedScenario;
-use flowtank_cosim::NoObserver;
-use serde::Serialize;
+use parameters::COUNT;
+use rayon::prelude::*;
 
-/// The weight of the command residual in the cost.
-pub const COMMAND_WEIGHT: f64 = 0.25;
+/// Base seed of the realisations' start phases and sensor noise.
+pub const REALISATION_SEED: u64 = 2026;
 
-/// Names of the fitted parameters, as scenario keys.
-pub const PARAMETERS: [&str; 2] = [
-    "pneumatics.actuation.moment_gain_n_m_per_pa",
-    "body.damping_time_s",
-];
-
-/// What a simulation of the measured trial gives.
-#[derive(Debug, Clone, Serialize)]
-pub struct FitQuality {
-    /// Cost of the fit (see the module documentation).
-    pub cost: f64,
-    /// RMSE of the simulated envelope against the reference over the window (eq. 10) [rad].
-    pub simulated_rmse_rad: f64,
-    /// The same for the measured trial [rad].
-    pub measured_rmse_rad: f64,
-    /// RMS difference of simulated and measured envelope [rad].
-    pub envelope_rms_difference_rad: f64,
-    /// Pearson correlation of simulated and measured envelope over the window.
-    pub envelope_correlation: f64,
-    /// RMS difference of simulated and measured command [command units].
-    pub command_rms_difference: f64,
-}
-
-/// The experiment: a base scenario and the data, with the clock offset between them.
+/// The experiment: a base scenario and a recording.
+#[derive(Debug, Clone)]
 pub struct Calibration {
     pub base: LoadedScenario,
-    pub data: RecordedTrial,
-    /// File time at which the loop closes (trial time 0) [s].
-    pub closed_loop_start_file_s: f64,
-}
-
-fn pearson(a: &[f64], b: &[f64]) -> f64 {
-    let n = a.len() as f64;
-    let (ma, mb) = (a.iter().sum::<f64>() / n, b.iter().sum::<f64>() / n);
-    let cov: f64 = a.iter().zip(b).map(|(x, y)| (x - ma) * (y - mb)).sum();
-    let va: f64 = a.iter().map(|x| (x - ma).powi(2)).sum();
-    let vb: f64 = b.iter().map(|y| (y - mb).powi(2)).sum();
-    cov / (va * vb).sqrt()
+    pub recording: RecordedTrial,
+    pub events: Events,
+    /// Simulated trials per evaluation of the cost (start phase and sensor noise seeded
+    /// differently; 1 simulates the base scenario's trial as written).
+    pub realisations: usize,
 }
 
 impl Calibration {
-    /// Current values of the fitted parameters in the base scenario.
-    pub fn initial(&self) -> [f64; 2] {
-        let s = &self.base.scenario;
-        [
-            s.pneumatics.actuation.moment_gain_n_m_per_pa,
-            s.body.damping_time_s,
-        ]
+    /// The recording's events read from its signals.
+    ///
+    /// # Errors
+    /// The recording shows no reference start or loop closing; `realisations` is 0.
+    pub fn new(
+        base: LoadedScenario,
+        recording: RecordedTrial,
+        realisations: usize,
+    ) -> Result<Self, String> {
+        if realisations == 0 {
+            return Err("at least one realisation per evaluation is needed".into());
+        }
+        let events = recording.events().map_err(|e| e.to_string())?;
+        Ok(Self {
+            base,
+            recording,
+            events,
+            realisations,
+        })
     }
 
-    /// The base scenario with `values` of [`PARAMETERS`].
-    pub fn scenario_with(&self, values: [f64; 2]) -> LoadedScenario {
+    /// The fitted parameters' values in the base scenario.
+    #[must_use]
+    pub fn initial(&self) -> [f64; COUNT] {
+        parameters::values_of(&self.base.scenario)
+    }
+
+    /// The base scenario with `values`, as many trials as realisations.
+    #[must_use]
+    pub fn scenario_with(&self, values: &[f64; COUNT]) -> LoadedScenario {
         let mut s = self.base.clone();
-        s.scenario.pneumatics.actuation.moment_gain_n_m_per_pa = values[0];
-        s.scenario.body.damping_time_s = values[1];
+        parameters::set_values(&mut s.scenario, values);
+        if self.realisations > 1 {
+            s.scenario.protocol.trials_per_condition = self.realisations;
+            s.scenario.protocol.random_start_phase = true;
+            s.scenario.seeds.base = REALISATION_SEED;
+        }
         s
     }
 
-    /// Simulates the trial with `values` and compares it with the data.
-    pub fn evaluate(&self, values: [f64; 2]) -> Result<FitQuality, String> {
+    /// The recorded signals from the loop's closing on.
+    #[must_use]
+    pub fn recorded(&self) -> TrialSignals {
+        replay::recorded_signals(&self.recording, &self.events)
+    }
+
+    /// From the loop's closing to the end of the recording (file time) [s].
+    #[must_use]
+    pub fn closed_loop_window_s(&self) -> [f64; 2] {
+        [self.events.loop_closed_s, self.events.end_s]
+    }
+
+    /// The realisations of `values`, each on the recording's clock (run in parallel).
+    ///
+    /// # Errors
+    /// The scenario is refused or a trial fails.
+    pub fn simulate(&self, values: &[f64; COUNT]) -> Result<Vec<TrialSignals>, String> {
         let campaign = Campaign::new(self.scenario_with(values)).map_err(|e| e.to_string())?;
-        let spec = campaign
+        // the first controller's trials (a recording is one controller's)
+        campaign
             .trials
-            .first()
-            .ok_or("the base scenario has no trial")?;
-        let trial = campaign.build_trial(spec).map_err(|e| e.to_string())?;
-        let mut trial = trial;
-        let outcome = trial.run(&mut NoObserver).map_err(|e| e.to_string())?;
-        let window = campaign.scenario.scenario().protocol.rmse_window_s;
-        let r = &outcome.record;
-        let (mut sim_q, mut meas_q, mut sim_u, mut meas_u, mut err) =
-            (vec![], vec![], vec![], vec![], vec![]);
-        for (k, &t) in r.time_s.iter().enumerate() {
-            if t < window[0] || t > window[1] {
-                continue;
-            }
-            let file_t = t + self.closed_loop_start_file_s;
-            let Some(m) = self.data.at(file_t) else {
-                continue;
-            };
-            sim_q.push(r.envelope_rad[k]);
-            meas_q.push(m.envelope_rad);
-            sim_u.push(r.command[k]);
-            meas_u.push(m.command);
-            err.push(r.error_rad[k]);
-        }
-        if sim_q.len() < 1000 {
-            return Err(format!(
-                "only {} samples overlap the measured trial",
-                sim_q.len()
-            ));
-        }
-        let n = sim_q.len() as f64;
-        let msq =
-            |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| (x - y).powi(2)).sum::<f64>() / n;
-        let dq = msq(&sim_q, &meas_q);
-        let du = msq(&sim_u, &meas_u);
-        Ok(FitQuality {
-            cost: dq + COMMAND_WEIGHT * du,
-            simulated_rmse_rad: (err.iter().map(|e| e * e).sum::<f64>() / n).sqrt(),
-            measured_rmse_rad: self.data.rmse_between(
-                window[0] + self.closed_loop_start_file_s,
-                window[1] + self.closed_loop_start_file_s,
-            ),
-            envelope_rms_difference_rad: dq.sqrt(),
-            envelope_correlation: pearson(&sim_q, &meas_q),
-            command_rms_difference: du.sqrt(),
-        })
+            .par_iter()
+            .filter(|spec| spec.controller == 0)
+            .map(|spec| replay::simulate_spec(&campaign, spec, &self.recording, &self.events))
+            .collect()
     }
 }

@@ -7,7 +7,7 @@
 //! reference that does not is refused with the phase that would fit.
 
 use crate::analysis::comparison::TrialSignals;
-use crate::campaign::Campaign;
+use crate::campaign::{Campaign, TrialSpec};
 use crate::measured::{Events, RecordedTrial};
 use flowtank_cosim::NoObserver;
 
@@ -59,6 +59,20 @@ pub fn simulate(
                 .collect::<Vec<_>>()
         ),
     })?;
+    simulate_spec(campaign, spec, recording, events)
+}
+
+/// Runs one trial of the campaign and returns its closed-loop signals on the recording's
+/// clock.
+///
+/// # Errors
+/// As [`simulate`].
+pub fn simulate_spec(
+    campaign: &Campaign,
+    spec: &TrialSpec,
+    recording: &RecordedTrial,
+    events: &Events,
+) -> Result<TrialSignals, String> {
     let mut trial = campaign.build_trial(spec).map_err(|e| e.to_string())?;
     let outcome = trial.run(&mut NoObserver).map_err(|e| e.to_string())?;
     let r = &outcome.record;

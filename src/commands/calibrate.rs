@@ -1,25 +1,64 @@
-//! `flowtank calibrate`: fits the plant to the measured static-water PID trial and writes the
-//! calibrated scenario.
+//! `flowtank calibrate`: fits the plant to a recorded trial with the recorded signal chain in
+//! the loop, start-up included; cross-validates (fits the first half of the closed loop and
+//! predicts the second); reports each parameter with its uncertainty; writes the calibrated
+//! scenario (never over an existing file without `--force`).
 
 use super::print_json;
 use crate::cli::CalibrateArgs;
 use anyhow::{Context, bail};
-use flowtank::calibration::{Calibration, FitQuality, PARAMETERS, nelder_mead};
+use flowtank::analysis::comparison::{Comparison, compare};
+use flowtank::analysis::decomposition::Bands;
+use flowtank::calibration::Calibration;
+use flowtank::calibration::fit::{Fit, Uncertainty, fit, uncertainty};
+use flowtank::calibration::objective::Target;
+use flowtank::calibration::parameters::{COUNT, PARAMETERS};
 use flowtank::measured::RecordedTrial;
 use flowtank::scenario::LoadedScenario;
-use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use indicatif::{ProgressBar, ProgressDrawTarget};
+use serde::Serialize;
 use std::process::ExitCode;
 
-/// The measured trial as a scenario, embedded.
+/// The measured trial as a scenario with the recorded signal chain, embedded.
 pub const EMBEDDED_BASE: &str = include_str!("../../scenarios/static-water-base.toml");
 
-/// File time at which the measured trial's loop closes [s] (the logged command leaves its
-/// open-loop value 0.979 between 3.80 and 3.81 s).
-pub const CLOSED_LOOP_START_FILE_S: f64 = 3.8;
+/// The cross-validation's target: the predicted half's RMSE within 25 % of the recorded one.
+pub const CROSS_VALIDATION_TOLERANCE: f64 = 0.25;
+
+/// Fit the first half, predict the second.
+#[derive(Debug, Serialize)]
+struct CrossValidation {
+    fit_window_s: [f64; 2],
+    predicted_window_s: [f64; 2],
+    fitted: [f64; COUNT],
+    /// RMSE of the recording over the fitted half and the predicted half [rad].
+    recorded_rmse_rad: [f64; 2],
+    /// The same, simulated (mean over the realisations) [rad].
+    simulated_rmse_rad: [f64; 2],
+    /// |simulated - recorded| / recorded over the predicted half.
+    predicted_rmse_error: f64,
+    pass: bool,
+}
+
+fn mean(x: &[f64]) -> f64 {
+    x.iter().sum::<f64>() / x.len().max(1) as f64
+}
 
 /// Runs the calibration.
 pub fn run(args: &CalibrateArgs) -> anyhow::Result<ExitCode> {
-    let data = RecordedTrial::from_csv(&args.data)?;
+    if args.out.exists() && !args.force {
+        bail!(
+            "{} exists: give --force to replace it, or --out another file",
+            args.out.display()
+        );
+    }
+    if args.max_evaluations < COUNT + 2 {
+        bail!(
+            "--max-evaluations {} is too few: the simplex alone needs {}",
+            args.max_evaluations,
+            COUNT + 1
+        );
+    }
+    let recording = RecordedTrial::from_csv(&args.data)?;
     let base = match &args.base {
         Some(p) => LoadedScenario::from_file(p)?,
         None => LoadedScenario::from_text(
@@ -27,142 +66,282 @@ pub fn run(args: &CalibrateArgs) -> anyhow::Result<ExitCode> {
             EMBEDDED_BASE.into(),
         )?,
     };
-    if args.max_evaluations < 3 {
-        bail!(
-            "--max-evaluations {} is too few: the simplex alone needs 3",
-            args.max_evaluations
-        );
-    }
-    let calibration = Calibration {
-        base,
-        data,
-        closed_loop_start_file_s: CLOSED_LOOP_START_FILE_S,
-    };
+    let calibration =
+        Calibration::new(base, recording, args.realisations).map_err(anyhow::Error::msg)?;
+    let recorded = calibration.recorded();
+    let [t0, t1] = calibration.closed_loop_window_s();
+    let whole = Target::new(&recorded, [t0, t1]).map_err(anyhow::Error::msg)?;
     let initial = calibration.initial();
-    let before = calibration.evaluate(initial).map_err(anyhow::Error::msg)?;
     let bar = if args.json {
-        ProgressBar::with_draw_target(
-            Some(args.max_evaluations as u64),
-            ProgressDrawTarget::hidden(),
-        )
+        ProgressBar::with_draw_target(None, ProgressDrawTarget::hidden())
     } else {
-        ProgressBar::new(args.max_evaluations as u64)
+        ProgressBar::new_spinner()
     };
-    bar.set_style(
-        ProgressStyle::with_template(
-            "calibrate [{bar:40}] {pos}/{len} simulations  {msg}  (ETA {eta})",
-        )
-        .unwrap_or_else(|_| ProgressStyle::default_bar())
-        .progress_chars("=> "),
-    );
-    let (best, _) = nelder_mead::minimize(
-        |x: [f64; 2]| {
-            bar.inc(1);
-            calibration
-                .evaluate([x[0].exp(), x[1].exp()])
-                .ok()
-                .map(|q| q.cost)
-        },
-        [initial[0].ln(), initial[1].ln()],
-        [std::f64::consts::LN_2, std::f64::consts::LN_2],
+    let progress = |stage: &'static str| {
+        let bar = bar.clone();
+        move |n: usize, cost: f64| {
+            bar.set_message(format!("{stage}: {n} evaluations, cost {cost:.3e}"));
+            bar.tick();
+        }
+    };
+    let before = calibration
+        .simulate(&initial)
+        .and_then(|s| whole.cost(&s))
+        .map_err(anyhow::Error::msg)?;
+    let cross = if args.no_cross_validation {
+        None
+    } else {
+        Some(cross_validate(
+            &calibration,
+            &recorded,
+            initial,
+            args.max_evaluations,
+            progress("first half"),
+        )?)
+    };
+    let start = cross.as_ref().map_or(initial, |c| c.fitted);
+    let fitted = fit(
+        &calibration,
+        &whole,
+        start,
         args.max_evaluations,
-        |_, cost| bar.set_message(format!("cost {cost:.3e}")),
-    );
+        progress("whole closed loop"),
+    )
+    .map_err(anyhow::Error::msg)?;
+    bar.set_message("uncertainty (curvature of the cost)");
+    let spread = if args.no_uncertainty {
+        None
+    } else {
+        Some(uncertainty(&calibration, &whole, &fitted).map_err(anyhow::Error::msg)?)
+    };
     bar.finish_and_clear();
-    let fitted = [best[0].exp(), best[1].exp()];
-    let after = calibration.evaluate(fitted).map_err(anyhow::Error::msg)?;
-    let text = calibrated_scenario(&calibration, fitted, &before, &after)?;
+    let sims = calibration
+        .simulate(&fitted.values)
+        .map_err(anyhow::Error::msg)?;
+    let first = sims.first().context("no realisation was simulated")?;
+    // over the window `flowtank compare` uses: 10 s after the reference starts, to the end
+    let window = [calibration.events.reference_start_s + 10.0, t1];
+    let comparison = compare(&recorded, first, window, Bands::paper())?;
+    let text = calibrated_scenario(&calibration, &fitted, spread.as_ref(), cross.as_ref())?;
     std::fs::write(&args.out, text)
         .with_context(|| format!("cannot write {}", args.out.display()))?;
     let out = serde_json::json!({
         "data": args.data,
         "written": args.out,
-        "parameters": PARAMETERS,
+        "realisations": args.realisations,
+        "events": calibration.events,
+        "window_s": [t0, t1],
+        "parameters": PARAMETERS.iter().map(|p| p.key).collect::<Vec<_>>(),
         "initial": initial,
-        "fitted": fitted,
         "before": before,
-        "after": after,
+        "fit": fitted,
+        "uncertainty": spread,
+        "cross_validation": cross,
+        "comparison_of_one_realisation": comparison,
     });
     if args.json {
         print_json(&out)?;
     } else {
-        println!(
-            "calibrated against {} ({} samples)",
-            args.data.display(),
-            calibration.data.samples.len()
+        print_report(
+            &calibration,
+            &initial,
+            &fitted,
+            spread.as_ref(),
+            cross.as_ref(),
+            &comparison,
         );
-        for (name, (a, b)) in PARAMETERS.iter().zip(initial.iter().zip(fitted)) {
-            println!("  {name}: {a:.4e} -> {b:.4e}");
-        }
-        print_quality("before", &before);
-        print_quality("after ", &after);
         println!("wrote {}", args.out.display());
     }
     Ok(ExitCode::SUCCESS)
 }
 
-fn print_quality(label: &str, q: &FitQuality) {
+fn cross_validate(
+    calibration: &Calibration,
+    recorded: &flowtank::analysis::comparison::TrialSignals,
+    initial: [f64; COUNT],
+    max_evaluations: usize,
+    progress: impl FnMut(usize, f64),
+) -> anyhow::Result<CrossValidation> {
+    let [t0, t1] = calibration.closed_loop_window_s();
+    let mid = 0.5 * (t0 + t1);
+    let first = Target::new(recorded, [t0, mid]).map_err(anyhow::Error::msg)?;
+    let second = Target::new(recorded, [mid, t1]).map_err(anyhow::Error::msg)?;
+    let f =
+        fit(calibration, &first, initial, max_evaluations, progress).map_err(anyhow::Error::msg)?;
+    let sims = calibration
+        .simulate(&f.values)
+        .map_err(anyhow::Error::msg)?;
+    let predicted = second.cost(&sims).map_err(anyhow::Error::msg)?;
+    let rmse = |w: [f64; 2]| {
+        let e = recorded.window(w[0], w[1]).error_rad();
+        (e.iter().map(|x| x * x).sum::<f64>() / e.len().max(1) as f64).sqrt()
+    };
+    let recorded_rmse_rad = [rmse([t0, mid]), rmse([mid, t1])];
+    let simulated_rmse_rad = [
+        mean(&f.cost.realisation_rmse_rad),
+        mean(&predicted.realisation_rmse_rad),
+    ];
+    let err = (simulated_rmse_rad[1] - recorded_rmse_rad[1]).abs() / recorded_rmse_rad[1];
+    Ok(CrossValidation {
+        fit_window_s: [t0, mid],
+        predicted_window_s: [mid, t1],
+        fitted: f.values,
+        recorded_rmse_rad,
+        simulated_rmse_rad,
+        predicted_rmse_error: err,
+        pass: err <= CROSS_VALIDATION_TOLERANCE,
+    })
+}
+
+fn print_report(
+    c: &Calibration,
+    initial: &[f64; COUNT],
+    f: &Fit,
+    u: Option<&Uncertainty>,
+    cross: Option<&CrossValidation>,
+    comparison: &Comparison,
+) {
     println!(
-        "  {label}: envelope RMSE vs reference {:.4} rad (measured {:.4}), envelope correlation {:.3}, |q_sim - q_meas| rms {:.4} rad, command rms difference {:.4}",
-        q.simulated_rmse_rad,
-        q.measured_rmse_rad,
-        q.envelope_correlation,
-        q.envelope_rms_difference_rad,
-        q.command_rms_difference
+        "calibrated against {} ({} samples; loop closed at {:.3} s), {} realisations per evaluation, {} evaluations",
+        c.recording.origin,
+        c.recording.samples.len(),
+        c.events.loop_closed_s,
+        c.realisations,
+        f.evaluations
     );
+    for (k, p) in PARAMETERS.iter().enumerate() {
+        let spread = u
+            .and_then(|u| u.parameters.get(k))
+            .map_or_else(String::new, |q| {
+                format!(
+                    "  (1 sigma {:.3e} .. {:.3e}{})",
+                    q.range[0],
+                    q.range[1],
+                    if q.identifiable {
+                        ""
+                    } else {
+                        ", NOT identifiable from this recording"
+                    }
+                )
+            });
+        println!(
+            "  {}: {:.4e} -> {:.4e}{spread}",
+            p.key, initial[k], f.values[k]
+        );
+    }
+    println!(
+        "  cost {:.4e} (envelope {:.3e} rad^2, command {:.3e}, make-up {:.3e}); realisations' RMSE {:?} rad",
+        f.cost.cost,
+        f.cost.envelope_ms,
+        f.cost.command_ms,
+        f.cost.make_up,
+        f.cost.realisation_rmse_rad
+    );
+    if let Some(u) = u {
+        println!(
+            "  residual correlation time {:.2} s, {:.0} independent samples",
+            u.correlation_time_s, u.independent_samples
+        );
+    }
+    if let Some(x) = cross {
+        println!(
+            "  cross-validation: fitted {:.1}..{:.1} s (RMSE {:.4} recorded, {:.4} simulated), predicted {:.1}..{:.1} s (RMSE {:.4} recorded, {:.4} simulated: {:+.0} %, {})",
+            x.fit_window_s[0],
+            x.fit_window_s[1],
+            x.recorded_rmse_rad[0],
+            x.simulated_rmse_rad[0],
+            x.predicted_window_s[0],
+            x.predicted_window_s[1],
+            x.recorded_rmse_rad[1],
+            x.simulated_rmse_rad[1],
+            100.0 * (x.simulated_rmse_rad[1] - x.recorded_rmse_rad[1]) / x.recorded_rmse_rad[1],
+            if x.pass { "within 25 %" } else { "MISSES 25 %" }
+        );
+    }
+    let passed = comparison.agreement.iter().filter(|a| a.pass).count();
+    println!(
+        "  agreement over the closed loop (one realisation): {passed} of {} targets",
+        comparison.agreement.len()
+    );
+}
+
+/// Sets `value` at the dotted `key` of a TOML table, creating the tables on the way.
+fn set_key(table: &mut toml::Table, key: &str, value: f64) -> anyhow::Result<()> {
+    let mut parts: Vec<&str> = key.split('.').collect();
+    let leaf = parts.pop().context("an empty key")?;
+    let mut t = table;
+    for p in parts {
+        let entry = t
+            .entry(p.to_owned())
+            .or_insert_with(|| toml::Value::Table(toml::Table::new()));
+        t = entry
+            .as_table_mut()
+            .with_context(|| format!("`{p}` of `{key}` in the base scenario is not a table"))?;
+    }
+    t.insert(leaf.to_owned(), toml::Value::Float(value));
+    Ok(())
 }
 
 /// The base scenario with the fitted values, and a header recording the fit.
 fn calibrated_scenario(
     c: &Calibration,
-    fitted: [f64; 2],
-    before: &FitQuality,
-    after: &FitQuality,
+    f: &Fit,
+    u: Option<&Uncertainty>,
+    cross: Option<&CrossValidation>,
 ) -> anyhow::Result<String> {
     let mut table: toml::Table = toml::from_str(&c.base.text)?;
-    let section = |t: &mut toml::Table, key: &str| -> anyhow::Result<toml::Table> {
-        Ok(match t.remove(key) {
-            Some(toml::Value::Table(s)) => s,
-            Some(_) => bail!("`{key}` in the base scenario is not a table"),
-            None => toml::Table::new(),
-        })
-    };
-    let mut pneumatics = section(&mut table, "pneumatics")?;
-    let mut actuation = section(&mut pneumatics, "actuation")?;
-    actuation.insert(
-        "moment_gain_n_m_per_pa".into(),
-        toml::Value::Float(fitted[0]),
-    );
-    pneumatics.insert("actuation".into(), toml::Value::Table(actuation));
-    table.insert("pneumatics".into(), toml::Value::Table(pneumatics));
-    let mut body = section(&mut table, "body")?;
-    body.insert("damping_time_s".into(), toml::Value::Float(fitted[1]));
-    table.insert("body".into(), toml::Value::Table(body));
+    for (p, &v) in PARAMETERS.iter().zip(&f.values) {
+        set_key(&mut table, p.key, v)?;
+    }
     table.insert(
         "name".into(),
         toml::Value::String("static-water-calibrated".into()),
     );
     table.insert(
         "description".into(),
-        toml::Value::String("The measured static-water PID trial with the plant fitted to it by `flowtank calibrate`".into()),
+        toml::Value::String(
+            "The measured static-water PID trial with the plant fitted to it by `flowtank calibrate`"
+                .into(),
+        ),
     );
-    let header = format!(
+    let mut header = String::from(
         "# Written by `flowtank calibrate` from the measured static-water PID trial\n\
-         # (shared/data/static-water-pid.csv): a least-squares fit of the simulated envelope and\n\
-         # command to the measured ones over the closed-loop window (see src/calibration/).\n\
-         # Rerun: flowtank calibrate --data ../shared/data/static-water-pid.csv --out scenarios/static-water-calibrated.toml\n\
-         # Fitted: {} = {:.6e}, {} = {:.6e}.\n\
-         # Envelope RMSE vs reference over the window: simulated {:.4} rad (before the fit {:.4}),\n\
-         # measured {:.4} rad; correlation of simulated and measured envelope {:.3} (before {:.3}).\n\n",
-        PARAMETERS[0],
-        fitted[0],
-        PARAMETERS[1],
-        fitted[1],
-        after.simulated_rmse_rad,
-        before.simulated_rmse_rad,
-        after.measured_rmse_rad,
-        after.envelope_correlation,
-        before.envelope_correlation
+         # (shared/data/static-water-pid.csv) with the recorded signal chain in the loop\n\
+         # (docs/signal-chain.md), start-up included (src/calibration/).\n\
+         # Rerun: flowtank calibrate --data ../shared/data/static-water-pid.csv --out scenarios/static-water-calibrated.toml --force\n",
     );
+    for (k, p) in PARAMETERS.iter().enumerate() {
+        let spread = u
+            .and_then(|u| u.parameters.get(k))
+            .map_or_else(String::new, |q| {
+                format!(
+                    " (1 sigma {:.3e} .. {:.3e}{})",
+                    q.range[0],
+                    q.range[1],
+                    if q.identifiable {
+                        ""
+                    } else {
+                        "; not identifiable"
+                    }
+                )
+            });
+        header.push_str(&format!("# {} = {:.4e}{spread}\n", p.key, f.values[k]));
+    }
+    header.push_str(&format!(
+        "# cost {:.4e}; realisations' RMSE over the closed loop {:.4} rad (recorded {:.4})\n",
+        f.cost.cost,
+        mean(&f.cost.realisation_rmse_rad),
+        c.recording
+            .rmse_between(c.events.loop_closed_s, c.events.end_s)
+    ));
+    if let Some(x) = cross {
+        header.push_str(&format!(
+            "# cross-validation: the first half's fit predicts the second half's RMSE {:.4} rad (recorded {:.4}, {:+.0} %)\n",
+            x.simulated_rmse_rad[1],
+            x.recorded_rmse_rad[1],
+            100.0 * (x.simulated_rmse_rad[1] - x.recorded_rmse_rad[1]) / x.recorded_rmse_rad[1]
+        ));
+    }
+    header.push('\n');
     Ok(header + &toml::to_string(&table)?)
 }
