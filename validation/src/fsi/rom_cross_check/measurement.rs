@@ -73,6 +73,9 @@ pub struct ModelForces {
     pub lateral_amplitude_n: f64,
     /// RMS of `sum F_y` about its mean [N].
     pub lateral_rms_n: f64,
+    /// Mean of `sum F_y` [N]: zero for the symmetric motion unless the flow breaks the
+    /// symmetry (a deflected wake).
+    pub lateral_mean_n: f64,
     /// Phase of the fundamental of `sum F_y` minus the tip displacement's [rad].
     pub lateral_phase_rad: f64,
 }
@@ -105,6 +108,7 @@ impl Series {
             thrust_n: -cx[0],
             lateral_amplitude_n: cy[1].hypot(cy[2]),
             lateral_rms_n: rms,
+            lateral_mean_n: mean_y,
             lateral_phase_rad: wrap(phase - tip_phase),
         }
     }

@@ -92,6 +92,10 @@ pub struct StudyRow {
     pub rom_lateral_rms_n: f64,
     /// The same of the lattice tank [N].
     pub lbm_lateral_rms_n: f64,
+    /// Mean lateral force, reduced-order model [N].
+    pub rom_lateral_mean_n: f64,
+    /// Mean lateral force, lattice tank [N] (a deflected wake: the 2D symmetry breaking).
+    pub lbm_lateral_mean_n: f64,
     /// Phase of the ROM's lateral fundamental minus the tip displacement's [deg].
     pub rom_lateral_phase_deg: f64,
     /// The same of the lattice tank [deg].
@@ -149,6 +153,8 @@ pub fn run_study(study: &Study, placement: &Placement) -> Result<Vec<StudyRow>, 
                 lbm_lateral_amplitude_n: m.lbm.lateral_amplitude_n,
                 rom_lateral_rms_n: m.rom.lateral_rms_n,
                 lbm_lateral_rms_n: m.lbm.lateral_rms_n,
+                rom_lateral_mean_n: m.rom.lateral_mean_n,
+                lbm_lateral_mean_n: m.lbm.lateral_mean_n,
                 rom_lateral_phase_deg: m.rom.lateral_phase_rad.to_degrees(),
                 lbm_lateral_phase_deg: m.lbm.lateral_phase_rad.to_degrees(),
                 strip_theory_n: t.strip.norm(),
@@ -173,7 +179,7 @@ pub fn run_study(study: &Study, placement: &Placement) -> Result<Vec<StudyRow>, 
 #[must_use]
 pub fn study_table(rows: &[StudyRow]) -> String {
     let mut out = format!(
-        "{:>7} {:>6} {:>6} | {:>8} {:>8} | {:>8} {:>8} {:>8} {:>8} | {:>6} {:>6} | {:>7} {:>7} | {:>8} {:>8}\n",
+        "{:>7} {:>6} {:>6} | {:>8} {:>8} | {:>8} {:>8} {:>8} {:>8} | {:>7} {:>7} | {:>6} {:>6} | {:>7} {:>7} | {:>8} {:>8}\n",
         "U cm/s",
         "A mm",
         "dx mm",
@@ -183,6 +189,8 @@ pub fn study_table(rows: &[StudyRow]) -> String {
         "strip",
         "Fy lbm",
         "plate",
+        "<Fy>rom",
+        "<Fy>lbm",
         "ratio",
         "theory",
         "dphi",
@@ -194,7 +202,7 @@ pub fn study_table(rows: &[StudyRow]) -> String {
         // infallible: writing to a String
         let _ = writeln!(
             out,
-            "{:>7.2} {:>6.1} {:>6.2} | {:>8.4} {:>8.4} | {:>8.4} {:>8.4} {:>8.4} {:>8.4} | {:>6.2} {:>6.2} | {:>7.1} {:>7.1} | {:>8.2e} {:>8.1}",
+            "{:>7.2} {:>6.1} {:>6.2} | {:>8.4} {:>8.4} | {:>8.4} {:>8.4} {:>8.4} {:>8.4} | {:>7.4} {:>7.4} | {:>6.2} {:>6.2} | {:>7.1} {:>7.1} | {:>8.2e} {:>8.1}",
             100.0 * r.speed_m_s,
             1e3 * r.tip_amplitude_m,
             1e3 * r.dx_m,
@@ -204,6 +212,8 @@ pub fn study_table(rows: &[StudyRow]) -> String {
             r.strip_theory_n,
             r.lbm_lateral_amplitude_n,
             r.plate_theory_n,
+            r.rom_lateral_mean_n,
+            r.lbm_lateral_mean_n,
             r.amplitude_ratio_lbm_over_rom,
             r.theory_ratio,
             r.phase_lbm_minus_rom_deg,
