@@ -52,6 +52,27 @@ pub struct Uncertainty {
     pub correlation_time_s: f64,
     /// Eigenvalues of the Hessian of the cost in the log-parameters.
     pub hessian_eigenvalues: Vec<f64>,
+    /// Whether the fit sits at a minimum of the cost at the stencil's scale (every
+    /// eigenvalue > 0). When it does not, the parameters along the non-positive directions
+    /// are reported as not identifiable, and the others' ranges are conditional on them.
+    pub at_minimum: bool,
+}
+
+impl ParameterUncertainty {
+    /// "1 sigma A .. B" for a bounded parameter, or why there is no such range.
+    #[must_use]
+    pub fn describe(&self) -> String {
+        if self.identifiable {
+            format!("1 sigma {:.3e} .. {:.3e}", self.range[0], self.range[1])
+        } else if self.sigma_ln.is_finite() {
+            format!(
+                "1 sigma {:.3e} .. {:.3e}: wider than a factor 2, not identifiable",
+                self.range[0], self.range[1]
+            )
+        } else {
+            "not identifiable: the cost does not curve upwards along it".to_owned()
+        }
+    }
 }
 
 /// The cost of `values` over `target`, or None where the scenario is refused or a trial fails.
@@ -243,10 +264,11 @@ pub fn uncertainty(
         .map(|(i, p)| {
             let sigma = cov[i][i].max(0.0).sqrt();
             let v = fit.values[i];
+            let sigma = if flat[i] { f64::INFINITY } else { sigma };
             ParameterUncertainty {
                 key: p.key,
                 value: v,
-                sigma_ln: if flat[i] { f64::INFINITY } else { sigma },
+                sigma_ln: sigma,
                 range: [v * (-sigma).exp(), v * sigma.exp()],
                 identifiable: !flat[i] && sigma < std::f64::consts::LN_2,
             }
@@ -256,6 +278,7 @@ pub fn uncertainty(
         parameters,
         independent_samples: n_eff,
         correlation_time_s: tau,
+        at_minimum: values_e.iter().all(|&l| l > 0.0),
         hessian_eigenvalues: values_e,
     })
 }

@@ -212,18 +212,7 @@ fn print_report(
     for (k, p) in PARAMETERS.iter().enumerate() {
         let spread = u
             .and_then(|u| u.parameters.get(k))
-            .map_or_else(String::new, |q| {
-                format!(
-                    "  (1 sigma {:.3e} .. {:.3e}{})",
-                    q.range[0],
-                    q.range[1],
-                    if q.identifiable {
-                        ""
-                    } else {
-                        ", NOT identifiable from this recording"
-                    }
-                )
-            });
+            .map_or_else(String::new, |q| format!("  ({})", q.describe()));
         println!(
             "  {}: {:.4e} -> {:.4e}{spread}",
             p.key, initial[k], f.values[k]
@@ -242,6 +231,12 @@ fn print_report(
             "  residual correlation time {:.2} s, {:.0} independent samples",
             u.correlation_time_s, u.independent_samples
         );
+        if !u.at_minimum {
+            println!(
+                "  the fit is not at a minimum of the cost (Hessian eigenvalues {}): the cost is rough at the 10 % scale",
+                eigenvalues(u)
+            );
+        }
     }
     if let Some(x) = cross {
         println!(
@@ -263,6 +258,16 @@ fn print_report(
         "  agreement over the closed loop (one realisation): {passed} of {} targets",
         comparison.agreement.len()
     );
+}
+
+/// The Hessian's eigenvalues, for a report line.
+fn eigenvalues(u: &Uncertainty) -> String {
+    let v: Vec<String> = u
+        .hessian_eigenvalues
+        .iter()
+        .map(|l| format!("{l:.3e}"))
+        .collect();
+    v.join(", ")
 }
 
 /// Sets `value` at the dotted `key` of a TOML table, creating the tables on the way.
@@ -313,19 +318,14 @@ fn calibrated_scenario(
     for (k, p) in PARAMETERS.iter().enumerate() {
         let spread = u
             .and_then(|u| u.parameters.get(k))
-            .map_or_else(String::new, |q| {
-                format!(
-                    " (1 sigma {:.3e} .. {:.3e}{})",
-                    q.range[0],
-                    q.range[1],
-                    if q.identifiable {
-                        ""
-                    } else {
-                        "; not identifiable"
-                    }
-                )
-            });
+            .map_or_else(String::new, |q| format!(" ({})", q.describe()));
         header.push_str(&format!("# {} = {:.4e}{spread}\n", p.key, f.values[k]));
+    }
+    if let Some(u) = u.filter(|u| !u.at_minimum) {
+        header.push_str(&format!(
+            "# not at a minimum of the cost at the 10 % scale (Hessian eigenvalues {})\n",
+            eigenvalues(u)
+        ));
     }
     header.push_str(&format!(
         "# cost {:.4e}; realisations' RMSE over the closed loop {:.4} rad (recorded {:.4})\n",
