@@ -1,5 +1,6 @@
 //! The prediction files carry the calibrated plant and the recording's protocol: the
-//! static-water prediction and the paper's campaigns use exactly the plant that
+//! static-water prediction, the lattice's still-water trial and the paper's campaign in the
+//! reduced-order flow use exactly the plant that
 //! `flowtank calibrate` fitted (scenarios/static-water-calibrated.toml), and the prediction's
 //! clock, reference phase, warm-up and RMSE window are those read from the recording itself.
 
@@ -30,8 +31,8 @@ fn the_prediction_and_the_campaigns_use_the_calibrated_plant() {
         "static-water-prediction.toml",
         "static-water-lbm.toml",
         "paper-flow-sweep.toml",
-        "paper-flow-sweep-lbm.toml",
-        "paper-flow-sweep-lbm-quick.toml",
+        // the lattice campaigns keep the earlier plant: the calibrated one diverges there
+        // (their header says why)
     ] {
         let s = scenario(name).scenario;
         assert_eq!(
