@@ -4,9 +4,16 @@
 //! end walls and ribs and elongates that face, a couple about the foil's neutral axis. Lumped:
 //!
 //! ```text
-//! M_active = k_m (p_left - p_right) + k_2 (p_left - p_right) |p_left - p_right|
+//! M_active = k_m de + k_2 de |de|,   de = e(p_left) - e(p_right)
+//! e(p) = p - clamp(p, 0, p_0)        (a dead zone [0, p_0] of each chamber's gauge pressure)
 //! k_m = A_cavity * d * eta
 //! ```
+//!
+//! The threshold p_0 (default 0: the moment is linear in the differential) is the gauge
+//! pressure a chamber needs before it bends the body: the walls' pre-strain and the cavity's
+//! inflation take the first part of the pressure. The measured static-water trial says it is
+//! not small: its envelope grows 1.29 rad per bar of drive on a line that crosses zero near
+//! 0.37 bar (docs/signal-chain.md §5).
 //!
 //! (gauge pressures), with `A_cavity` the cavity cross-section, `d` the lever arm from the foil
 //! midplane to the cavity centroid (half the foil + the inner wall + half the cavity
@@ -53,6 +60,8 @@ pub struct ActuationParams {
     /// k_s [N m^2/Pa]: added flexural stiffness per pascal of chamber gauge pressure (default
     /// 0; ~1e-9 would stiffen the section by 10 % per bar).
     pub stiffening_n_m2_per_pa: f64,
+    /// p_0 [Pa gauge]: each chamber's pressure below which it bends nothing (default 0).
+    pub threshold_gauge_pa: f64,
 }
 
 impl Default for ActuationParams {
@@ -65,6 +74,7 @@ impl Default for ActuationParams {
             ),
             quadratic_moment_gain_n_m_per_pa2: 0.0,
             stiffening_n_m2_per_pa: 0.0,
+            threshold_gauge_pa: 0.0,
         }
     }
 }
@@ -87,6 +97,13 @@ impl ActuationParams {
                 "finite",
             ));
         }
+        if !(self.threshold_gauge_pa.is_finite() && self.threshold_gauge_pa >= 0.0) {
+            return Err(SimError::invalid(
+                &name("threshold_gauge_pa"),
+                self.threshold_gauge_pa,
+                ">= 0 Pa",
+            ));
+        }
         if !(self.stiffening_n_m2_per_pa.is_finite() && self.stiffening_n_m2_per_pa >= 0.0) {
             return Err(SimError::invalid(
                 &name("stiffening_n_m2_per_pa"),
@@ -99,8 +116,14 @@ impl ActuationParams {
 
     /// M_active [N m] from the two gauge pressures [Pa].
     pub fn moment_n_m(&self, left_gauge_pa: f64, right_gauge_pa: f64) -> f64 {
-        let dp = left_gauge_pa - right_gauge_pa;
+        let dp = self.effective_pa(left_gauge_pa) - self.effective_pa(right_gauge_pa);
         self.moment_gain_n_m_per_pa * dp + self.quadratic_moment_gain_n_m_per_pa2 * dp * dp.abs()
+    }
+
+    /// e(p) = p - clamp(p, 0, p_0): the part of a chamber's gauge pressure that bends the
+    /// body (exactly p when p_0 = 0).
+    fn effective_pa(&self, gauge_pa: f64) -> f64 {
+        gauge_pa - gauge_pa.clamp(0.0, self.threshold_gauge_pa)
     }
 
     /// Added flexural stiffness [N m^2] from the two gauge pressures [Pa].
@@ -120,6 +143,28 @@ mod tests {
         assert!((a.moment_gain_n_m_per_pa - expected).abs() < 1e-20);
         // Linear in the differential when k_2 = 0.
         assert!((a.moment_n_m(2.0e5, 0.5e5) - expected * 1.5e5).abs() < 1e-15);
+    }
+
+    #[test]
+    fn below_the_threshold_a_chamber_bends_nothing_and_above_it_only_its_excess_counts() {
+        let a = ActuationParams {
+            threshold_gauge_pa: 0.4e5,
+            ..ActuationParams::default()
+        };
+        let k = a.moment_gain_n_m_per_pa;
+        assert_eq!(a.moment_n_m(0.3e5, 0.0), 0.0);
+        assert!((a.moment_n_m(1.0e5, 0.0) - k * 0.6e5).abs() < 1e-15);
+        // the antagonist under its threshold takes nothing off; over it, its excess does
+        assert!((a.moment_n_m(1.0e5, 0.3e5) - k * 0.6e5).abs() < 1e-15);
+        assert!((a.moment_n_m(1.0e5, 0.5e5) - k * 0.5e5).abs() < 1e-15);
+        // continuous at the threshold, odd in the two chambers
+        assert!(a.moment_n_m(0.4e5 + 1.0, 0.0).abs() < 1e-6);
+        assert_eq!(a.moment_n_m(0.0, 1.0e5), -a.moment_n_m(1.0e5, 0.0));
+        let bad = ActuationParams {
+            threshold_gauge_pa: -1.0,
+            ..ActuationParams::default()
+        };
+        assert!(bad.validate("pneumatics.actuation").is_err());
     }
 
     #[test]
