@@ -43,6 +43,10 @@ fn the_prediction_and_the_campaigns_use_the_calibrated_plant() {
             s.body, calibrated.body,
             "{name}: the body differs from the calibrated plant"
         );
+        assert_eq!(
+            s.sensor.bend.offset_rad, calibrated.sensor.bend.offset_rad,
+            "{name}: the bend sensor's offset differs from the calibrated fish's"
+        );
     }
 }
 

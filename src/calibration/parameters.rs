@@ -2,8 +2,9 @@
 //! to read and set it on a parsed scenario. They are the ones the recorded trial is sensitive
 //! to (docs/signal-chain.md §5): the chambers' moment gain (the plant's static gain), the
 //! supply and exhaust valves' conductances (how fast a chamber fills and empties, which shapes
-//! the stroke), the body's damping, and the regulator's lag (with the envelope estimator's,
-//! the loop's slow dynamics).
+//! the stroke), the body's damping, the regulator's lag (with the envelope estimator's, the
+//! loop's slow dynamics) and the chambers' threshold pressure (the recording's quasi-static
+//! gain crosses zero at a drive of about 0.37 bar, docs/signal-chain.md §5).
 
 use crate::scenario::Scenario;
 
@@ -28,7 +29,7 @@ impl std::fmt::Debug for Parameter {
 }
 
 /// The parameters, in the order of a fit's vectors.
-pub const PARAMETERS: [Parameter; 5] = [
+pub const PARAMETERS: [Parameter; 6] = [
     Parameter {
         key: "pneumatics.actuation.moment_gain_n_m_per_pa",
         bounds: [1e-7, 5e-6],
@@ -75,9 +76,17 @@ pub const PARAMETERS: [Parameter; 5] = [
     },
     Parameter {
         key: "pneumatics.regulator.time_constant_s",
-        bounds: [5e-3, 1.0],
+        // up to 2 s: a lag of 1 s already slows the loop's oscillation to the recorded 0.25 Hz
+        bounds: [5e-3, 2.0],
         get: |s| s.pneumatics.regulator.time_constant_s,
         set: |s, v| s.pneumatics.regulator.time_constant_s = v,
+    },
+    Parameter {
+        key: "pneumatics.actuation.threshold_gauge_pa",
+        // 0.01 to 0.7 bar: above the drive floor (0.71 bar) no command would bend the body
+        bounds: [1e3, 0.7e5],
+        get: |s| s.pneumatics.actuation.threshold_gauge_pa,
+        set: |s, v| s.pneumatics.actuation.threshold_gauge_pa = v,
     },
 ];
 
@@ -97,6 +106,26 @@ pub fn set_values(scenario: &mut Scenario, values: &[f64; COUNT]) {
     }
 }
 
+/// The first value outside its bounds, as an error naming the key.
+///
+/// # Errors
+/// A value lies outside its parameter's bounds (the fit works on logarithms, so a value of 0
+/// cannot start it).
+pub fn check_start(values: &[f64; COUNT]) -> Result<(), String> {
+    match PARAMETERS
+        .iter()
+        .zip(values)
+        .find(|(p, v)| !(**v >= p.bounds[0] && **v <= p.bounds[1]))
+    {
+        Some((p, &v)) => Err(format!(
+            "{} = {v:e} in the base scenario lies outside the fit's range [{:e}, {:e}]: start \
+             the calibration from a value within it",
+            p.key, p.bounds[0], p.bounds[1]
+        )),
+        None => Ok(()),
+    }
+}
+
 /// Whether every value lies within its bounds.
 #[must_use]
 pub fn within_bounds(values: &[f64; COUNT]) -> bool {
@@ -104,4 +133,31 @@ pub fn within_bounds(values: &[f64; COUNT]) -> bool {
         .iter()
         .zip(values)
         .all(|(p, &v)| v >= p.bounds[0] && v <= p.bounds[1])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_start_outside_the_bounds_is_refused_by_key() {
+        let mut v = PARAMETERS.map(|p| (p.bounds[0] * p.bounds[1]).sqrt());
+        assert!(check_start(&v).is_ok());
+        v[COUNT - 1] = 0.0;
+        let e = check_start(&v).unwrap_err();
+        assert!(e.contains(PARAMETERS[COUNT - 1].key), "{e}");
+    }
+
+    #[test]
+    fn every_parameter_reads_back_what_was_set() {
+        let mut s = crate::scenario::LoadedScenario::from_text(
+            "<embedded>".into(),
+            crate::scenario::PAPER_CAMPAIGN.into(),
+        )
+        .expect("the embedded campaign parses")
+        .scenario;
+        let v = PARAMETERS.map(|p| (p.bounds[0] * p.bounds[1]).sqrt());
+        set_values(&mut s, &v);
+        assert_eq!(values_of(&s), v);
+    }
 }

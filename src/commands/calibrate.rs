@@ -72,6 +72,7 @@ pub fn run(args: &CalibrateArgs) -> anyhow::Result<ExitCode> {
     let [t0, t1] = calibration.closed_loop_window_s();
     let whole = Target::new(&recorded, [t0, t1]).map_err(anyhow::Error::msg)?;
     let initial = calibration.initial();
+    flowtank::calibration::parameters::check_start(&initial).map_err(anyhow::Error::msg)?;
     let bar = if args.json {
         ProgressBar::with_draw_target(None, ProgressDrawTarget::hidden())
     } else {
