@@ -27,7 +27,8 @@ fn a_short_calibration_does_not_worsen_the_fit_and_writes_a_readable_scenario() 
             "--out",
             out.to_str().unwrap(),
             "--max-evaluations",
-            "7",
+            // the start and the simplex: one more than the parameters, plus one
+            &(flowtank::calibration::parameters::COUNT + 2).to_string(),
             "--realisations",
             "1",
             "--no-cross-validation",

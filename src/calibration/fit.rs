@@ -111,7 +111,13 @@ pub fn fit(
         &mut progress,
     );
     let values = best.map(f64::exp);
-    let cost = cost_of(calibration, target, &values).unwrap_or(first);
+    let (values, cost) = match cost_of(calibration, target, &values) {
+        // exp(ln x) is not always x to the last digit, and a 60 s trial does not contract a
+        // last-digit change (src/calibration/objective.rs): where the simplex found nothing
+        // better than the start, the start itself is the fit
+        Some(c) if c.cost < first.cost => (values, c),
+        _ => (start, first),
+    };
     Ok(Fit {
         values,
         cost,

@@ -53,9 +53,9 @@ pub fn run(args: &CalibrateArgs) -> anyhow::Result<ExitCode> {
     }
     if args.max_evaluations < COUNT + 2 {
         bail!(
-            "--max-evaluations {} is too few: the simplex alone needs {}",
+            "--max-evaluations {} is too few: the start and the simplex alone need {}",
             args.max_evaluations,
-            COUNT + 1
+            COUNT + 2
         );
     }
     let recording = RecordedTrial::from_csv(&args.data)?;
