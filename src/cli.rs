@@ -28,8 +28,9 @@ pub enum Command {
     /// Simulates the measured trial with the recorded signal chain (the base scenario; default
     /// the embedded static-water-base.toml) and fits the chambers' moment gain and threshold
     /// pressure, the supply and exhaust valves' conductances, the body's damping and the
-    /// regulator's lag to the recorded envelope, command and error make-up over the whole closed loop, start-up
-    /// included, averaged over seeded realisations (Nelder-Mead on the logarithms). Reports each
+    /// regulator's lag to the recorded envelope, command and error make-up over the whole
+    /// closed loop, start-up included, averaged over seeded realisations (Nelder-Mead on the
+    /// logarithms). Reports each
     /// parameter with its uncertainty and whether the recording identifies it, and
     /// cross-validates: fits the first half, predicts the second. Never replaces an existing
     /// file without --force.

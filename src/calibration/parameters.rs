@@ -19,6 +19,14 @@ pub struct Parameter {
     pub set: fn(&mut Scenario, f64),
 }
 
+impl Parameter {
+    /// Whether `value` lies within the bounds (false for NaN).
+    #[must_use]
+    pub fn admits(&self, value: f64) -> bool {
+        value >= self.bounds[0] && value <= self.bounds[1]
+    }
+}
+
 impl std::fmt::Debug for Parameter {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("Parameter")
@@ -112,11 +120,7 @@ pub fn set_values(scenario: &mut Scenario, values: &[f64; COUNT]) {
 /// A value lies outside its parameter's bounds (the fit works on logarithms, so a value of 0
 /// cannot start it).
 pub fn check_start(values: &[f64; COUNT]) -> Result<(), String> {
-    match PARAMETERS
-        .iter()
-        .zip(values)
-        .find(|(p, v)| !(**v >= p.bounds[0] && **v <= p.bounds[1]))
-    {
+    match PARAMETERS.iter().zip(values).find(|(p, v)| !p.admits(**v)) {
         Some((p, &v)) => Err(format!(
             "{} = {v:e} in the base scenario lies outside the fit's range [{:e}, {:e}]: start \
              the calibration from a value within it",
@@ -129,10 +133,7 @@ pub fn check_start(values: &[f64; COUNT]) -> Result<(), String> {
 /// Whether every value lies within its bounds.
 #[must_use]
 pub fn within_bounds(values: &[f64; COUNT]) -> bool {
-    PARAMETERS
-        .iter()
-        .zip(values)
-        .all(|(p, &v)| v >= p.bounds[0] && v <= p.bounds[1])
+    PARAMETERS.iter().zip(values).all(|(p, &v)| p.admits(v))
 }
 
 #[cfg(test)]
