@@ -29,11 +29,11 @@ pub enum Command {
     /// the embedded static-water-base.toml) and fits the chambers' moment gain and threshold
     /// pressure, the supply and exhaust valves' conductances, the body's damping and the
     /// regulator's lag to the recorded envelope, command and error make-up over the whole
-    /// closed loop, start-up included, averaged over seeded realisations (Nelder-Mead on the
-    /// logarithms). Reports each
-    /// parameter with its uncertainty and whether the recording identifies it, and
-    /// cross-validates: fits the first half, predicts the second. Never replaces an existing
-    /// file without --force.
+    /// closed loop, start-up included (with --with-open-loop also to the envelope of the plant
+    /// driven by the recorded command), averaged over seeded realisations (Nelder-Mead on the
+    /// logarithms). Reports each parameter with its uncertainty and whether the recording
+    /// identifies it, and cross-validates: fits the first half, predicts the second. Never
+    /// replaces an existing file without --force.
     Calibrate(CalibrateArgs),
     /// Simulate a scenario on a recording's clock and compare the two.
     ///
@@ -43,8 +43,10 @@ pub enum Command {
     /// after the reference starts to the end: the RMSE, the make-up of the error (mean, the
     /// reference's three harmonics, the band around the flapping frequency, the 0.1-0.6 Hz
     /// band, the rest), the envelope's dominant slow oscillation and the command's
-    /// statistics, each beside its agreement target; writes comparison.json and a figure.
-    /// Exits with status 1 when a target is missed.
+    /// statistics, each beside its agreement target, and the residual (recorded minus
+    /// simulated envelope) band by band; writes comparison.json, signals.csv and a figure.
+    /// With --open-loop the plant is driven by the recorded command instead. Exits with
+    /// status 1 when a target of the closed loop is missed.
     Compare(CompareArgs),
     /// Controller tools: gain pre-validation report and the list of presets.
     #[command(subcommand)]
@@ -114,9 +116,14 @@ pub struct CalibrateArgs {
     /// Simulations of the cost each fit may use (each simulates every realisation).
     #[arg(long, default_value_t = 120)]
     pub max_evaluations: usize,
-    /// Simulated realisations per evaluation (start phase and sensor noise seeded apart).
+    /// Simulated realisations per evaluation (start phase and sensor noise seeded apart;
+    /// with --with-open-loop each is run closed and opened).
     #[arg(long, default_value_t = 4)]
     pub realisations: usize,
+    /// Add the open-loop term to the cost: the plant driven by the recorded command against
+    /// the recorded envelope (docs/signal-chain.md §6; twice the simulations per evaluation).
+    #[arg(long)]
+    pub with_open_loop: bool,
     /// Skip the cross-validation (fit the first half of the closed loop, predict the second).
     #[arg(long)]
     pub no_cross_validation: bool,
@@ -138,6 +145,17 @@ pub struct CompareArgs {
     /// The scenario's controller to simulate (default: its first trial's).
     #[arg(long)]
     pub controller: Option<String>,
+    /// Open the loop: drive the plant with the recorded command instead of the controller,
+    /// and report the residual (recorded minus simulated envelope) band by band: what the
+    /// plant model and its disturbances leave unexplained, free of the feedback's answer.
+    /// The agreement targets are for the closed loop: this mode exits 0 when it runs.
+    #[arg(long)]
+    pub open_loop: bool,
+    /// Simulated realisations (start phase and random streams seeded apart from the
+    /// scenario's base seed): the targets are judged on their mean, the slow oscillation on
+    /// their mean spectrum. 1 simulates the scenario's trial as written.
+    #[arg(long, default_value_t = 8)]
+    pub realisations: usize,
     /// Output folder (default: out/compare-<scenario name>).
     #[arg(long)]
     pub out: Option<PathBuf>,

@@ -49,7 +49,7 @@ fn a_short_calibration_does_not_worsen_the_fit_and_writes_a_readable_scenario() 
     );
     assert!(after <= before, "cost rose from {before} to {after}");
     // The measured trial's RMSE from 10 s after the reference starts: 0.047 rad (data README).
-    let recorded = &v["comparison_of_one_realisation"]["recorded"]["rmse_rad"];
+    let recorded = &v["comparison"]["recorded"]["rmse_rad"];
     assert!(
         (recorded.as_f64().unwrap() - 0.0472).abs() < 1e-3,
         "{recorded}"

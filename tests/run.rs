@@ -215,6 +215,34 @@ const BAD_RUNS: &[(&str, &str, &[&str])] = &[
         &["unknown field `foil_thicknes_m`", ":17:1:"],
     ),
     (
+        "[sensor.bend]\nnoise_std_rad = 0.002",
+        "[sensor.bend]\nnoise_std_rad = 0.002\n[pneumatics.regulator.disturbance]\nstd_pa = -5.0",
+        &["pneumatics.regulator.disturbance.std_pa", ":17:10:"],
+    ),
+    (
+        "[sensor.bend]\nnoise_std_rad = 0.002",
+        "[sensor.bend]\nnoise_std_rad = 0.002\n[pneumatics.regulator.disturbance]\ncorrelation_time_s = 0.0",
+        &[
+            "pneumatics.regulator.disturbance.correlation_time_s",
+            ":17:22:",
+        ],
+    ),
+    (
+        "name = \"short-campaign\"",
+        "name = \"../../etc/evil\"",
+        &["name", ":2:8:", "path separator"],
+    ),
+    (
+        "name = \"short-campaign\"",
+        "name = \"/tmp/anywhere\"",
+        &["name", ":2:8:", "path separator"],
+    ),
+    (
+        "name = \"short-campaign\"",
+        "name = \"..\"",
+        &["name", ":2:8:", "not a name"],
+    ),
+    (
         "intensity = 0.02",
         "intensity = 2.0",
         &["flow.rom.turbulence.intensity", ":12:13:"],

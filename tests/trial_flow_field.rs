@@ -144,6 +144,7 @@ fn trial(flow: Box<dyn FlowModel + Send>, added_mass_in_body: bool) -> Trial {
             ..WarmupParams::default()
         },
         closed_loop_s: CLOSED_LOOP_S,
+        command_replay: None,
     }
 }
 

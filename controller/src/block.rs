@@ -144,4 +144,22 @@ impl EnvelopeController {
             closed_loop: true,
         }
     }
+
+    /// Replay tick: a closed-loop tick whose command is `command` (a recorded one) instead of
+    /// the tracking law's. The envelope and the tracking law still step, so the logged error
+    /// is the one the loop would see; the drive goes through the same output stage. Opening
+    /// the loop this way separates the plant's response to the recorded drive from the
+    /// feedback (docs/signal-chain.md §6).
+    pub fn step_replay(
+        &mut self,
+        time_s: f64,
+        tracking_time_s: f64,
+        sensor: SensorSample,
+        command: f64,
+    ) -> ControllerOutput {
+        let mut out = self.step_closed_loop(time_s, tracking_time_s, sensor);
+        out.command = command;
+        out.drive = self.drive(command);
+        out
+    }
 }

@@ -48,6 +48,10 @@ pub struct Trial {
     pub warmup: WarmupParams,
     /// Length of the closed-loop stage [s] (30 s in the paper).
     pub closed_loop_s: f64,
+    /// Open-loop replay: when set, the closed-loop stage takes its command from this series
+    /// (one value per control tick from the loop's closing, the last one held) instead of the
+    /// tracking law (`EnvelopeController::step_replay`).
+    pub command_replay: Option<Vec<f64>>,
 }
 
 impl Trial {
@@ -79,10 +83,21 @@ impl Trial {
                     self.controller
                         .step_open_loop(time_s, sensor, self.warmup.command)
                 }
-                Stage::ClosedLoop => {
-                    self.controller
-                        .step_closed_loop(time_s, time_s - closed_loop_start, sensor)
-                }
+                Stage::ClosedLoop => match self.command_replay.as_deref() {
+                    Some(series) if !series.is_empty() => {
+                        let i = (record.time_s.len()).min(series.len() - 1);
+                        self.controller.step_replay(
+                            time_s,
+                            time_s - closed_loop_start,
+                            sensor,
+                            series[i],
+                        )
+                    }
+                    _ => {
+                        self.controller
+                            .step_closed_loop(time_s, time_s - closed_loop_start, sensor)
+                    }
+                },
             };
             schedule
                 .advance_tick(&mut self.plant, self.flow.as_mut(), out.drive, out.valves)

@@ -76,6 +76,7 @@ fn trial(flow: Box<dyn FlowModel + Send>, added_mass_in_body: bool) -> Trial {
             ..WarmupParams::default()
         },
         closed_loop_s: 0.5,
+        command_replay: None,
     }
 }
 

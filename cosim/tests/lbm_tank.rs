@@ -55,6 +55,7 @@ fn trial(speed_m_s: f64, stabilised: bool) -> Result<TrialOutcome, TrialError> {
             ..WarmupParams::default()
         },
         closed_loop_s: 1.0,
+        command_replay: None,
     };
     t.run(&mut NoObserver)
 }

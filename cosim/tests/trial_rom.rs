@@ -29,6 +29,7 @@ fn trial(speed_m_s: f64, closed_loop_s: f64) -> Trial {
             ..WarmupParams::default()
         },
         closed_loop_s,
+        command_replay: None,
     }
 }
 
@@ -167,4 +168,24 @@ fn a_loop_closed_from_zero_starts_at_the_laws_output_with_an_empty_integrator() 
     assert!((first - law).abs() < 1e-12, "{first} vs {law}");
     // and the command jumps away from the warm-up's, as on the lab's target
     assert!((first - s.last_warmup_command).abs() > 0.1, "{first}");
+}
+
+/// Opening the loop on a trial's own logged command must give back that trial: the plant sees
+/// the same drive at every tick, so its envelope is identical to the last bit. A replay that
+/// shifted the series by a tick, or drove the plant with anything but the series, fails here.
+#[test]
+fn replaying_a_trials_own_command_reproduces_its_envelope_exactly() {
+    let mut closed = trial(0.0, 3.0);
+    let reference = closed.run(&mut NoObserver).unwrap();
+    let mut opened = trial(0.0, 3.0);
+    opened.command_replay = Some(reference.record.command.clone());
+    let replayed = opened.run(&mut NoObserver).unwrap();
+    assert_eq!(replayed.record.command, reference.record.command);
+    assert_eq!(replayed.record.envelope_rad, reference.record.envelope_rad);
+    // and a different command gives a different trial (the series is what drives it)
+    let mut other = trial(0.0, 3.0);
+    other.command_replay = Some(vec![0.2]);
+    let held = other.run(&mut NoObserver).unwrap();
+    assert!(held.record.command.iter().all(|&u| u == 0.2));
+    assert_ne!(held.record.envelope_rad, reference.record.envelope_rad);
 }

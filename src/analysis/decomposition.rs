@@ -314,9 +314,62 @@ fn power_spectrum(x: &[f64]) -> Vec<f64> {
         .collect()
 }
 
+/// The low band of a signal's spectrum after its mean and the reference's harmonics are
+/// removed (step 3 of the method): (frequency [Hz], amplitude of the equivalent sine) on the
+/// zero-padded grid, which depends only on the number of samples and the sample time.
+///
+/// # Errors
+/// As [`decompose`].
+pub fn low_band_spectrum(
+    time_s: &[f64],
+    values: &[f64],
+    bands: Bands,
+) -> Result<Vec<(f64, f64)>, DecompositionError> {
+    let d = decompose(time_s, values, bands)?;
+    let n = values.len();
+    let dt = d.duration_s / n as f64;
+    let (_, _, residual) = fit_harmonics(time_s, values, &bands)?;
+    Ok(band_spectrum(&residual, dt, bands.low_band_hz))
+}
+
+/// The strongest line of the mean power of several spectra on one grid (each from
+/// [`low_band_spectrum`] of a realisation of equal length): the expected spectrum's peak,
+/// which a single realisation's peak scatters around.
+#[must_use]
+pub fn strongest_mean_line(spectra: &[Vec<(f64, f64)>]) -> SpectralPeak {
+    let mut best = SpectralPeak {
+        frequency_hz: f64::NAN,
+        amplitude: 0.0,
+    };
+    let Some(first) = spectra.first() else {
+        return best;
+    };
+    let k = spectra.len() as f64;
+    for (i, &(f, _)) in first.iter().enumerate() {
+        let power: f64 = spectra
+            .iter()
+            .map(|s| s.get(i).map_or(0.0, |&(_, a)| a * a))
+            .sum::<f64>()
+            / k;
+        let a = power.sqrt();
+        if a > best.amplitude {
+            best = SpectralPeak {
+                frequency_hz: f,
+                amplitude: a,
+            };
+        }
+    }
+    best
+}
+
 /// The strongest sinusoid of `x` in `band` on a Hann-windowed spectrum zero-padded eight
 /// times (a sine of amplitude A gives |X| = A sum(w) / 2 at its frequency).
 fn peak_in_band(x: &[f64], dt: f64, band: [f64; 2]) -> SpectralPeak {
+    strongest_mean_line(&[band_spectrum(x, dt, band)])
+}
+
+/// The Hann-windowed, eight times zero-padded amplitude spectrum of `x` within `band`.
+fn band_spectrum(x: &[f64], dt: f64, band: [f64; 2]) -> Vec<(f64, f64)> {
     let n = x.len();
     let padded = (8 * n).next_power_of_two();
     let mut buf = vec![Complex::new(0.0, 0.0); padded];
@@ -328,23 +381,12 @@ fn peak_in_band(x: &[f64], dt: f64, band: [f64; 2]) -> SpectralPeak {
     }
     FftPlanner::new().plan_fft_forward(padded).process(&mut buf);
     let df = 1.0 / (padded as f64 * dt);
-    let mut best = SpectralPeak {
-        frequency_hz: f64::NAN,
-        amplitude: 0.0,
-    };
-    for (k, c) in buf.iter().enumerate().take(padded / 2 + 1) {
-        let f = k as f64 * df;
-        if f >= band[0] && f < band[1] {
-            let a = 2.0 * c.norm() / window_sum;
-            if a > best.amplitude {
-                best = SpectralPeak {
-                    frequency_hz: f,
-                    amplitude: a,
-                };
-            }
-        }
-    }
-    best
+    buf.iter()
+        .enumerate()
+        .take(padded / 2 + 1)
+        .map(|(k, c)| (k as f64 * df, 2.0 * c.norm() / window_sum))
+        .filter(|&(f, _)| f >= band[0] && f < band[1])
+        .collect()
 }
 
 #[cfg(test)]

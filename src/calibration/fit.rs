@@ -221,6 +221,7 @@ pub fn uncertainty(
     // the residual's correlation time, from the best fit's first realisation
     let sim = calibration.simulate(&fit.values)?;
     let w = sim
+        .closed_loop
         .first()
         .ok_or("no realisation")?
         .window(target.window_s[0], target.window_s[1]);

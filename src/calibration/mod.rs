@@ -17,11 +17,13 @@ pub mod parameters;
 pub mod replay;
 
 use crate::analysis::comparison::TrialSignals;
-use crate::campaign::Campaign;
+use crate::campaign::{Campaign, TrialSpec};
 use crate::measured::{Events, RecordedTrial};
 use crate::scenario::LoadedScenario;
+use objective::Realisations;
 use parameters::COUNT;
 use rayon::prelude::*;
+use replay::Loop;
 
 /// Base seed of the realisations' start phases and sensor noise.
 pub const REALISATION_SEED: u64 = 2026;
@@ -35,6 +37,9 @@ pub struct Calibration {
     /// Simulated trials per evaluation of the cost (start phase and sensor noise seeded
     /// differently; 1 simulates the base scenario's trial as written).
     pub realisations: usize,
+    /// Whether each realisation is also run with the loop opened (the plant driven by the
+    /// recorded command) for the cost's open-loop term ([`objective`]).
+    pub open_loop: bool,
 }
 
 impl Calibration {
@@ -56,6 +61,7 @@ impl Calibration {
             recording,
             events,
             realisations,
+            open_loop: true,
         })
     }
 
@@ -90,18 +96,42 @@ impl Calibration {
         [self.events.loop_closed_s, self.events.end_s]
     }
 
-    /// The realisations of `values`, each on the recording's clock (run in parallel).
+    /// The realisations of `values`, each on the recording's clock (run in parallel), closed
+    /// loop and, where [`Self::open_loop`], open.
     ///
     /// # Errors
     /// The scenario is refused or a trial fails.
-    pub fn simulate(&self, values: &[f64; COUNT]) -> Result<Vec<TrialSignals>, String> {
+    pub fn simulate(&self, values: &[f64; COUNT]) -> Result<Realisations, String> {
         let campaign = Campaign::new(self.scenario_with(values)).map_err(|e| e.to_string())?;
+        let modes: &[Loop] = if self.open_loop {
+            &[Loop::Closed, Loop::RecordedCommand]
+        } else {
+            &[Loop::Closed]
+        };
         // the first controller's trials (a recording is one controller's)
-        campaign
-            .trials
+        let runs: Vec<(Loop, &TrialSpec)> = modes
+            .iter()
+            .flat_map(|&m| {
+                campaign
+                    .trials
+                    .iter()
+                    .filter(|spec| spec.controller == 0)
+                    .map(move |spec| (m, spec))
+            })
+            .collect();
+        let signals: Vec<TrialSignals> = runs
             .par_iter()
-            .filter(|spec| spec.controller == 0)
-            .map(|spec| replay::simulate_spec(&campaign, spec, &self.recording, &self.events))
-            .collect()
+            .map(|&(mode, spec)| {
+                replay::run_on_clock(&campaign, spec, &self.recording, &self.events, mode)
+            })
+            .collect::<Result<_, _>>()?;
+        let mut out = Realisations::default();
+        for ((mode, _), s) in runs.iter().zip(signals) {
+            match mode {
+                Loop::Closed => out.closed_loop.push(s),
+                Loop::RecordedCommand => out.open_loop.push(s),
+            }
+        }
+        Ok(out)
     }
 }

@@ -1,15 +1,22 @@
 //! What a calibration minimises: how far simulated trials are from the recorded one over a
 //! window of the recording's clock, start-up included.
 //!
-//! `cost = E + w_u U + w_m M`, averaged over the simulated realisations (the same plant with
-//! other start phases and sensor noise, see [`super::Calibration::realisations`]):
+//! `cost = E + w_u U + w_m M + w_o O`, averaged over the simulated realisations (the same
+//! plant with other start phases and sensor noise, see [`super::Calibration::realisations`]):
 //! - E: the mean square difference of the simulated and recorded envelopes [rad^2];
 //! - U: the mean square difference of the commands, each averaged over 0.1 s first (the
 //!   target's irregular stepping makes its command's spikes a poor thing to match sample by
 //!   sample) [command^2];
 //! - M: the squared differences of the error's parts ([`crate::analysis::decomposition`]:
 //!   mean, the reference's harmonics, the flapping band, the 0.1-0.6 Hz band, the rest),
-//!   the simulated parts averaged over the realisations [rad^2].
+//!   the simulated parts averaged over the realisations [rad^2];
+//! - O: the mean square difference of the recorded envelope and the envelope of the plant
+//!   driven by the recorded command, the loop opened ([`super::replay::Loop`]) [rad^2]. The
+//!   closed loop hides the plant: its integrator makes up for a wrong gain and its answer to
+//!   a wrong lag looks like the recorded one, so E, U and M leave the regulator's lag with two
+//!   basins (docs/signal-chain.md §5). The recorded drive in and the recorded envelope out
+//!   measure the plant itself (§6): output-error identification, which a feedback biases only
+//!   through the disturbance the command answers, small beside the plant's own response.
 //!
 //! Averaging realisations is what makes the cost depend smoothly on the parameters: one
 //! 60 s closed-loop trial does not contract a perturbation of its trajectory (a change of
@@ -24,6 +31,8 @@ use serde::Serialize;
 pub const COMMAND_WEIGHT: f64 = 0.25;
 /// Weight of the make-up term.
 pub const MAKE_UP_WEIGHT: f64 = 1.0;
+/// Weight of the open-loop term (the same units as E).
+pub const OPEN_LOOP_WEIGHT: f64 = 1.0;
 /// Length of the commands' moving average [s].
 pub const COMMAND_AVERAGE_S: f64 = 0.1;
 
@@ -37,6 +46,9 @@ pub struct Cost {
     pub command_ms: f64,
     /// Sum of the squared part differences [rad^2].
     pub make_up: f64,
+    /// Mean square difference of the recorded envelope and the open-loop one (0 when no
+    /// open-loop realisation was simulated) [rad^2].
+    pub open_loop_ms: f64,
     /// RMSE of each realisation's error over the window [rad].
     pub realisation_rmse_rad: Vec<f64>,
 }
@@ -97,7 +109,9 @@ impl Target {
     ///
     /// # Errors
     /// A realisation that does not cover the window, or cannot be decomposed.
-    pub fn cost(&self, simulated: &[TrialSignals]) -> Result<Cost, String> {
+    pub fn cost(&self, simulated: &Realisations) -> Result<Cost, String> {
+        let open_loop_ms = self.open_loop_ms(&simulated.open_loop)?;
+        let simulated = &simulated.closed_loop[..];
         if simulated.is_empty() {
             return Err("no simulated realisation".into());
         }
@@ -134,12 +148,58 @@ impl Target {
             .sum();
         let (envelope_ms, command_ms) = (e_ms / k, u_ms / k);
         Ok(Cost {
-            cost: envelope_ms + COMMAND_WEIGHT * command_ms + MAKE_UP_WEIGHT * make_up,
+            cost: envelope_ms
+                + COMMAND_WEIGHT * command_ms
+                + MAKE_UP_WEIGHT * make_up
+                + OPEN_LOOP_WEIGHT * open_loop_ms,
             envelope_ms,
             command_ms,
             make_up,
+            open_loop_ms,
             realisation_rmse_rad: rmse,
         })
+    }
+
+    /// O: the open-loop realisations' mean square envelope difference (0 for none).
+    fn open_loop_ms(&self, open_loop: &[TrialSignals]) -> Result<f64, String> {
+        let n = self.recorded.time_s.len();
+        let mut sum = 0.0;
+        for s in open_loop {
+            let w = s.window(self.window_s[0], self.window_s[1]);
+            if w.time_s.len() != n {
+                return Err(format!(
+                    "an open-loop realisation has {} samples in the window, the recording {n}",
+                    w.time_s.len()
+                ));
+            }
+            sum += w
+                .envelope_rad
+                .iter()
+                .zip(&self.recorded.envelope_rad)
+                .map(|(x, y)| (x - y).powi(2))
+                .sum::<f64>()
+                / n as f64;
+        }
+        Ok(sum / open_loop.len().max(1) as f64)
+    }
+}
+
+/// One evaluation's simulated trials: the closed loop's realisations and, where the
+/// calibration opens the loop too, the same realisations driven by the recorded command.
+#[derive(Debug, Clone, Default)]
+pub struct Realisations {
+    pub closed_loop: Vec<TrialSignals>,
+    pub open_loop: Vec<TrialSignals>,
+}
+
+impl Realisations {
+    /// Closed-loop realisations only.
+    #[must_use]
+    pub fn closed(closed_loop: Vec<TrialSignals>) -> Self {
+        Self {
+            closed_loop,
+            open_loop: Vec::new(),
+        }
     }
 }
 
@@ -177,10 +237,14 @@ mod tests {
     fn the_cost_of_the_recording_itself_is_zero_and_grows_with_an_offset() {
         let rec = signals(0.02);
         let target = Target::new(&rec, [10.0, 40.0]).unwrap();
-        let zero = target.cost(std::slice::from_ref(&rec)).unwrap();
+        let zero = target
+            .cost(&Realisations::closed(vec![rec.clone()]))
+            .unwrap();
         assert!(zero.cost < 1e-20, "{zero:?}");
         // an envelope 0.01 rad lower everywhere: E = 1e-4, M = the mean's change squared
-        let off = target.cost(&[signals(0.03)]).unwrap();
+        let off = target
+            .cost(&Realisations::closed(vec![signals(0.03)]))
+            .unwrap();
         assert!((off.envelope_ms - 1e-4).abs() < 1e-12);
         assert!((off.make_up - 1e-4).abs() < 1e-8, "{off:?}");
         assert!((off.cost - 2e-4).abs() < 1e-8);
@@ -191,9 +255,26 @@ mod tests {
         let rec = signals(0.02);
         let target = Target::new(&rec, [10.0, 40.0]).unwrap();
         // two realisations 0.01 above and below: E averages their squares, the parts cancel
-        let c = target.cost(&[signals(0.01), signals(0.03)]).unwrap();
+        let c = target
+            .cost(&Realisations::closed(vec![signals(0.01), signals(0.03)]))
+            .unwrap();
         assert!((c.envelope_ms - 1e-4).abs() < 1e-12);
         assert!(c.make_up < 1e-12, "{c:?}");
         assert_eq!(c.realisation_rmse_rad.len(), 2);
+    }
+
+    #[test]
+    fn the_open_loop_term_is_the_mean_square_envelope_difference_of_its_realisations() {
+        let rec = signals(0.02);
+        let target = Target::new(&rec, [10.0, 40.0]).unwrap();
+        // closed loop exact; open loop 0.01 and 0.03 rad off: O = (1e-4 + 9e-4) / 2
+        let c = target
+            .cost(&Realisations {
+                closed_loop: vec![rec.clone()],
+                open_loop: vec![signals(0.03), signals(0.05)],
+            })
+            .unwrap();
+        assert!((c.open_loop_ms - 5e-4).abs() < 1e-12, "{c:?}");
+        assert!((c.cost - OPEN_LOOP_WEIGHT * 5e-4).abs() < 1e-12);
     }
 }

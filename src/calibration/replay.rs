@@ -31,8 +31,63 @@ pub fn recorded_signals(recording: &RecordedTrial, events: &Events) -> TrialSign
     s
 }
 
-/// Runs the campaign's trial of `controller` (the first trial when `None`) and returns its
-/// closed-loop signals on the recording's clock.
+/// The recorded command from the loop's closing, one value per control tick of `dt_s` over
+/// `closed_loop_s` (each tick takes the sample nearest its file time; past the end, the last).
+#[must_use]
+pub fn recorded_command_on_ticks(
+    recording: &RecordedTrial,
+    events: &Events,
+    dt_s: f64,
+    closed_loop_s: f64,
+) -> Vec<f64> {
+    let ticks = (closed_loop_s / dt_s).ceil().max(1.0) as usize;
+    let mut last = recording.samples.last().map_or(0.0, |m| m.command);
+    (0..ticks)
+        .map(|k| {
+            if let Some(m) = recording.at(k as f64 * dt_s + events.loop_closed_s) {
+                last = m.command;
+            }
+            last
+        })
+        .collect()
+}
+
+/// Runs every trial of `controller` (the first trial's controller when `None`) at the
+/// campaign's first flow condition, its loop as `mode` says, in parallel, and returns their
+/// closed-loop signals on the recording's clock in the campaign's order.
+///
+/// # Errors
+/// As [`simulate`].
+pub fn simulate_realisations(
+    campaign: &Campaign,
+    controller: Option<&str>,
+    recording: &RecordedTrial,
+    events: &Events,
+    mode: Loop,
+) -> Result<Vec<TrialSignals>, String> {
+    use rayon::prelude::*;
+    let first = campaign
+        .trials
+        .first()
+        .ok_or_else(|| "the scenario has no trial".to_owned())?;
+    let name = controller.unwrap_or(&first.controller_name);
+    let specs: Vec<&TrialSpec> = campaign
+        .trials
+        .iter()
+        .filter(|t| t.controller_name == name && t.condition == first.condition)
+        .collect();
+    if specs.is_empty() {
+        // the same message as a single trial's
+        simulate(campaign, controller, recording, events, mode)?;
+    }
+    specs
+        .par_iter()
+        .map(|spec| run_on_clock(campaign, spec, recording, events, mode))
+        .collect()
+}
+
+/// Runs the campaign's trial of `controller` (the first trial when `None`), its loop as `mode`
+/// says, and returns its closed-loop signals on the recording's clock.
 ///
 /// # Errors
 /// No such controller, a trial that fails, a reference that does not follow the recording,
@@ -42,6 +97,7 @@ pub fn simulate(
     controller: Option<&str>,
     recording: &RecordedTrial,
     events: &Events,
+    mode: Loop,
 ) -> Result<TrialSignals, String> {
     let spec = match controller {
         None => campaign.trials.first(),
@@ -59,7 +115,7 @@ pub fn simulate(
                 .collect::<Vec<_>>()
         ),
     })?;
-    simulate_spec(campaign, spec, recording, events)
+    run_on_clock(campaign, spec, recording, events, mode)
 }
 
 /// Runs one trial of the campaign and returns its closed-loop signals on the recording's
@@ -73,7 +129,41 @@ pub fn simulate_spec(
     recording: &RecordedTrial,
     events: &Events,
 ) -> Result<TrialSignals, String> {
+    run_on_clock(campaign, spec, recording, events, Loop::Closed)
+}
+
+/// How the simulated trial's loop runs on the recording's clock.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Loop {
+    /// The scenario's controller closes the loop.
+    Closed,
+    /// The loop is opened: the plant is driven by the recorded command (through the
+    /// scenario's output stage), so what differs from the recording is the plant's own
+    /// response and what disturbs it, not the feedback's answer to them.
+    RecordedCommand,
+}
+
+/// Runs one trial with its loop as `mode` says and returns its signals on the recording's
+/// clock.
+///
+/// # Errors
+/// As [`simulate`].
+pub fn run_on_clock(
+    campaign: &Campaign,
+    spec: &TrialSpec,
+    recording: &RecordedTrial,
+    events: &Events,
+    mode: Loop,
+) -> Result<TrialSignals, String> {
     let mut trial = campaign.build_trial(spec).map_err(|e| e.to_string())?;
+    if mode == Loop::RecordedCommand {
+        trial.command_replay = Some(recorded_command_on_ticks(
+            recording,
+            events,
+            trial.controller.tracking().dt_s(),
+            trial.closed_loop_s,
+        ));
+    }
     let outcome = trial.run(&mut NoObserver).map_err(|e| e.to_string())?;
     let r = &outcome.record;
     let dt = recording.dt_s();

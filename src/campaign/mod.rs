@@ -42,6 +42,8 @@ pub struct TrialSpec {
     pub sensor_seed: u64,
     /// Seed of the F/T sensor's noise.
     pub force_torque_seed: u64,
+    /// Seed of the regulator's pressure disturbance.
+    pub pressure_disturbance_seed: u64,
     /// Seed of the inflow turbulence.
     pub turbulence_seed: u64,
 }
@@ -136,6 +138,7 @@ impl Campaign {
                     start_phase_s,
                     sensor_seed: seed(seeds::SENSOR_NOISE),
                     force_torque_seed: seed(seeds::FORCE_TORQUE_NOISE),
+                    pressure_disturbance_seed: seed(seeds::PRESSURE_DISTURBANCE),
                     turbulence_seed: seed(seeds::TURBULENCE),
                 });
             }
@@ -174,11 +177,11 @@ impl Campaign {
         let controller = EnvelopeController::with_envelope(tracking, rhythm, resolved.envelope)
             .and_then(|c| c.with_drive_range(resolved.drive_range[0], resolved.drive_range[1]))
             .map_err(|e| setup(&e))?;
-        let plant = FishPlant::new(
-            &self
-                .scenario
-                .plant_params(spec.sensor_seed, spec.force_torque_seed),
-        )
+        let plant = FishPlant::new(&self.scenario.plant_params(
+            spec.sensor_seed,
+            spec.force_torque_seed,
+            spec.pressure_disturbance_seed,
+        ))
         .map_err(|e| setup(&e))?;
         Ok(Trial {
             controller,
@@ -186,6 +189,7 @@ impl Campaign {
             flow: self.flow_model(spec)?,
             warmup: s.protocol.warmup,
             closed_loop_s: s.protocol.closed_loop_s,
+            command_replay: None,
         })
     }
 

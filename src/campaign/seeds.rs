@@ -39,6 +39,7 @@ pub const SENSOR_NOISE: u64 = 1;
 pub const TURBULENCE: u64 = 2;
 pub const START_PHASE: u64 = 3;
 pub const FORCE_TORQUE_NOISE: u64 = 4;
+pub const PRESSURE_DISTURBANCE: u64 = 5;
 
 #[cfg(test)]
 mod tests {

@@ -66,8 +66,9 @@ pub fn run(args: &CalibrateArgs) -> anyhow::Result<ExitCode> {
             EMBEDDED_BASE.into(),
         )?,
     };
-    let calibration =
+    let mut calibration =
         Calibration::new(base, recording, args.realisations).map_err(anyhow::Error::msg)?;
+    calibration.open_loop = args.with_open_loop;
     let recorded = calibration.recorded();
     let [t0, t1] = calibration.closed_loop_window_s();
     let whole = Target::new(&recorded, [t0, t1]).map_err(anyhow::Error::msg)?;
@@ -119,10 +120,9 @@ pub fn run(args: &CalibrateArgs) -> anyhow::Result<ExitCode> {
     let sims = calibration
         .simulate(&fitted.values)
         .map_err(anyhow::Error::msg)?;
-    let first = sims.first().context("no realisation was simulated")?;
     // over the window `flowtank compare` uses: 10 s after the reference starts, to the end
     let window = [calibration.events.reference_start_s + 10.0, t1];
-    let comparison = compare(&recorded, first, window, Bands::paper())?;
+    let comparison = compare(&recorded, &sims.closed_loop, window, Bands::paper())?;
     let text = calibrated_scenario(&calibration, &fitted, spread.as_ref(), cross.as_ref())?;
     std::fs::write(&args.out, text)
         .with_context(|| format!("cannot write {}", args.out.display()))?;
@@ -138,7 +138,7 @@ pub fn run(args: &CalibrateArgs) -> anyhow::Result<ExitCode> {
         "fit": fitted,
         "uncertainty": spread,
         "cross_validation": cross,
-        "comparison_of_one_realisation": comparison,
+        "comparison": comparison,
     });
     if args.json {
         print_json(&out)?;
@@ -203,11 +203,16 @@ fn print_report(
     comparison: &Comparison,
 ) {
     println!(
-        "calibrated against {} ({} samples; loop closed at {:.3} s), {} realisations per evaluation, {} evaluations",
+        "calibrated against {} ({} samples; loop closed at {:.3} s), {} realisations per evaluation{}, {} evaluations",
         c.recording.origin,
         c.recording.samples.len(),
         c.events.loop_closed_s,
         c.realisations,
+        if c.open_loop {
+            " (closed and opened)"
+        } else {
+            ""
+        },
         f.evaluations
     );
     for (k, p) in PARAMETERS.iter().enumerate() {
@@ -220,11 +225,12 @@ fn print_report(
         );
     }
     println!(
-        "  cost {:.4e} (envelope {:.3e} rad^2, command {:.3e}, make-up {:.3e}); realisations' RMSE {:?} rad",
+        "  cost {:.4e} (envelope {:.3e} rad^2, command {:.3e}, make-up {:.3e}, open loop {:.3e} rad^2); realisations' RMSE {:?} rad",
         f.cost.cost,
         f.cost.envelope_ms,
         f.cost.command_ms,
         f.cost.make_up,
+        f.cost.open_loop_ms,
         f.cost.realisation_rmse_rad
     );
     if let Some(u) = u {
@@ -313,9 +319,13 @@ fn calibrated_scenario(
     let mut header = String::from(
         "# Written by `flowtank calibrate` from the measured static-water PID trial\n\
          # (shared/data/static-water-pid.csv) with the recorded signal chain in the loop\n\
-         # (docs/signal-chain.md), start-up included (src/calibration/).\n\
-         # Rerun: flowtank calibrate --data ../shared/data/static-water-pid.csv --out scenarios/static-water-calibrated.toml --force\n",
+         # (docs/signal-chain.md), start-up included (src/calibration/objective.rs).\n",
     );
+    header.push_str(&format!(
+        "# Rerun: flowtank calibrate --data ../shared/data/static-water-pid.csv --out scenarios/static-water-calibrated.toml --force --realisations {}{}\n",
+        c.realisations,
+        if c.open_loop { " --with-open-loop" } else { "" }
+    ));
     for (k, p) in PARAMETERS.iter().enumerate() {
         let spread = u
             .and_then(|u| u.parameters.get(k))
@@ -329,11 +339,12 @@ fn calibrated_scenario(
         ));
     }
     header.push_str(&format!(
-        "# cost {:.4e}; realisations' RMSE over the closed loop {:.4} rad (recorded {:.4})\n",
+        "# cost {:.4e}; realisations' RMSE over the closed loop {:.4} rad (recorded {:.4}); opened loop's envelope differs from the recorded by {:.4} rad RMS\n",
         f.cost.cost,
         mean(&f.cost.realisation_rmse_rad),
         c.recording
-            .rmse_between(c.events.loop_closed_s, c.events.end_s)
+            .rmse_between(c.events.loop_closed_s, c.events.end_s),
+        f.cost.open_loop_ms.sqrt()
     ));
     if let Some(x) = cross {
         header.push_str(&format!(

@@ -2,15 +2,16 @@
 //! puts the two side by side: the RMSE over the window, the make-up of the error (mean, the
 //! reference's harmonics, the flapping band, the 0.1-0.6 Hz band, the rest), the envelope's
 //! dominant slow oscillation, the command's statistics, the agreement targets, and a figure.
-//! Writes `comparison.json` and `comparison.{png,svg}` into `--out`.
+//! Writes `comparison.json`, `comparison.{png,svg}` and the two trials' signals side by side
+//! (`signals.csv`, on the recording's samples) into `--out`.
 
 use super::plumbing::output_dir;
 use super::print_json;
 use crate::cli::CompareArgs;
 use anyhow::Context;
-use flowtank::analysis::comparison::{Comparison, compare};
-use flowtank::analysis::decomposition::Bands;
-use flowtank::calibration::replay::{recorded_signals, simulate};
+use flowtank::analysis::comparison::{Comparison, TrialSignals, compare, envelope_residual};
+use flowtank::analysis::decomposition::{Bands, Decomposition};
+use flowtank::calibration::replay::{Loop, recorded_signals, simulate_realisations};
 use flowtank::campaign::Campaign;
 use flowtank::measured::RecordedTrial;
 use flowtank::report::comparison_figure;
@@ -29,13 +30,22 @@ pub const WINDOW_AFTER_REFERENCE_START_S: f64 = 10.0;
 pub fn run(args: &CompareArgs) -> anyhow::Result<ExitCode> {
     let recording = RecordedTrial::from_csv(&args.data)?;
     let events = recording.events()?;
-    let loaded = match &args.scenario {
+    let mut loaded = match &args.scenario {
         Some(p) => LoadedScenario::from_file(p)?,
         None => LoadedScenario::from_text(
             "<embedded static-water-calibrated.toml>".into(),
             EMBEDDED_CALIBRATED.into(),
         )?,
     };
+    if args.realisations == 0 {
+        anyhow::bail!("--realisations 0: at least one realisation is needed");
+    }
+    if args.realisations > 1 {
+        // as the calibration does: the trial's start phase and every random stream seeded
+        // apart per realisation, from the scenario's base seed
+        loaded.scenario.protocol.trials_per_condition = args.realisations;
+        loaded.scenario.protocol.random_start_phase = true;
+    }
     let campaign = Campaign::new(loaded)?;
     let name = campaign
         .scenario
@@ -44,19 +54,34 @@ pub fn run(args: &CompareArgs) -> anyhow::Result<ExitCode> {
         .clone()
         .unwrap_or_else(|| "scenario".into());
     let recorded = recorded_signals(&recording, &events);
-    let simulated = simulate(&campaign, args.controller.as_deref(), &recording, &events)
-        .map_err(anyhow::Error::msg)?;
+    let mode = if args.open_loop {
+        Loop::RecordedCommand
+    } else {
+        Loop::Closed
+    };
+    let realisations = simulate_realisations(
+        &campaign,
+        args.controller.as_deref(),
+        &recording,
+        &events,
+        mode,
+    )
+    .map_err(anyhow::Error::msg)?;
+    let simulated = realisations
+        .first()
+        .context("the scenario simulated no realisation")?;
     let window = [
         events.reference_start_s + WINDOW_AFTER_REFERENCE_START_S,
         events.end_s,
     ];
-    let comparison = compare(&recorded, &simulated, window, Bands::paper())?;
+    let comparison = compare(&recorded, &realisations, window, Bands::paper())?;
+    let residual = envelope_residual(&recorded, simulated, window, Bands::paper())?;
     let out_dir = output_dir(args.out.as_deref(), &format!("compare-{name}"));
     std::fs::create_dir_all(&out_dir)
         .with_context(|| format!("cannot create the output folder {}", out_dir.display()))?;
     let figures = comparison_figure(
         &recorded,
-        &simulated,
+        simulated,
         &comparison,
         &out_dir.join("comparison"),
     )
@@ -65,24 +90,34 @@ pub fn run(args: &CompareArgs) -> anyhow::Result<ExitCode> {
         "data": args.data,
         "scenario": name,
         "controller": args.controller,
+        "loop": if args.open_loop { "recorded command" } else { "closed" },
+        "realisations": args.realisations,
         "events": events,
         "comparison": comparison,
+        "envelope_residual": residual,
         "figures": figures,
     });
+    write_signals(&out_dir.join("signals.csv"), &recorded, simulated)?;
     let json_path = out_dir.join("comparison.json");
     std::fs::write(&json_path, serde_json::to_string_pretty(&summary)?)
         .with_context(|| format!("cannot write {}", json_path.display()))?;
     if args.json {
         print_json(&summary)?;
     } else {
+        if args.open_loop {
+            println!("loop opened: the plant driven by the recorded command");
+        }
         print_table(&comparison);
+        print_residual(&residual);
         println!("outputs in {}", out_dir.display());
     }
-    Ok(if comparison.agreement.iter().all(|a| a.pass) {
-        ExitCode::SUCCESS
-    } else {
-        ExitCode::from(1)
-    })
+    Ok(
+        if args.open_loop || comparison.agreement.iter().all(|a| a.pass) {
+            ExitCode::SUCCESS
+        } else {
+            ExitCode::from(1)
+        },
+    )
 }
 
 fn print_table(c: &Comparison) {
@@ -123,4 +158,86 @@ fn print_table(c: &Comparison) {
         c.simulated.error.low_band_peak.frequency_hz,
         c.simulated.error.low_band_peak.amplitude
     );
+    if c.realisations.len() > 1 {
+        let rmse: Vec<f64> = c.realisations.iter().map(|r| r.rmse_rad).collect();
+        let lo = rmse.iter().copied().fold(f64::INFINITY, f64::min);
+        let hi = rmse.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        let f_rec = c.recorded.error.low_band_peak.frequency_hz;
+        let lines: Vec<String> = c
+            .realisations
+            .iter()
+            .map(|r| format!("{:.3}", r.low_band_peak.frequency_hz))
+            .collect();
+        let near = c
+            .realisations
+            .iter()
+            .filter(|r| (r.low_band_peak.frequency_hz - f_rec).abs() <= 0.2 * f_rec)
+            .count();
+        println!(
+            "{} realisations (the targets judge their mean): RMSE {lo:.4}..{hi:.4} rad; each one's slow line {} Hz ({near} within 20 % of the recorded)",
+            c.realisations.len(),
+            lines.join(", ")
+        );
+    }
+}
+
+fn print_residual(r: &Decomposition) {
+    let h: Vec<String> = r
+        .harmonics
+        .iter()
+        .map(|h| format!("{:.4}", h.amplitude))
+        .collect();
+    println!(
+        "recorded - simulated envelope: rms {:.4}, mean {:+.4}, harmonics {}, flapping band \
+         {:.4}, low band {:.4}, rest {:.4} rad; strongest slow line {:.3} Hz ({:.4} rad)",
+        r.total_rms,
+        r.mean,
+        h.join(" / "),
+        r.flapping_band_rms,
+        r.low_band_rms,
+        r.rest_rms,
+        r.low_band_peak.frequency_hz,
+        r.low_band_peak.amplitude
+    );
+}
+
+/// The recorded and simulated signals on the recorded samples' file times (a simulated value
+/// missing at a time is left empty).
+fn write_signals(
+    path: &std::path::Path,
+    recorded: &TrialSignals,
+    simulated: &TrialSignals,
+) -> anyhow::Result<()> {
+    use std::fmt::Write as _;
+    let mut text = String::from(
+        "time_s,reference_rad,recorded_envelope_rad,simulated_envelope_rad,recorded_command,\
+         simulated_command\n",
+    );
+    let dt = if recorded.time_s.len() > 1 {
+        recorded.time_s[1] - recorded.time_s[0]
+    } else {
+        1e-3
+    };
+    let mut j = 0;
+    for (i, &t) in recorded.time_s.iter().enumerate() {
+        while j < simulated.time_s.len() && simulated.time_s[j] < t - 0.5 * dt {
+            j += 1;
+        }
+        let (q, u) = if j < simulated.time_s.len() && (simulated.time_s[j] - t).abs() <= 0.5 * dt {
+            (
+                format!("{:.6}", simulated.envelope_rad[j]),
+                format!("{:.6}", simulated.command[j]),
+            )
+        } else {
+            (String::new(), String::new())
+        };
+        let _ = writeln!(
+            text,
+            "{t:.3},{:.6},{:.6},{q},{:.6},{u}",
+            recorded.reference_rad[i], recorded.envelope_rad[i], recorded.command[i]
+        );
+    }
+    let tmp = path.with_extension("csv.partial");
+    std::fs::write(&tmp, text).with_context(|| format!("cannot write {}", tmp.display()))?;
+    std::fs::rename(&tmp, path).with_context(|| format!("cannot write {}", path.display()))
 }

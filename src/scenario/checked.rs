@@ -67,6 +67,7 @@ impl LoadedScenario {
         } else {
             Study::Trials
         };
+        check_name(&self)?;
         check_speeds(&self)?;
         let controllers = match study {
             Study::Trials => self.resolve_controllers()?,
@@ -109,9 +110,15 @@ impl CheckedScenario {
         self.lattice.as_ref().map(|l| &l.placement)
     }
 
-    /// The plant's parameters, its sensors' noise seeded with `bend_seed` and `ft_seed`.
+    /// The plant's parameters, its sensors' noise seeded with `bend_seed` and `ft_seed`, the
+    /// regulator's disturbance with `disturbance_seed`.
     #[must_use]
-    pub fn plant_params(&self, bend_seed: u64, ft_seed: u64) -> FishPlantParams {
+    pub fn plant_params(
+        &self,
+        bend_seed: u64,
+        ft_seed: u64,
+        disturbance_seed: u64,
+    ) -> FishPlantParams {
         let s = self.scenario();
         let mut body = s.body.clone();
         // The body carries the strip added mass for the ROM's implicit reactive force, or as
@@ -129,9 +136,11 @@ impl CheckedScenario {
         bend.seed = bend_seed;
         let mut ft = s.sensor.force_torque;
         ft.seed = ft_seed;
+        let mut pneumatics = s.pneumatics;
+        pneumatics.regulator.disturbance.seed = disturbance_seed;
         FishPlantParams {
             body,
-            pneumatics: s.pneumatics,
+            pneumatics,
             bend_sensor: bend,
             force_torque_sensor: ft,
             mount: s.rigid,
@@ -270,7 +279,7 @@ impl CheckedScenario {
 
     /// The plant, each controller block and its schedule, built once.
     fn check_blocks(&self) -> Result<(), ScenarioError> {
-        let plant = FishPlant::new(&self.plant_params(0, 0)).map_err(|e| self.sim_error(e))?;
+        let plant = FishPlant::new(&self.plant_params(0, 0, 0)).map_err(|e| self.sim_error(e))?;
         for (i, c) in self.controllers.iter().enumerate() {
             let entry = format!("controllers[{i}]");
             let tracking = build_tracking(&c.gains, c.reference, c.settings).map_err(|e| {
@@ -312,6 +321,43 @@ impl CheckedScenario {
 }
 
 /// The flow speeds: at least one, each within the tank's range.
+/// Longest scenario name [bytes]: a folder name every common file system takes.
+pub const MAX_NAME_BYTES: usize = 200;
+
+/// The scenario's `name` names its output folder (`out/<name>`): it must be one plain path
+/// component, so that no name writes outside `out/`.
+fn check_name(scenario: &LoadedScenario) -> Result<(), ScenarioError> {
+    let Some(name) = scenario.scenario.name.as_deref() else {
+        return Ok(());
+    };
+    let problem = if name.is_empty() {
+        Some("is empty")
+    } else if name.len() > MAX_NAME_BYTES {
+        Some("is longer than 200 bytes")
+    } else if name == "." || name == ".." {
+        Some("is a relative folder, not a name")
+    } else if name.contains(['/', '\\']) {
+        Some("contains a path separator")
+    } else if name.chars().any(char::is_control) {
+        Some("contains a control character")
+    } else if name.starts_with('-') {
+        Some("starts with `-` (it would read as an option)")
+    } else {
+        None
+    };
+    match problem {
+        Some(why) => Err(scenario.error_at(
+            "name",
+            format!(
+                "the name {name:?} {why}: a scenario's name names its output folder out/<name> \
+                 and must be one plain file name (letters, digits, `-`, `_`, `.`); give --out \
+                 to write elsewhere"
+            ),
+        )),
+        None => Ok(()),
+    }
+}
+
 fn check_speeds(scenario: &LoadedScenario) -> Result<(), ScenarioError> {
     let speeds = &scenario.scenario.flow.speeds_cm_s;
     for (i, v) in speeds.iter().enumerate() {

@@ -34,7 +34,7 @@ pub use actuation::ActuationParams;
 pub use chamber::ChamberParams;
 use network::{Link, Port};
 pub use orifice::{OrificeFlow, OrificeParams};
-pub use regulator::{Regulator, RegulatorParams};
+pub use regulator::{PressureDisturbanceParams, Regulator, RegulatorParams};
 pub use supply_tank::SupplyTankParams;
 pub use valve::{SolenoidValve, SolenoidValveParams};
 

@@ -15,11 +15,72 @@
 //! the tank is fed from (or relieved towards) `p_out` through an ISO 6358 orifice, so the tank
 //! settles exactly at the set-point when nothing draws air, and droops under load the way a
 //! real regulator with finite flow does.
+//!
+//! An optional random disturbance is added to the output pressure: a stationary Gauss-Markov
+//! (Ornstein-Uhlenbeck) process of standard deviation `sigma` and correlation time `tau_d`,
+//! stepped exactly for any step `h` (`x <- a x + sigma (1 - a^2)^(1/2) z`, `a = exp(-h/tau_d)`,
+//! Gillespie 1996) and started from its stationary distribution. It stands for what makes
+//! one stroke differ from the next at the same command (the supply's pressure under the
+//! chambers' pulsating load, the water the fish sets moving in the tank): the recording shows
+//! such a disturbance once its loop is opened (docs/signal-chain.md §6), and the model's
+//! closed loop cannot show the slow oscillation without one. Default: none.
 
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, StandardNormal};
 use serde::{Deserialize, Serialize};
 
 use super::orifice::OrificeParams;
 use crate::SimError;
+
+/// Largest correlation time accepted for the disturbance [s]: far beyond any trial's length,
+/// where the process is a constant offset per trial.
+pub const MAX_DISTURBANCE_CORRELATION_S: f64 = 1.0e4;
+
+/// The random disturbance of the regulator's output pressure.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PressureDisturbanceParams {
+    /// Standard deviation [Pa]. Default 0 (no disturbance).
+    pub std_pa: f64,
+    /// Correlation time [s]. Default 1 s.
+    pub correlation_time_s: f64,
+    /// Seed of the process (set per trial by a campaign).
+    pub seed: u64,
+}
+
+impl Default for PressureDisturbanceParams {
+    fn default() -> Self {
+        Self {
+            std_pa: 0.0,
+            correlation_time_s: 1.0,
+            seed: 0,
+        }
+    }
+}
+
+impl PressureDisturbanceParams {
+    /// Checks the spread (finite, >= 0, below the working range's top) and the correlation
+    /// time (within (0, 1e4] s).
+    pub fn validate(&self, prefix: &str, max_output_gauge_pa: f64) -> Result<(), SimError> {
+        if !(self.std_pa.is_finite() && self.std_pa >= 0.0 && self.std_pa <= max_output_gauge_pa) {
+            return Err(SimError::invalid(
+                &format!("{prefix}.std_pa"),
+                self.std_pa,
+                ">= 0 Pa and at most max_output_gauge_pa",
+            ));
+        }
+        let tau = self.correlation_time_s;
+        if !(tau.is_finite() && tau > 0.0 && tau <= MAX_DISTURBANCE_CORRELATION_S) {
+            return Err(SimError::invalid(
+                &format!("{prefix}.correlation_time_s"),
+                tau,
+                "> 0 s and at most 1e4 s",
+            ));
+        }
+        Ok(())
+    }
+}
 
 /// Parameters of the regulator.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -45,6 +106,8 @@ pub struct RegulatorParams {
     pub output: OrificeParams,
     /// Command held before the first step (sets the initial, steady tank pressure).
     pub initial_command: f64,
+    /// Random disturbance of the output pressure (default none).
+    pub disturbance: PressureDisturbanceParams,
 }
 
 impl Default for RegulatorParams {
@@ -57,6 +120,7 @@ impl Default for RegulatorParams {
             time_constant_s: 0.04,
             output: OrificeParams::new(1.0e-9, 0.3),
             initial_command: 0.0,
+            disturbance: PressureDisturbanceParams::default(),
         }
     }
 }
@@ -107,16 +171,20 @@ impl RegulatorParams {
                 ">= 0 s",
             ));
         }
+        self.disturbance
+            .validate(&name("disturbance"), self.max_output_gauge_pa)?;
         self.output.validate(&name("output"))
     }
 }
 
-/// The regulator's state: its lagged output pressure.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// The regulator's state: its lagged output pressure and the disturbance's value.
+#[derive(Debug, Clone)]
 pub struct Regulator {
     params: RegulatorParams,
     set_gauge_pa: f64,
     output_gauge_pa: f64,
+    disturbance_pa: f64,
+    rng: ChaCha8Rng,
 }
 
 impl Regulator {
@@ -124,10 +192,19 @@ impl Regulator {
     pub fn new(params: RegulatorParams) -> Result<Self, SimError> {
         params.validate("regulator")?;
         let p = params.set_pressure_gauge_pa(params.initial_command);
+        let mut rng = ChaCha8Rng::seed_from_u64(params.disturbance.seed);
+        let disturbance_pa = if params.disturbance.std_pa > 0.0 {
+            let z: f64 = StandardNormal.sample(&mut rng);
+            params.disturbance.std_pa * z
+        } else {
+            0.0
+        };
         Ok(Self {
             params,
             set_gauge_pa: p,
             output_gauge_pa: p,
+            disturbance_pa,
+            rng,
         })
     }
 
@@ -145,7 +222,8 @@ impl Regulator {
         Ok(())
     }
 
-    /// Advances the output lag by `dt_s` (exact for a constant set-point).
+    /// Advances the output lag by `dt_s` (exact for a constant set-point) and the
+    /// disturbance (exact for any step).
     pub fn advance(&mut self, dt_s: f64) {
         let tau = self.params.time_constant_s;
         if tau <= 0.0 {
@@ -155,6 +233,12 @@ impl Regulator {
             self.output_gauge_pa =
                 self.set_gauge_pa + (self.output_gauge_pa - self.set_gauge_pa) * decay;
         }
+        let d = self.params.disturbance;
+        if d.std_pa > 0.0 {
+            let a = (-dt_s / d.correlation_time_s).exp();
+            let z: f64 = StandardNormal.sample(&mut self.rng);
+            self.disturbance_pa = a * self.disturbance_pa + d.std_pa * (1.0 - a * a).sqrt() * z;
+        }
     }
 
     /// Current set pressure [Pa gauge].
@@ -162,9 +246,15 @@ impl Regulator {
         self.set_gauge_pa
     }
 
-    /// Current lagged output pressure [Pa gauge].
+    /// Current output pressure: the lagged output plus the disturbance, never below the
+    /// atmosphere the regulator vents to [Pa gauge].
     pub fn output_gauge_pa(&self) -> f64 {
-        self.output_gauge_pa
+        (self.output_gauge_pa + self.disturbance_pa).max(0.0)
+    }
+
+    /// Current value of the disturbance [Pa].
+    pub fn disturbance_pa(&self) -> f64 {
+        self.disturbance_pa
     }
 }
 
@@ -199,5 +289,90 @@ mod tests {
         let mut r = Regulator::new(RegulatorParams::default()).expect("default is valid");
         let e = r.set_command(f64::NAN).expect_err("NaN must be rejected");
         assert!(e.to_string().contains("regulator.command"));
+    }
+
+    #[test]
+    fn the_disturbance_has_its_stated_spread_and_correlation_time() {
+        // An OU process sampled every h: variance sigma^2, lag-k autocorrelation exp(-k h / tau).
+        let params = RegulatorParams {
+            disturbance: PressureDisturbanceParams {
+                std_pa: 2000.0,
+                correlation_time_s: 0.5,
+                seed: 7,
+            },
+            ..RegulatorParams::default()
+        };
+        let mut r = Regulator::new(params).expect("valid");
+        let h = 0.01;
+        let n = 400_000;
+        let x: Vec<f64> = (0..n)
+            .map(|_| {
+                r.advance(h);
+                r.disturbance_pa()
+            })
+            .collect();
+        let mean = x.iter().sum::<f64>() / n as f64;
+        let var = x.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / n as f64;
+        let lag = 50; // 0.5 s = tau
+        let cov = (0..n - lag)
+            .map(|i| (x[i] - mean) * (x[i + lag] - mean))
+            .sum::<f64>()
+            / (n - lag) as f64;
+        // n h / (2 tau) = 4000 independent samples: the variance's relative standard error
+        // is (2 / 4000)^(1/2) = 2.2 %, the autocorrelation's about 1.6 %; four of each
+        assert!(
+            (var.sqrt() / 2000.0 - 1.0).abs() < 0.045,
+            "std {}",
+            var.sqrt()
+        );
+        let rho = cov / var;
+        assert!((rho - (-1.0f64).exp()).abs() < 0.065, "rho {rho}");
+        assert!(mean.abs() < 4.0 * 2000.0 * (2.0 * 0.5 / (n as f64 * h)).sqrt());
+    }
+
+    #[test]
+    fn the_disturbance_repeats_from_its_seed_and_is_absent_by_default() {
+        let params = RegulatorParams {
+            disturbance: PressureDisturbanceParams {
+                std_pa: 1000.0,
+                ..PressureDisturbanceParams::default()
+            },
+            ..RegulatorParams::default()
+        };
+        let run = |p: RegulatorParams| {
+            let mut r = Regulator::new(p).expect("valid");
+            (0..100)
+                .map(|_| {
+                    r.advance(1e-3);
+                    r.output_gauge_pa()
+                })
+                .collect::<Vec<f64>>()
+        };
+        assert_eq!(run(params), run(params));
+        let mut other = params;
+        other.disturbance.seed = 1;
+        assert_ne!(run(params), run(other));
+        assert!(run(RegulatorParams::default()).iter().all(|&p| p == 0.7e5));
+    }
+
+    #[test]
+    fn a_non_physical_disturbance_is_refused_by_key() {
+        for (std_pa, tau, key) in [
+            (-1.0, 1.0, "std_pa"),
+            (f64::NAN, 1.0, "std_pa"),
+            (1e9, 1.0, "std_pa"),
+            (100.0, 0.0, "correlation_time_s"),
+            (100.0, 1e300, "correlation_time_s"),
+        ] {
+            let mut p = RegulatorParams::default();
+            p.disturbance.std_pa = std_pa;
+            p.disturbance.correlation_time_s = tau;
+            let e = p.validate("pneumatics.regulator").expect_err("refused");
+            assert!(
+                e.to_string()
+                    .contains(&format!("pneumatics.regulator.disturbance.{key}")),
+                "{e}"
+            );
+        }
     }
 }
