@@ -86,7 +86,10 @@ fn a_malformed_data_file_is_refused_with_its_line() {
             "--data",
             bad.to_str().unwrap(),
             "--out",
-            "/dev/null",
+            std::env::temp_dir()
+                .join(format!("flowtank-unwritten-{}.toml", std::process::id()))
+                .to_str()
+                .unwrap(),
             "--force",
         ])
         .output()
@@ -116,4 +119,34 @@ fn an_existing_scenario_is_not_replaced_without_force() {
     assert!(stderr.contains("--force"), "{stderr}");
     assert_eq!(std::fs::read_to_string(&out).unwrap(), "# mine\n");
     let _ = std::fs::remove_file(&out);
+}
+
+/// Where the result cannot go is found before anything else, the data file included: here
+/// the data is malformed too, and the error is about the output folder (a file stands where
+/// its folder would be).
+#[test]
+fn an_output_folder_that_cannot_be_made_is_refused_before_the_data_is_read() {
+    let dir = std::env::temp_dir().join(format!("flowtank-nofolder-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let blocker = dir.join("blocker");
+    std::fs::write(&blocker, "a file, not a folder").unwrap();
+    let bad = dir.join("bad.csv");
+    std::fs::write(&bad, "c,c,q,q,r,r,e,e\n0,0.9,0,oops,0,0.6,0,0\n").unwrap();
+    let out = blocker.join("sub").join("calibrated.toml");
+    let run = Command::new(env!("CARGO_BIN_EXE_flowtank"))
+        .args([
+            "calibrate",
+            "--data",
+            bad.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(run.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert!(stderr.contains("output folder"), "{stderr}");
+    assert!(!stderr.contains(":2:"), "the data was read first: {stderr}");
+    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -58,6 +58,12 @@ pub fn run(args: &CalibrateArgs) -> anyhow::Result<ExitCode> {
             COUNT + 2
         );
     }
+    // the result must have somewhere to go before 40 minutes of fitting start
+    let folder = match args.out.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => std::path::PathBuf::from("."),
+    };
+    super::plumbing::writable_dir(&folder)?;
     let recording = RecordedTrial::from_csv(&args.data)?;
     let base = match &args.base {
         Some(p) => LoadedScenario::from_file(p)?,

@@ -5,7 +5,7 @@
 //! Writes `comparison.json`, `comparison.{png,svg}` and the two trials' signals side by side
 //! (`signals.csv`, on the recording's samples) into `--out`.
 
-use super::plumbing::output_dir;
+use super::plumbing::{output_dir, writable_dir};
 use super::print_json;
 use crate::cli::CompareArgs;
 use anyhow::Context;
@@ -28,6 +28,9 @@ pub const WINDOW_AFTER_REFERENCE_START_S: f64 = 10.0;
 
 /// Runs the comparison; exit 1 when an agreement target is missed.
 pub fn run(args: &CompareArgs) -> anyhow::Result<ExitCode> {
+    if let Some(out) = &args.out {
+        writable_dir(out)?;
+    }
     let recording = RecordedTrial::from_csv(&args.data)?;
     let events = recording.events()?;
     let mut loaded = match &args.scenario {
@@ -77,8 +80,7 @@ pub fn run(args: &CompareArgs) -> anyhow::Result<ExitCode> {
     let comparison = compare(&recorded, &realisations, window, Bands::paper())?;
     let residual = envelope_residual(&recorded, simulated, window, Bands::paper())?;
     let out_dir = output_dir(args.out.as_deref(), &format!("compare-{name}"));
-    std::fs::create_dir_all(&out_dir)
-        .with_context(|| format!("cannot create the output folder {}", out_dir.display()))?;
+    writable_dir(&out_dir)?;
     let figures = comparison_figure(
         &recorded,
         simulated,

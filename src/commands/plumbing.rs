@@ -11,6 +11,19 @@ pub fn output_dir(out: Option<&Path>, name: &str) -> PathBuf {
     out.map_or_else(|| PathBuf::from("out").join(name), Path::to_path_buf)
 }
 
+/// Creates `dir` if needed and proves it writable (a probe file created and removed), so that
+/// an output location that cannot take the results is refused before any work is done.
+pub fn writable_dir(dir: &Path) -> anyhow::Result<()> {
+    use anyhow::Context;
+    std::fs::create_dir_all(dir)
+        .with_context(|| format!("cannot create the output folder {}", dir.display()))?;
+    let probe = dir.join(format!(".flowtank-write-probe-{}", std::process::id()));
+    std::fs::write(&probe, b"")
+        .with_context(|| format!("the output folder {} is not writable", dir.display()))?;
+    let _ = std::fs::remove_file(&probe);
+    Ok(())
+}
+
 /// A flag that Ctrl-C sets, so that runs can close their files and report what they have.
 pub fn cancel_on_ctrl_c() -> Arc<AtomicBool> {
     let cancel = Arc::new(AtomicBool::new(false));

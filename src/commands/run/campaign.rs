@@ -86,8 +86,7 @@ pub fn run(
     name: &str,
     out_dir: &Path,
 ) -> anyhow::Result<ExitCode> {
-    std::fs::create_dir_all(out_dir)
-        .with_context(|| format!("cannot create the output folder {}", out_dir.display()))?;
+    super::super::plumbing::writable_dir(out_dir)?;
     let outputs = campaign.scenario.scenario().outputs.clone();
     let record_dir = out_dir.join("recordings");
     if outputs.mcap {

@@ -68,8 +68,7 @@ pub fn run(
         .as_ref()
         .context("a channel-flow study runs on the lattice")?;
     let record_dir = out_dir.join("recordings");
-    std::fs::create_dir_all(&record_dir)
-        .with_context(|| format!("cannot create the output folder {}", record_dir.display()))?;
+    super::super::plumbing::writable_dir(&record_dir)?;
     let cancel = cancel_on_ctrl_c();
     let threads = requested_threads(args.threads);
     let pool = rayon::ThreadPoolBuilder::new()
