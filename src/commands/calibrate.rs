@@ -129,7 +129,14 @@ pub fn run(args: &CalibrateArgs) -> anyhow::Result<ExitCode> {
     // over the window `flowtank compare` uses: 10 s after the reference starts, to the end
     let window = [calibration.events.reference_start_s + 10.0, t1];
     let comparison = compare(&recorded, &sims.closed_loop, window, Bands::paper())?;
-    let text = calibrated_scenario(&calibration, &fitted, spread.as_ref(), cross.as_ref())?;
+    let text = calibrated_scenario(
+        &calibration,
+        &fitted,
+        spread.as_ref(),
+        cross.as_ref(),
+        args.max_evaluations,
+        args.base.as_deref(),
+    )?;
     std::fs::write(&args.out, text)
         .with_context(|| format!("cannot write {}", args.out.display()))?;
     let out = serde_json::json!({
@@ -306,6 +313,8 @@ fn calibrated_scenario(
     f: &Fit,
     u: Option<&Uncertainty>,
     cross: Option<&CrossValidation>,
+    max_evaluations: usize,
+    base: Option<&std::path::Path>,
 ) -> anyhow::Result<String> {
     let mut table: toml::Table = toml::from_str(&c.base.text)?;
     for (p, &v) in PARAMETERS.iter().zip(&f.values) {
@@ -328,9 +337,10 @@ fn calibrated_scenario(
          # (docs/signal-chain.md), start-up included (src/calibration/objective.rs).\n",
     );
     header.push_str(&format!(
-        "# Rerun: flowtank calibrate --data ../shared/data/static-water-pid.csv --out scenarios/static-water-calibrated.toml --force --realisations {}{}\n",
+        "# Rerun: flowtank calibrate --data ../shared/data/static-water-pid.csv --out scenarios/static-water-calibrated.toml --force --realisations {} --max-evaluations {max_evaluations}{}{}\n",
         c.realisations,
-        if c.open_loop { " --with-open-loop" } else { "" }
+        if c.open_loop { " --with-open-loop" } else { "" },
+        base.map_or_else(String::new, |b| format!(" --base {}", b.display()))
     ));
     for (k, p) in PARAMETERS.iter().enumerate() {
         let spread = u

@@ -74,6 +74,7 @@ impl LoadedScenario {
             Study::Channel => Vec::new(),
         };
         let lattice = if s.flow.model == FlowModelKind::Lbm {
+            check_lattice_size(&self, host_available_bytes())?;
             Some(lattice_backend(&self, backend)?)
         } else {
             None
@@ -321,6 +322,66 @@ impl CheckedScenario {
 }
 
 /// The flow speeds: at least one, each within the tank's range.
+/// Bytes a lattice cell needs at the least on the host: two population arrays of the D2Q9
+/// lattice (9 values each, f32 at the least) and the immersed boundary's three f64 fields.
+pub const MIN_LATTICE_BYTES_PER_CELL: u64 = 2 * 9 * 4 + 3 * 8;
+
+/// Refuses a lattice the host cannot hold (`available_bytes`, when known) before any of it is
+/// allocated, naming `flow.lbm.cells_across` and the bytes it would need; the cell count is
+/// computed in checked arithmetic so that no size wraps around.
+fn check_lattice_size(
+    scenario: &LoadedScenario,
+    available_bytes: Option<u64>,
+) -> Result<(), ScenarioError> {
+    let lbm = &scenario.scenario.flow.lbm;
+    let across = lbm.cells_across;
+    if !(lbm.width_m.is_finite() && lbm.width_m > 0.0 && lbm.length_m.is_finite()) {
+        // the lattice's own checks name these keys
+        return Ok(());
+    }
+    let along = (lbm.length_m * across as f64 / lbm.width_m).round();
+    let cells = if along.is_finite() && along >= 0.0 && along < u64::MAX as f64 {
+        (along as u64).checked_mul(across as u64)
+    } else {
+        None
+    };
+    let bytes = cells.and_then(|c| c.checked_mul(MIN_LATTICE_BYTES_PER_CELL));
+    let too_big = match (bytes, available_bytes) {
+        (None, _) => true,
+        (Some(b), Some(avail)) => b > avail,
+        (Some(_), None) => false,
+    };
+    if too_big {
+        let need = bytes.map_or_else(
+            || "more bytes than a 64-bit count holds".to_owned(),
+            |b| format!("at least {b} bytes ({:.3e} GB)", b as f64 / 1e9),
+        );
+        let have = available_bytes.map_or_else(String::new, |a| {
+            format!(
+                "; this machine has {a} bytes ({:.3e} GB) available",
+                a as f64 / 1e9
+            )
+        });
+        return Err(scenario.error_at(
+            "flow.lbm.cells_across",
+            format!(
+                "{across} cells across a {} x {} m tank make {along:.0} x {across} cells, which \
+                 need {need}{have}: use fewer cells",
+                lbm.length_m, lbm.width_m
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// The memory this host has available (Linux: `MemAvailable` of /proc/meminfo), if known.
+fn host_available_bytes() -> Option<u64> {
+    let text = std::fs::read_to_string("/proc/meminfo").ok()?;
+    let line = text.lines().find(|l| l.starts_with("MemAvailable:"))?;
+    let kib: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    kib.checked_mul(1024)
+}
+
 /// Longest scenario name [bytes]: a folder name every common file system takes.
 pub const MAX_NAME_BYTES: usize = 200;
 
@@ -460,6 +521,36 @@ mod tests {
         );
         assert!(e.message.contains("at most 100000"), "{e}");
         assert_eq!((e.line, e.column), (5, 24), "{e}");
+    }
+
+    const TANK: &str = "[[controllers]]\nname = \"PID\"\npreset = \"paper-pid\"\n\
+        [flow]\nmodel = \"lbm\"\nspeeds_cm_s = [0.0]\n[flow.lbm]\nbackend = \"cpu\"\n\
+        length_m = 1.2\nwidth_m = 0.6\ncells_across = CELLS\n";
+
+    #[test]
+    fn a_lattice_the_host_cannot_hold_is_refused_by_key_with_the_bytes_before_allocating() {
+        // 2e6 x 1e6 cells: at least 96 B each, 1.92e14 bytes; no host of today has them, so the
+        // refusal does not depend on this machine (and the lattice is never allocated)
+        let e = check(&TANK.replace("CELLS", "1000000")).unwrap_err();
+        assert_eq!(e.key.as_deref(), Some("flow.lbm.cells_across"), "{e}");
+        assert!(e.message.contains("at least 192000000000000 bytes"), "{e}");
+        assert_eq!((e.line, e.column), (11, 16), "{e}");
+        // a count that does not fit 64 bits is refused, not wrapped
+        let e = check(&TANK.replace("CELLS", "9223372036854775807")).unwrap_err();
+        assert_eq!(e.key.as_deref(), Some("flow.lbm.cells_across"), "{e}");
+        assert!(e.message.contains("64-bit"), "{e}");
+    }
+
+    #[test]
+    fn the_lattice_size_is_weighed_against_the_memory_available() {
+        // 600 x 300 cells: 180 000 x 96 B = 17.28 MB
+        let loaded =
+            LoadedScenario::from_text("t.toml".into(), TANK.replace("CELLS", "300")).unwrap();
+        assert!(check_lattice_size(&loaded, Some(17_280_000)).is_ok());
+        let e = check_lattice_size(&loaded, Some(17_279_999)).unwrap_err();
+        assert!(e.message.contains("17280000 bytes"), "{e}");
+        assert!(e.message.contains("17279999 bytes"), "{e}");
+        assert!(check_lattice_size(&loaded, None).is_ok());
     }
 
     #[test]
