@@ -89,10 +89,14 @@ fn nanos(time_s: f64) -> u64 {
 }
 
 impl McapRecorder {
-    /// Creates (or overwrites) `path`.
+    /// Starts the recording `path`. It is written under the temporary name
+    /// [`partial_path`]`(path)` and takes its own name only when [`Self::finish`] has written
+    /// the summary and the file is on disk: a run killed mid-trial never leaves a file under
+    /// the final name that a reader cannot open, only a `.partial` one.
     pub fn create(path: &Path) -> Result<Self, RecordError> {
-        let file = File::create(path).map_err(|source| RecordError::Io {
-            path: path.to_owned(),
+        let partial = partial_path(path);
+        let file = File::create(&partial).map_err(|source| RecordError::Io {
+            path: partial.clone(),
             source,
         })?;
         let writer = mcap::WriteOptions::new()
@@ -460,13 +464,59 @@ impl McapRecorder {
             path: self.path.clone(),
             source,
         })?;
-        Ok(())
+        let partial = partial_path(&self.path);
+        let io = |source| RecordError::Io {
+            path: partial.clone(),
+            source,
+        };
+        let file = self
+            .writer
+            .into_inner()
+            .into_inner()
+            .map_err(|e| io(e.into_error()))?;
+        file.sync_all().map_err(io)?;
+        std::fs::rename(&partial, &self.path).map_err(|source| RecordError::Io {
+            path: self.path.clone(),
+            source,
+        })
     }
+}
+
+/// Where a recording is written until it is finished: `<path>.partial`.
+#[must_use]
+pub fn partial_path(path: &Path) -> PathBuf {
+    let mut name = path.as_os_str().to_owned();
+    name.push(".partial");
+    PathBuf::from(name)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn an_unfinished_recording_never_holds_the_final_name() {
+        let path =
+            std::env::temp_dir().join(format!("flowtank-partial-test-{}.mcap", std::process::id()));
+        let _ = std::fs::remove_file(&path);
+        let mut r = McapRecorder::create(&path).unwrap();
+        let c = r.add_signal_channel("/controller", &["command"]).unwrap();
+        r.write_signals(c, 0.0, &[0.8]).unwrap();
+        // as a run killed here leaves it: only the partial file exists
+        assert!(!path.exists());
+        assert!(partial_path(&path).exists());
+        r.finish().unwrap();
+        assert!(path.exists() && !partial_path(&path).exists());
+        let bytes = std::fs::read(&path).unwrap();
+        let n = mcap::MessageStream::new(&bytes).unwrap().count();
+        assert_eq!(n, 1);
+        let _ = std::fs::remove_file(&path);
+        // a recorder dropped without finishing (a failed trial) leaves no final file either
+        let r = McapRecorder::create(&path).unwrap();
+        drop(r);
+        assert!(!path.exists());
+        let _ = std::fs::remove_file(partial_path(&path));
+    }
 
     #[test]
     fn a_recording_reads_back_with_its_channels_and_messages() {
