@@ -181,6 +181,11 @@ pub struct RunArgs {
     /// `gpu` (default: the scenario's `flow.lbm.backend`, itself `auto`).
     #[arg(long)]
     pub backend: Option<BackendChoice>,
+    /// Complete an interrupted run in its output folder: the scenario is the one the folder's
+    /// journal holds, the trials it kept are not run again, the missing ones run with the same
+    /// seeds, and the outputs equal an uninterrupted run's.
+    #[arg(long, value_name = "DIR", conflicts_with_all = ["scenario", "out"])]
+    pub resume: Option<PathBuf>,
 }
 
 #[derive(Debug, Args)]

@@ -321,3 +321,123 @@ fn bad_plant_flow_and_protocol_values_are_refused_with_their_keys() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The short campaign with a closed loop long enough (60 s, about a second of wall time per
+/// trial) to be killed between two trials.
+fn long_campaign() -> String {
+    SHORT
+        .replace("closed_loop_s = 6.0", "closed_loop_s = 60.0")
+        .replace("rmse_window_s = [2.0, 6.0]", "rmse_window_s = [2.0, 60.0]")
+}
+
+fn trial_rows(dir: &Path) -> Vec<String> {
+    std::fs::read_to_string(dir.join("trials.csv"))
+        .unwrap_or_default()
+        .lines()
+        .skip(1)
+        .map(str::to_owned)
+        .collect()
+}
+
+fn resume(dir: &Path) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_flowtank"))
+        .args([
+            "run",
+            "--resume",
+            dir.to_str().unwrap(),
+            "--threads",
+            "1",
+            "--json",
+        ])
+        .output()
+        .unwrap()
+}
+
+#[test]
+fn a_killed_run_keeps_its_finished_trials_and_a_resume_completes_it_as_if_uninterrupted() {
+    let dir = folder("resume");
+    let scenario = dir.join("long.toml");
+    std::fs::write(&scenario, long_campaign()).unwrap();
+    let whole = dir.join("whole");
+    assert!(run(&scenario, &whole, "1").status.success());
+    let expected = trial_rows(&whole);
+    assert_eq!(expected.len(), 4);
+    // SIGKILL as soon as the first trial is in the journal
+    let killed = dir.join("killed");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_flowtank"))
+        .args([
+            "run",
+            scenario.to_str().unwrap(),
+            "--out",
+            killed.to_str().unwrap(),
+        ])
+        .args(["--threads", "1", "--json"])
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let first = killed.join("journal").join("trial-000000.json");
+    let start = std::time::Instant::now();
+    while !first.exists() && start.elapsed().as_secs() < 300 {
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    child.kill().unwrap();
+    let _ = child.wait();
+    assert!(first.exists(), "the first trial never reached the journal");
+    let kept = trial_rows(&killed);
+    assert!(!kept.is_empty(), "trials.csv lost the finished trial");
+    for row in &kept {
+        assert!(
+            expected.contains(row),
+            "{row} is not the uninterrupted run's"
+        );
+    }
+    if kept.len() < 4 {
+        assert!(!killed.join("summary.json").exists());
+    }
+    // no recording under its final name that a reader cannot open
+    for e in std::fs::read_dir(killed.join("recordings")).unwrap() {
+        let p = e.unwrap().path();
+        if p.extension().is_some_and(|x| x == "mcap") {
+            python_reads_recording(&p);
+        }
+    }
+    let resumed = resume(&killed);
+    assert!(
+        resumed.status.success(),
+        "{}",
+        String::from_utf8_lossy(&resumed.stderr)
+    );
+    assert_eq!(trial_rows(&killed), expected);
+    let trials = |d: &Path| -> serde_json::Value {
+        let v: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(d.join("summary.json")).unwrap())
+                .unwrap();
+        assert_eq!(v["complete"], true);
+        v["trials"].clone()
+    };
+    assert_eq!(trials(&killed), trials(&whole));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_resume_refuses_a_journal_that_is_not_its_scenarios() {
+    let dir = folder("resume-mismatch");
+    let scenario = dir.join("short.toml");
+    std::fs::write(&scenario, SHORT).unwrap();
+    let out = dir.join("out");
+    assert!(run(&scenario, &out, "1").status.success());
+    // the scenario in the journal changed after its trials ran: another seed
+    let journal_scenario = out.join("journal").join("scenario.toml");
+    let text = std::fs::read_to_string(&journal_scenario).unwrap();
+    std::fs::write(&journal_scenario, format!("{text}\n[seeds]\nbase = 99\n")).unwrap();
+    let r = resume(&out);
+    assert_eq!(r.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&r.stderr);
+    assert!(stderr.contains("does not match"), "{stderr}");
+    // a folder without a journal
+    let r = resume(&dir);
+    assert_eq!(r.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&r.stderr).contains("--resume"));
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -4,6 +4,7 @@
 //! Trials are independent, so they may run on several threads; every trial's numbers depend
 //! only on the scenario and its seeds (same seed, same bits).
 
+pub mod journal;
 pub mod results;
 pub mod seeds;
 

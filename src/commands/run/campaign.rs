@@ -6,9 +6,10 @@ use super::super::plumbing::{bar_style, cancel_on_ctrl_c, requested_threads};
 use super::super::print_json;
 use crate::cli::RunArgs;
 use anyhow::Context;
+use flowtank::campaign::journal::Journal;
 use flowtank::campaign::{Campaign, TrialResult, TrialSpec};
 use flowtank::record::{RecordError, TrialRecorder};
-use flowtank::report::outputs::write_outputs;
+use flowtank::report::outputs::{write_outputs, write_trials_csv};
 use flowtank_cosim::{Observer, Tick};
 use flowtank_seam::FieldFrame;
 use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget};
@@ -79,14 +80,20 @@ fn slug(spec: &TrialSpec) -> String {
     )
 }
 
-/// Runs every trial of `campaign` and writes its outputs into `out_dir`.
+/// Runs every trial of `campaign` that `prior` (the results a journal kept, by index) lacks
+/// and writes the outputs of all of them into `out_dir`. Each trial's result goes to the
+/// journal and trials.csv is rewritten (atomically) the moment it finishes, so that a killed
+/// run keeps every finished trial (`flowtank run --resume`).
 pub fn run(
     campaign: &Campaign,
     args: &RunArgs,
     name: &str,
     out_dir: &Path,
+    prior: Vec<TrialResult>,
 ) -> anyhow::Result<ExitCode> {
     super::super::plumbing::writable_dir(out_dir)?;
+    let journal = Journal::in_folder(out_dir);
+    journal.start(&campaign.scenario.loaded.text, args.resume.is_some())?;
     let outputs = campaign.scenario.scenario().outputs.clone();
     let record_dir = out_dir.join("recordings");
     if outputs.mcap {
@@ -114,13 +121,20 @@ pub fn run(
     let p = &campaign.scenario.scenario().protocol;
     let trial_length_ds = ((p.warmup.max_s + p.closed_loop_s) * 10.0) as u64;
     let next = AtomicUsize::new(0);
-    let results: Mutex<Vec<Option<TrialResult>>> = Mutex::new(vec![None; campaign.trials.len()]);
+    let mut slots: Vec<Option<TrialResult>> = vec![None; campaign.trials.len()];
+    for r in prior {
+        if let Some(slot) = slots.get_mut(r.spec.index) {
+            *slot = Some(r);
+        }
+    }
+    overall.set_position(slots.iter().flatten().count() as u64);
+    let results: Mutex<Vec<Option<TrialResult>>> = Mutex::new(slots);
     let record_errors: Mutex<Vec<String>> = Mutex::new(Vec::new());
     let version = env!("CARGO_PKG_VERSION");
     std::thread::scope(|scope| {
         for worker in 0..threads {
-            let (campaign, cancel, next, results, record_errors) =
-                (campaign, &cancel, &next, &results, &record_errors);
+            let (campaign, cancel, next, results, record_errors, journal) =
+                (campaign, &cancel, &next, &results, &record_errors, &journal);
             let (progress, overall, trial_style, outputs, record_dir, name) = (
                 &progress,
                 &overall,
@@ -138,6 +152,13 @@ pub fn run(
                     let Some(spec) = campaign.trials.get(i) else {
                         break;
                     };
+                    let done = results
+                        .lock()
+                        .map(|r| r.get(i).is_some_and(Option::is_some))
+                        .unwrap_or(false);
+                    if done {
+                        continue;
+                    }
                     let bar = progress.add(ProgressBar::new(trial_length_ds));
                     bar.set_style(trial_style.clone());
                     bar.set_prefix(format!("worker {worker}"));
@@ -199,8 +220,20 @@ pub fn run(
                     }
                     bar.finish_and_clear();
                     overall.inc(1);
+                    if let Err(e) = journal.record(&result)
+                        && let Ok(mut v) = record_errors.lock()
+                    {
+                        v.push(e.to_string());
+                    }
                     if let Ok(mut r) = results.lock() {
                         r[i] = Some(result);
+                        // every finished row so far, rewritten whole under the lock
+                        let so_far: Vec<TrialResult> = r.iter().flatten().cloned().collect();
+                        if let Err(e) = write_trials_csv(&so_far, out_dir)
+                            && let Ok(mut v) = record_errors.lock()
+                        {
+                            v.push(e.to_string());
+                        }
                     }
                 }
             });

@@ -10,15 +10,26 @@ mod channel;
 
 use super::plumbing::output_dir;
 use crate::cli::RunArgs;
-use flowtank::campaign::Campaign;
+use anyhow::Context;
+use flowtank::campaign::journal::Journal;
+use flowtank::campaign::{Campaign, TrialResult};
 use flowtank::scenario::{LoadedScenario, Study};
 use std::process::ExitCode;
 
-/// Runs a scenario (the embedded paper campaign without one).
+/// Runs a scenario (the embedded paper campaign without one), or completes an interrupted
+/// run (`--resume DIR`).
 pub fn run(args: &RunArgs) -> anyhow::Result<ExitCode> {
-    let loaded = match &args.scenario {
-        Some(path) => LoadedScenario::from_file(path)?,
-        None => LoadedScenario::paper_campaign()?,
+    let journal = args.resume.as_deref().map(Journal::in_folder);
+    let loaded = match (&journal, &args.scenario) {
+        (Some(j), _) => {
+            let text = j.scenario_text().context(
+                "--resume needs the output folder of a `flowtank run` (its journal/ holds the \
+                 scenario)",
+            )?;
+            LoadedScenario::from_text(format!("{} (journal)", j.scenario_path().display()), text)?
+        }
+        (None, Some(path)) => LoadedScenario::from_file(path)?,
+        (None, None) => LoadedScenario::paper_campaign()?,
     };
     let checked = loaded.check(args.backend)?;
     let name = checked
@@ -26,14 +37,44 @@ pub fn run(args: &RunArgs) -> anyhow::Result<ExitCode> {
         .name
         .clone()
         .unwrap_or_else(|| "scenario".into());
-    let out_dir = output_dir(args.out.as_deref(), &name);
+    let out_dir = match &args.resume {
+        Some(dir) => dir.clone(),
+        None => output_dir(args.out.as_deref(), &name),
+    };
+    if journal.is_some() && checked.study != Study::Trials {
+        anyhow::bail!("--resume completes trial campaigns; a channel study is rerun whole");
+    }
     if let Some(lattice) = &checked.lattice
         && !args.json
     {
         eprintln!("lattice-Boltzmann backend: {}", lattice.description);
     }
     match checked.study {
-        Study::Trials => campaign::run(&Campaign::plan(checked), args, &name, &out_dir),
+        Study::Trials => {
+            let campaign = Campaign::plan(checked);
+            let prior = match &journal {
+                Some(j) => kept_trials(j, &campaign)?,
+                None => Vec::new(),
+            };
+            campaign::run(&campaign, args, &name, &out_dir, prior)
+        }
         Study::Channel => channel::run(&checked, args, &name, &out_dir),
     }
+}
+
+/// The journal's trials, each checked against the campaign's plan (the same trial, the same
+/// seeds): a journal from another scenario or version is refused, not mixed in.
+fn kept_trials(journal: &Journal, campaign: &Campaign) -> anyhow::Result<Vec<TrialResult>> {
+    let kept = journal.results()?;
+    for r in &kept {
+        let planned = campaign.trials.get(r.spec.index);
+        if planned != Some(&r.spec) {
+            anyhow::bail!(
+                "the journal's trial {} does not match the scenario's plan (another scenario, \
+                 seed or flowtank version): start a new run instead of resuming",
+                r.spec.index
+            );
+        }
+    }
+    Ok(kept)
 }

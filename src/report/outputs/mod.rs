@@ -8,6 +8,7 @@ mod summary_json;
 mod table;
 mod trials_csv;
 
+use crate::campaign::journal::{JournalError, write_atomically};
 use crate::campaign::results::{Comparison, ConditionSummary, comparisons, condition_summaries};
 use crate::campaign::{Campaign, TrialResult};
 use std::path::{Path, PathBuf};
@@ -82,7 +83,7 @@ pub fn write_outputs(
     record_errors: &[String],
 ) -> Result<Outputs, OutputError> {
     let run = Run::new(campaign, results, cancelled);
-    write(out_dir.join("trials.csv"), &trials_csv::trials_csv(results))?;
+    write_trials_csv(results, out_dir)?;
     let figure_files = if campaign.scenario.scenario().outputs.figures {
         figures::write_figures(results, out_dir)
     } else {
@@ -103,6 +104,21 @@ pub fn write_outputs(
     Ok(Outputs { summary, table })
 }
 
+/// Writes trials.csv (atomically: a reader never sees half a table) with `results`' rows.
+///
+/// # Errors
+/// The file cannot be written.
+pub fn write_trials_csv(results: &[TrialResult], out_dir: &Path) -> Result<(), OutputError> {
+    write(out_dir.join("trials.csv"), &trials_csv::trials_csv(results))
+}
+
+/// Every output file is written through a temporary name, synced and renamed.
 fn write(path: PathBuf, text: &str) -> Result<(), OutputError> {
-    std::fs::write(&path, text).map_err(|source| OutputError { path, source })
+    write_atomically(&path, text.as_bytes()).map_err(|e| OutputError {
+        source: match e {
+            JournalError::Write { source, .. } | JournalError::Read { source, .. } => source,
+            JournalError::Malformed { detail, .. } => std::io::Error::other(detail),
+        },
+        path,
+    })
 }

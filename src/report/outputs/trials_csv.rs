@@ -1,4 +1,4 @@
-//! trials.csv: one row per trial that ran, in run order, with its seeds and failure.
+//! trials.csv: one row per trial that ran, by index, with its seeds and failure.
 
 use crate::campaign::TrialResult;
 use std::fmt::Write as _;
