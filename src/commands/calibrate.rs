@@ -129,6 +129,16 @@ pub fn run(args: &CalibrateArgs) -> anyhow::Result<ExitCode> {
     // over the window `flowtank compare` uses: 10 s after the reference starts, to the end
     let window = [calibration.events.reference_start_s + 10.0, t1];
     let comparison = compare(&recorded, &sims.closed_loop, window, Bands::paper())?;
+    if !(fitted.cost.cost.is_finite()
+        && fitted.values.iter().all(|v| v.is_finite())
+        && comparison.simulated.rmse_rad.is_finite())
+    {
+        bail!(
+            "the fit's figures are not finite (cost {}, RMSE {}): nothing was written",
+            fitted.cost.cost,
+            comparison.simulated.rmse_rad
+        );
+    }
     let text = calibrated_scenario(
         &calibration,
         &fitted,

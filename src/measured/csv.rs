@@ -20,6 +20,13 @@ pub const SAMPLE_RATE_HZ: f64 = 1000.0;
 /// Fewest rows a trial may have (1 s at 1 kHz).
 pub const MIN_ROWS: usize = 1000;
 
+/// Largest magnitude of a logged angle (envelope, reference, error) [rad]: a full turn. A
+/// bending angle beyond it is not a measurement of this fish.
+pub const MAX_ANGLE_RAD: f64 = std::f64::consts::TAU;
+/// Largest magnitude of a logged command: the regulator's command is of order 1 (the drive
+/// range is [0.71, 2.0]); a hundred is a corrupted log, not a command.
+pub const MAX_COMMAND: f64 = 100.0;
+
 /// The logged error must equal reference - envelope to the log's rounding (5 decimals), or
 /// the columns are not what they claim to be.
 const ERROR_COLUMN_TOLERANCE_RAD: f64 = 2e-5;
@@ -76,6 +83,17 @@ pub(super) fn parse(origin: String, text: &str) -> Result<RecordedTrial, Recordi
             continue;
         }
         let fields: Vec<&str> = line.split(',').collect();
+        if fields.len() > COLUMNS.len() {
+            return Err(at(
+                line_no,
+                COLUMNS.len() + 1,
+                format!(
+                    "{} columns where a recording has {}: the row does not belong to this format",
+                    fields.len(),
+                    COLUMNS.len()
+                ),
+            ));
+        }
         if fields.len() < COLUMNS.len() {
             return Err(at(
                 line_no,
@@ -106,6 +124,17 @@ pub(super) fn parse(origin: String, text: &str) -> Result<RecordedTrial, Recordi
                     line_no,
                     c + 1,
                     format!("{x} in column `{}`: every value must be finite", COLUMNS[c]),
+                ));
+            }
+            let limit = if c == 1 { MAX_COMMAND } else { MAX_ANGLE_RAD };
+            if c % 2 == 1 && x.abs() > limit {
+                return Err(at(
+                    line_no,
+                    c + 1,
+                    format!(
+                        "{x} in column `{}` is beyond {limit}: not a value this recording can hold",
+                        COLUMNS[c]
+                    ),
                 ));
             }
             *slot = x;
@@ -173,6 +202,20 @@ mod tests {
             s.push_str(&format!("{k},0.8,{k},0.5,{k},0.6,{k},0.1\n"));
         }
         s
+    }
+
+    #[test]
+    fn extra_columns_and_values_no_recording_holds_are_refused_with_row_and_column() {
+        let ok = text(1200);
+        let nine = ok.replacen("\n5,0.8,5,0.5,5,0.6,5,0.1\n", "\n5,0.8,5,0.5,5,0.6,5,0.1,7\n", 1);
+        let e = parse("r.csv".into(), &nine).unwrap_err().to_string();
+        assert!(e.contains("r.csv:7:9:"), "{e}");
+        let huge = ok.replacen("\n5,0.8,5,0.5,5,0.6,5,0.1\n", "\n5,0.8,5,1e308,5,0.6,5,-1e308\n", 1);
+        let e = parse("r.csv".into(), &huge).unwrap_err().to_string();
+        assert!(e.contains("r.csv:7:4:") && e.contains("beyond"), "{e}");
+        let command = ok.replacen("\n5,0.8,", "\n5,800.0,", 1);
+        let e = parse("r.csv".into(), &command).unwrap_err().to_string();
+        assert!(e.contains("r.csv:7:2:"), "{e}");
     }
 
     fn refusal(text: &str) -> (usize, usize, String) {
