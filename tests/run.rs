@@ -243,6 +243,46 @@ const BAD_RUNS: &[(&str, &str, &[&str])] = &[
         &["name", ":2:8:", "not a name"],
     ),
     (
+        "closed_loop_s = 6.0",
+        "closed_loop_s = 1e300",
+        &["protocol.closed_loop_s", ":18:17:", "1e300"],
+    ),
+    (
+        "[flow]\n",
+        "[body]\ntime_step_s = 10.0\n[flow]\n",
+        &["body.time_step_s", ":10:15:"],
+    ),
+    (
+        "noise_std_rad = 0.002",
+        "noise_std_rad = 1e6",
+        &["sensor.bend.noise_std_rad", ":15:17:"],
+    ),
+    (
+        "[flow]\n",
+        "[reference]\namplitude_rad = 100.0\n[flow]\n",
+        &["reference.amplitude_rad", ":10:17:"],
+    ),
+    (
+        "command = 0.8",
+        "command = 50.0",
+        &["protocol.warmup.command", ":21:11:"],
+    ),
+    (
+        "name = \"PID-LRLES\"\npreset = \"paper-pid-lrles\"",
+        "name = \"PID\"\npreset = \"paper-pid-lrles\"",
+        &["controllers[1].name", ":7:8:"],
+    ),
+    (
+        "speeds_cm_s = [0.0, 22.7]",
+        "speeds_cm_s = [0.0, 0.0]",
+        &["flow.speeds_cm_s[1]", "also"],
+    ),
+    (
+        "rmse_window_s = [2.0, 6.0]",
+        "rmse_window_s = [2.0, 6.0, 7.0]",
+        &["protocol.rmse_window_s", "two values"],
+    ),
+    (
         "intensity = 0.02",
         "intensity = 2.0",
         &["flow.rom.turbulence.intensity", ":12:13:"],

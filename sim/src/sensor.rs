@@ -129,7 +129,12 @@ impl BendSensorParams {
         check("sensor.bend.update_rate_hz", r, r > 0.0, "> 0 Hz")?;
         check("sensor.bend.phase_s", self.phase_s, true, "finite")?;
         let s = self.noise_std_rad;
-        check("sensor.bend.noise_std_rad", s, s >= 0.0, ">= 0 rad")?;
+        check(
+            "sensor.bend.noise_std_rad",
+            s,
+            (0.0..=1.0).contains(&s),
+            "in [0, 1] rad (a 57 degree spread is no longer a bend sensor)",
+        )?;
         let q = self.resolution_rad;
         check("sensor.bend.resolution_rad", q, q >= 0.0, ">= 0 rad")?;
         let tau = self.lag_time_constant_s;

@@ -207,10 +207,18 @@ mod tests {
     #[test]
     fn extra_columns_and_values_no_recording_holds_are_refused_with_row_and_column() {
         let ok = text(1200);
-        let nine = ok.replacen("\n5,0.8,5,0.5,5,0.6,5,0.1\n", "\n5,0.8,5,0.5,5,0.6,5,0.1,7\n", 1);
+        let nine = ok.replacen(
+            "\n5,0.8,5,0.5,5,0.6,5,0.1\n",
+            "\n5,0.8,5,0.5,5,0.6,5,0.1,7\n",
+            1,
+        );
         let e = parse("r.csv".into(), &nine).unwrap_err().to_string();
         assert!(e.contains("r.csv:7:9:"), "{e}");
-        let huge = ok.replacen("\n5,0.8,5,0.5,5,0.6,5,0.1\n", "\n5,0.8,5,1e308,5,0.6,5,-1e308\n", 1);
+        let huge = ok.replacen(
+            "\n5,0.8,5,0.5,5,0.6,5,0.1\n",
+            "\n5,0.8,5,1e308,5,0.6,5,-1e308\n",
+            1,
+        );
         let e = parse("r.csv".into(), &huge).unwrap_err().to_string();
         assert!(e.contains("r.csv:7:4:") && e.contains("beyond"), "{e}");
         let command = ok.replacen("\n5,0.8,", "\n5,800.0,", 1);

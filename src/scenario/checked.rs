@@ -22,6 +22,10 @@ use super::{LoadedScenario, ResolvedController, Scenario, ScenarioError};
 
 /// Most trials a campaign may hold.
 pub const MAX_TRIALS: usize = 100_000;
+/// Longest closed-loop stage [s].
+pub const MAX_CLOSED_LOOP_S: f64 = 3600.0;
+/// Longest body step [s].
+pub const MAX_BODY_STEP_S: f64 = 5e-3;
 
 /// What a scenario describes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -198,10 +202,48 @@ impl CheckedScenario {
         if p.trials_per_condition == 0 {
             return Err(self.error_at("protocol.trials_per_condition", "must be at least 1"));
         }
-        if !(p.closed_loop_s.is_finite() && p.closed_loop_s > 0.0) {
+        if !(p.closed_loop_s.is_finite()
+            && p.closed_loop_s > 0.0
+            && p.closed_loop_s <= MAX_CLOSED_LOOP_S)
+        {
             return Err(self.error_at(
                 "protocol.closed_loop_s",
-                format!("{} s: must be > 0", p.closed_loop_s),
+                format!(
+                    "{:?} s: must be in (0, {MAX_CLOSED_LOOP_S}] s (an hour of tank time; the \
+                     paper's trials are 30 s)",
+                    p.closed_loop_s
+                ),
+            ));
+        }
+        if let Some(n) = self.loaded.array_len("protocol.rmse_window_s")
+            && n != 2
+        {
+            return Err(self.error_at(
+                "protocol.rmse_window_s",
+                format!("{n} values: the RMSE window is [start, end], two values"),
+            ));
+        }
+        let dt = s.body.time_step_s;
+        if !(dt.is_finite() && dt > 0.0 && dt <= MAX_BODY_STEP_S) {
+            return Err(self.error_at(
+                "body.time_step_s",
+                format!(
+                    "{dt} s: must be in (0, {MAX_BODY_STEP_S}] s (the rod's bending error is \
+                     2.1 % of its RMS at 4 ms and grows with the step, README \"Measured \
+                     figures\")"
+                ),
+            ));
+        }
+        let cmd = &s.control.command;
+        let warm = p.warmup.command;
+        if !(warm >= cmd.min && warm <= cmd.max) {
+            return Err(self.error_at(
+                "protocol.warmup.command",
+                format!(
+                    "{warm} lies outside the command range [{}, {}] (control.command.min, max): \
+                     the open-loop warm-up would drive what the controller never can",
+                    cmd.min, cmd.max
+                ),
             ));
         }
         let [t1, t2] = p.rmse_window_s;
@@ -431,6 +473,17 @@ fn check_speeds(scenario: &LoadedScenario) -> Result<(), ScenarioError> {
     }
     if speeds.is_empty() {
         return Err(scenario.error_at("flow.speeds_cm_s", "give at least one flow speed"));
+    }
+    for (i, v) in speeds.iter().enumerate() {
+        if let Some(j) = speeds[..i].iter().position(|w| w == v) {
+            return Err(scenario.error_at(
+                &format!("flow.speeds_cm_s[{i}]"),
+                format!(
+                    "{v} cm/s is also flow.speeds_cm_s[{j}]: each speed is one condition \
+                     (more trials of it: protocol.trials_per_condition)"
+                ),
+            ));
+        }
     }
     Ok(())
 }

@@ -382,6 +382,9 @@ fn resolve_gains(
     }
 }
 
+/// Largest |offset| + amplitude of the reference envelope [rad]: a right angle.
+pub const MAX_REFERENCE_RAD: f64 = std::f64::consts::FRAC_PI_2;
+
 /// Resolves the shared sections and every controller.
 pub fn resolve_all(scenario: &LoadedScenario) -> Result<Vec<ResolvedController>, ScenarioError> {
     let s = &scenario.scenario;
@@ -389,6 +392,16 @@ pub fn resolve_all(scenario: &LoadedScenario) -> Result<Vec<ResolvedController>,
     let r = &s.reference;
     let reference = EnvelopeReference::new(r.offset_rad, r.amplitude_rad, r.period_s, r.phase_rad)
         .map_err(|e| at(&key_of(&e, "reference"), e))?;
+    if r.offset_rad.abs() + r.amplitude_rad.abs() > MAX_REFERENCE_RAD {
+        return Err(scenario.error_at(
+            "reference.amplitude_rad",
+            format!(
+                "offset {} + amplitude {} rad asks the envelope beyond {MAX_REFERENCE_RAD:.3} rad \
+                 (pi/2: a tail bent past a right angle either way is not a swimming stroke)",
+                r.offset_rad, r.amplitude_rad
+            ),
+        ));
+    }
     let h = &s.rhythm;
     let rhythm = ValveRhythm::new(h.flap_frequency_hz, h.duty_cycle, h.co_contraction, 0.0)
         .map_err(|e| at(&key_of(&e, "rhythm"), e))?;
@@ -454,7 +467,8 @@ pub fn resolve_all(scenario: &LoadedScenario) -> Result<Vec<ResolvedController>,
     if s.controllers.is_empty() {
         return Err(scenario.error_at("controllers", "the scenario has no [[controllers]] entry"));
     }
-    s.controllers
+    let resolved: Vec<ResolvedController> = s
+        .controllers
         .iter()
         .enumerate()
         .map(|(i, spec)| {
@@ -478,5 +492,23 @@ pub fn resolve_all(scenario: &LoadedScenario) -> Result<Vec<ResolvedController>,
                 drive_range: [drive_min, drive_max],
             })
         })
-        .collect()
+        .collect::<Result<_, _>>()?;
+    // a comparison "PID vs PID" cannot be told apart in any output
+    for (i, c) in resolved.iter().enumerate() {
+        if let Some(j) = resolved[..i].iter().position(|d| d.name == c.name) {
+            let key = if s.controllers[i].name.is_some() {
+                format!("controllers[{i}].name")
+            } else {
+                format!("controllers[{i}]")
+            };
+            return Err(scenario.error_at(
+                &key,
+                format!(
+                    "controller `{}` is named like controller {j}: give each a distinct `name`",
+                    c.name
+                ),
+            ));
+        }
+    }
+    Ok(resolved)
 }

@@ -162,6 +162,22 @@ impl LoadedScenario {
         }
     }
 
+    /// The number of values of the array at dotted `key` as written (None where the key is
+    /// absent or not an array): a fixed-size field silently drops extra values.
+    #[must_use]
+    pub fn array_len(&self, key: &str) -> Option<usize> {
+        let table: toml::Table = toml::from_str(&self.text).ok()?;
+        let mut value: Option<&toml::Value> = None;
+        for (k, part) in key.split('.').enumerate() {
+            value = if k == 0 {
+                table.get(part)
+            } else {
+                value?.get(part)
+            };
+        }
+        value?.as_array().map(Vec::len)
+    }
+
     /// Builds every controller of the scenario, or the first error with its key and place.
     pub fn resolve_controllers(&self) -> Result<Vec<ResolvedController>, ScenarioError> {
         controller::resolve_all(self)
