@@ -285,7 +285,7 @@ fn print_report(
     }
     let passed = comparison.agreement.iter().filter(|a| a.pass).count();
     println!(
-        "  agreement over the closed loop (one realisation): {passed} of {} targets",
+        "  agreement over the closed loop (the mean of the realisations, `flowtank compare`'s window): {passed} of {} targets",
         comparison.agreement.len()
     );
 }
