@@ -357,6 +357,10 @@ impl CheckedScenario {
 
     fn flow_error(&self, e: FlowError) -> ScenarioError {
         match &e {
+            // the lattice's own names (no section) are keys of [flow.lbm]
+            FlowError::InvalidParameter { name, .. } if !name.contains('.') => {
+                self.error_at(&format!("flow.lbm.{name}"), e.to_string())
+            }
             FlowError::InvalidParameter { name, .. } => self.error_at(name, e.to_string()),
             _ => self.error_at("flow", e.to_string()),
         }
@@ -536,7 +540,12 @@ fn lbm_key(e: &LbmError) -> String {
         LbmError::InvalidParameter { name, .. } => match *name {
             n if n.starts_with("obstacle.") => format!("flow.lbm.{n}"),
             n if n.starts_with("turbulence.") => "flow.lbm.turbulence".to_owned(),
-            "duration_s" | "ramp_s" | "sponge_m" | "length_m" => format!("flow.lbm.{name}"),
+            "duration_s"
+            | "ramp_s"
+            | "sponge_m"
+            | "length_m"
+            | "smagorinsky_constant"
+            | "magic" => format!("flow.lbm.{name}"),
             // names inside the solver that differ from the scenario's keys
             "height_m" => "flow.lbm.width_m".to_owned(),
             "sponge width (cells)" => "flow.lbm.sponge_m".to_owned(),
@@ -592,6 +601,19 @@ mod tests {
         let e = check(&TANK.replace("CELLS", "9223372036854775807")).unwrap_err();
         assert_eq!(e.key.as_deref(), Some("flow.lbm.cells_across"), "{e}");
         assert!(e.message.contains("64-bit"), "{e}");
+    }
+
+    #[test]
+    fn a_smagorinsky_constant_beyond_the_literatures_is_refused_at_its_key() {
+        let text = TANK.replace("CELLS", "60")
+            + "operator = \"smagorinsky-bgk\"\nsmagorinsky_constant = 1e6\n[body]\ntime_step_s = 0.001\n";
+        let e = check(&text).unwrap_err();
+        assert_eq!(
+            e.key.as_deref(),
+            Some("flow.lbm.smagorinsky_constant"),
+            "{e}"
+        );
+        assert_eq!((e.line, e.column), (13, 24), "{e}");
     }
 
     #[test]

@@ -16,6 +16,9 @@ pub const TAU_MAX: f64 = 5.0;
 /// Default Smagorinsky constant `C_s` for [`Operator::SmagorinskyBgk`] (0.1: the usual value
 /// for shear and channel flows; 0.17 is the isotropic-turbulence value, more dissipative).
 pub const DEFAULT_SMAGORINSKY_CONSTANT: f64 = 0.1;
+/// Largest Smagorinsky constant accepted: the literature's are 0.1-0.2 (Deardorff 1970; Lilly
+/// 1967 derives 0.17); 0.5 already lets the eddy viscosity swamp the resolved flow.
+pub const MAX_SMAGORINSKY_CONSTANT: f64 = 0.5;
 
 /// The magic parameter `Lambda = (tau+ - 1/2)(tau- - 1/2)` that places the half-way
 /// bounce-back wall exactly for Poiseuille flow.
@@ -215,12 +218,12 @@ impl Operator {
             smagorinsky_constant: c,
             ..
         } = *self
-            && (!c.is_finite() || c < 0.0)
+            && !(c.is_finite() && (0.0..=MAX_SMAGORINSKY_CONSTANT).contains(&c))
         {
             return Err(LbmError::InvalidParameter {
                 name: "smagorinsky_constant",
                 value: c,
-                expected: "a finite C_s >= 0 (0.1 typical)",
+                expected: "a C_s in [0, 0.5] (0.1-0.2 in the literature, Deardorff 1970)",
             });
         }
         Ok(())
