@@ -7,6 +7,15 @@
 use std::path::PathBuf;
 use std::process::Command;
 
+/// `flowtank calibrate --data DATA --out OUT` with `extra` arguments.
+fn calibrate(data: &str, out: &str, extra: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_flowtank"))
+        .args(["calibrate", "--data", data, "--out", out])
+        .args(extra)
+        .output()
+        .unwrap()
+}
+
 fn data_file() -> Option<PathBuf> {
     let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/data/static-water-pid.csv");
     p.is_file().then_some(p)
@@ -80,20 +89,8 @@ fn a_malformed_data_file_is_refused_with_its_line() {
         "c,c,q,q,r,r,e,e\n0,0.9,0,0.6,0,0.6,0,0\n1,0.9,1,oops,1,0.6,1,0\n",
     )
     .unwrap();
-    let run = Command::new(env!("CARGO_BIN_EXE_flowtank"))
-        .args([
-            "calibrate",
-            "--data",
-            bad.to_str().unwrap(),
-            "--out",
-            std::env::temp_dir()
-                .join(format!("flowtank-unwritten-{}.toml", std::process::id()))
-                .to_str()
-                .unwrap(),
-            "--force",
-        ])
-        .output()
-        .unwrap();
+    let out = std::env::temp_dir().join(format!("flowtank-unwritten-{}.toml", std::process::id()));
+    let run = calibrate(bad.to_str().unwrap(), out.to_str().unwrap(), &["--force"]);
     assert_eq!(run.status.code(), Some(2));
     let stderr = String::from_utf8_lossy(&run.stderr);
     assert!(stderr.contains(":3:"), "{stderr}");
@@ -104,16 +101,7 @@ fn a_malformed_data_file_is_refused_with_its_line() {
 fn an_existing_scenario_is_not_replaced_without_force() {
     let out = std::env::temp_dir().join(format!("flowtank-existing-{}.toml", std::process::id()));
     std::fs::write(&out, "# mine\n").unwrap();
-    let run = Command::new(env!("CARGO_BIN_EXE_flowtank"))
-        .args([
-            "calibrate",
-            "--data",
-            "no-such-recording.csv",
-            "--out",
-            out.to_str().unwrap(),
-        ])
-        .output()
-        .unwrap();
+    let run = calibrate("no-such-recording.csv", out.to_str().unwrap(), &[]);
     assert_eq!(run.status.code(), Some(2));
     let stderr = String::from_utf8_lossy(&run.stderr);
     assert!(stderr.contains("--force"), "{stderr}");
@@ -134,16 +122,7 @@ fn an_output_folder_that_cannot_be_made_is_refused_before_the_data_is_read() {
     let bad = dir.join("bad.csv");
     std::fs::write(&bad, "c,c,q,q,r,r,e,e\n0,0.9,0,oops,0,0.6,0,0\n").unwrap();
     let out = blocker.join("sub").join("calibrated.toml");
-    let run = Command::new(env!("CARGO_BIN_EXE_flowtank"))
-        .args([
-            "calibrate",
-            "--data",
-            bad.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-        ])
-        .output()
-        .unwrap();
+    let run = calibrate(bad.to_str().unwrap(), out.to_str().unwrap(), &[]);
     assert_eq!(run.status.code(), Some(2));
     let stderr = String::from_utf8_lossy(&run.stderr);
     assert!(stderr.contains("output folder"), "{stderr}");

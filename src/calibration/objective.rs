@@ -121,13 +121,7 @@ impl Target {
         let mut part_sums = vec![0.0; self.recorded_parts.len()];
         let mut rmse = Vec::with_capacity(simulated.len());
         for s in simulated {
-            let w = s.window(self.window_s[0], self.window_s[1]);
-            if w.time_s.len() != n {
-                return Err(format!(
-                    "a realisation has {} samples in the window, the recording {n}",
-                    w.time_s.len()
-                ));
-            }
+            let w = self.windowed(s, "a realisation")?;
             let mse = |a: &[f64], b: &[f64]| {
                 a.iter().zip(b).map(|(x, y)| (x - y).powi(2)).sum::<f64>() / n as f64
             };
@@ -160,18 +154,26 @@ impl Target {
         })
     }
 
+    /// `s` within the window, which must hold as many samples as the recording's.
+    fn windowed(&self, s: &TrialSignals, what: &str) -> Result<TrialSignals, String> {
+        let n = self.recorded.time_s.len();
+        let w = s.window(self.window_s[0], self.window_s[1]);
+        if w.time_s.len() == n {
+            Ok(w)
+        } else {
+            Err(format!(
+                "{what} has {} samples in the window, the recording {n}",
+                w.time_s.len()
+            ))
+        }
+    }
+
     /// O: the open-loop realisations' mean square envelope difference (0 for none).
     fn open_loop_ms(&self, open_loop: &[TrialSignals]) -> Result<f64, String> {
         let n = self.recorded.time_s.len();
         let mut sum = 0.0;
         for s in open_loop {
-            let w = s.window(self.window_s[0], self.window_s[1]);
-            if w.time_s.len() != n {
-                return Err(format!(
-                    "an open-loop realisation has {} samples in the window, the recording {n}",
-                    w.time_s.len()
-                ));
-            }
+            let w = self.windowed(s, "an open-loop realisation")?;
             sum += w
                 .envelope_rad
                 .iter()

@@ -147,6 +147,8 @@ pub fn run(args: &CalibrateArgs) -> anyhow::Result<ExitCode> {
         args.max_evaluations,
         args.base.as_deref(),
     )?;
+    std::fs::create_dir_all(&folder)
+        .with_context(|| format!("cannot create the output folder {}", folder.display()))?;
     std::fs::write(&args.out, text)
         .with_context(|| format!("cannot write {}", args.out.display()))?;
     let out = serde_json::json!({

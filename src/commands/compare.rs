@@ -81,6 +81,8 @@ pub fn run(args: &CompareArgs) -> anyhow::Result<ExitCode> {
     let residual = envelope_residual(&recorded, simulated, window, Bands::paper())?;
     let out_dir = output_dir(args.out.as_deref(), &format!("compare-{name}"));
     writable_dir(&out_dir)?;
+    std::fs::create_dir_all(&out_dir)
+        .with_context(|| format!("cannot create the output folder {}", out_dir.display()))?;
     let figures = comparison_figure(
         &recorded,
         simulated,

@@ -11,17 +11,28 @@ pub fn output_dir(out: Option<&Path>, name: &str) -> PathBuf {
     out.map_or_else(|| PathBuf::from("out").join(name), Path::to_path_buf)
 }
 
-/// Creates `dir` if needed and proves it writable (a probe file created and removed), so that
-/// an output location that cannot take the results is refused before any work is done.
+/// Proves that `dir` can be created and written (a probe file created and removed), so that
+/// an output location that cannot take the results is refused before any work is done. What
+/// the proof created is removed again: a run refused later (a bad recording, say) leaves no
+/// empty folder behind.
 pub fn writable_dir(dir: &Path) -> anyhow::Result<()> {
     use anyhow::Context;
-    std::fs::create_dir_all(dir)
-        .with_context(|| format!("cannot create the output folder {}", dir.display()))?;
-    let probe = dir.join(format!(".flowtank-write-probe-{}", std::process::id()));
-    std::fs::write(&probe, b"")
-        .with_context(|| format!("the output folder {} is not writable", dir.display()))?;
-    let _ = std::fs::remove_file(&probe);
-    Ok(())
+    // the folders this proof creates, deepest last
+    let mut created: Vec<&Path> = dir.ancestors().take_while(|p| !p.exists()).collect();
+    created.reverse();
+    let result = std::fs::create_dir_all(dir)
+        .with_context(|| format!("cannot create the output folder {}", dir.display()))
+        .and_then(|()| {
+            let probe = dir.join(format!(".flowtank-write-probe-{}", std::process::id()));
+            std::fs::write(&probe, b"")
+                .with_context(|| format!("the output folder {} is not writable", dir.display()))?;
+            let _ = std::fs::remove_file(&probe);
+            Ok(())
+        });
+    for folder in created.iter().rev() {
+        let _ = std::fs::remove_dir(folder);
+    }
+    result
 }
 
 /// A flag that Ctrl-C sets, so that runs can close their files and report what they have.

@@ -92,6 +92,8 @@ pub fn run(
     prior: Vec<TrialResult>,
 ) -> anyhow::Result<ExitCode> {
     super::super::plumbing::writable_dir(out_dir)?;
+    std::fs::create_dir_all(out_dir)
+        .with_context(|| format!("cannot create the output folder {}", out_dir.display()))?;
     let journal = Journal::in_folder(out_dir);
     journal.start(&campaign.scenario.loaded.text, args.resume.is_some())?;
     let outputs = campaign.scenario.scenario().outputs.clone();

@@ -69,6 +69,8 @@ pub fn run(
         .context("a channel-flow study runs on the lattice")?;
     let record_dir = out_dir.join("recordings");
     super::super::plumbing::writable_dir(&record_dir)?;
+    std::fs::create_dir_all(&record_dir)
+        .with_context(|| format!("cannot create the output folder {}", record_dir.display()))?;
     let cancel = cancel_on_ctrl_c();
     let threads = requested_threads(args.threads);
     let pool = rayon::ThreadPoolBuilder::new()
