@@ -82,6 +82,25 @@ pub struct McapRecorder {
     field_names: BTreeMap<u16, Vec<String>>,
     grid_schema: Option<u16>,
     grid_channels: BTreeSet<u16>,
+    /// Declared after `writer`, so it drops after it: see [`RenameOnDrop`].
+    closing: RenameOnDrop,
+}
+
+/// A recorder dropped without [`McapRecorder::finish`] (a failed trial, an error path) is
+/// still closed by the writer's own drop, summary included; this then gives it its final
+/// name. Only a killed process leaves a `.partial` file.
+struct RenameOnDrop {
+    partial: PathBuf,
+    path: PathBuf,
+    armed: bool,
+}
+
+impl Drop for RenameOnDrop {
+    fn drop(&mut self) {
+        if self.armed {
+            let _ = std::fs::rename(&self.partial, &self.path);
+        }
+    }
 }
 
 fn nanos(time_s: f64) -> u64 {
@@ -115,6 +134,11 @@ impl McapRecorder {
             field_names: BTreeMap::new(),
             grid_schema: None,
             grid_channels: BTreeSet::new(),
+            closing: RenameOnDrop {
+                partial,
+                path: path.to_owned(),
+                armed: true,
+            },
         })
     }
 
@@ -475,6 +499,7 @@ impl McapRecorder {
             .into_inner()
             .map_err(|e| io(e.into_error()))?;
         file.sync_all().map_err(io)?;
+        self.closing.armed = false;
         std::fs::rename(&partial, &self.path).map_err(|source| RecordError::Io {
             path: self.path.clone(),
             source,
@@ -511,11 +536,16 @@ mod tests {
         let n = mcap::MessageStream::new(&bytes).unwrap().count();
         assert_eq!(n, 1);
         let _ = std::fs::remove_file(&path);
-        // a recorder dropped without finishing (a failed trial) leaves no final file either
-        let r = McapRecorder::create(&path).unwrap();
+        // a recorder dropped without finishing (an error path) is closed by the drop and
+        // named then; only a killed process leaves the partial file
+        let mut r = McapRecorder::create(&path).unwrap();
+        let c = r.add_signal_channel("/controller", &["command"]).unwrap();
+        r.write_signals(c, 0.0, &[0.8]).unwrap();
         drop(r);
-        assert!(!path.exists());
-        let _ = std::fs::remove_file(partial_path(&path));
+        assert!(path.exists() && !partial_path(&path).exists());
+        let bytes = std::fs::read(&path).unwrap();
+        assert_eq!(mcap::MessageStream::new(&bytes).unwrap().count(), 1);
+        let _ = std::fs::remove_file(&path);
     }
 
     #[test]
