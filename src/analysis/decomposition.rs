@@ -116,32 +116,8 @@ pub fn decompose(
     values: &[f64],
     bands: Bands,
 ) -> Result<Decomposition, DecompositionError> {
+    let dt = checked_dt(time_s, values, &bands)?;
     let n = values.len();
-    if time_s.len() != n {
-        return Err(DecompositionError::Lengths(time_s.len(), n));
-    }
-    let unknowns = 2 * bands.harmonics + 1;
-    if n < 4 * unknowns || n < 16 {
-        return Err(DecompositionError::TooShort(
-            n,
-            (4 * unknowns).max(16),
-            bands.harmonics,
-        ));
-    }
-    if let Some((index, &value)) = values.iter().enumerate().find(|(_, v)| !v.is_finite()) {
-        return Err(DecompositionError::NotFinite { index, value });
-    }
-    let dt = (time_s[n - 1] - time_s[0]) / (n - 1) as f64;
-    for (index, &t) in time_s.iter().enumerate() {
-        if !(dt > 0.0 && (t - time_s[0] - index as f64 * dt).abs() <= 0.01 * dt) {
-            return Err(DecompositionError::NotUniform {
-                index,
-                time_s: t,
-                dt_s: dt,
-            });
-        }
-    }
-    check_bands(&bands, dt)?;
     let (mean, harmonics, residual) = fit_harmonics(time_s, values, &bands)?;
     let spectrum = power_spectrum(&residual);
     let df = 1.0 / (n as f64 * dt);
@@ -177,6 +153,38 @@ pub fn decompose(
         rest_rms: rest,
         low_band_peak: peak_in_band(&residual, dt, bands.low_band_hz),
     })
+}
+
+/// The checks of [`decompose`] (lengths, enough samples, finite values, a uniform clock, valid
+/// bands), and the clock's step [s].
+fn checked_dt(time_s: &[f64], values: &[f64], bands: &Bands) -> Result<f64, DecompositionError> {
+    let n = values.len();
+    if time_s.len() != n {
+        return Err(DecompositionError::Lengths(time_s.len(), n));
+    }
+    let unknowns = 2 * bands.harmonics + 1;
+    if n < 4 * unknowns || n < 16 {
+        return Err(DecompositionError::TooShort(
+            n,
+            (4 * unknowns).max(16),
+            bands.harmonics,
+        ));
+    }
+    if let Some((index, &value)) = values.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+        return Err(DecompositionError::NotFinite { index, value });
+    }
+    let dt = (time_s[n - 1] - time_s[0]) / (n - 1) as f64;
+    for (index, &t) in time_s.iter().enumerate() {
+        if !(dt > 0.0 && (t - time_s[0] - index as f64 * dt).abs() <= 0.01 * dt) {
+            return Err(DecompositionError::NotUniform {
+                index,
+                time_s: t,
+                dt_s: dt,
+            });
+        }
+    }
+    check_bands(bands, dt)?;
+    Ok(dt)
 }
 
 fn check_bands(b: &Bands, dt: f64) -> Result<(), DecompositionError> {
@@ -325,9 +333,7 @@ pub fn low_band_spectrum(
     values: &[f64],
     bands: Bands,
 ) -> Result<Vec<(f64, f64)>, DecompositionError> {
-    let d = decompose(time_s, values, bands)?;
-    let n = values.len();
-    let dt = d.duration_s / n as f64;
+    let dt = checked_dt(time_s, values, &bands)?;
     let (_, _, residual) = fit_harmonics(time_s, values, &bands)?;
     Ok(band_spectrum(&residual, dt, bands.low_band_hz))
 }
