@@ -432,9 +432,13 @@ fn a_killed_run_keeps_its_finished_trials_and_a_resume_completes_it_as_if_uninte
             "{row} is not the uninterrupted run's"
         );
     }
-    if kept.len() < 4 {
-        assert!(!killed.join("summary.json").exists());
-    }
+    // summary.json follows the journal: the finished trials, the run not complete
+    let partial: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(killed.join("summary.json")).unwrap())
+            .unwrap();
+    assert_eq!(partial["complete"], false);
+    assert_eq!(partial["running"], true);
+    assert_eq!(partial["trials"].as_array().unwrap().len(), kept.len());
     // no recording under its final name that a reader cannot open
     for e in std::fs::read_dir(killed.join("recordings")).unwrap() {
         let p = e.unwrap().path();
@@ -479,5 +483,142 @@ fn a_resume_refuses_a_journal_that_is_not_its_scenarios() {
     let r = resume(&dir);
     assert_eq!(r.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&r.stderr).contains("--resume"));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Mounts a tmpfs of `size` at `dir` (root on Linux); None where this machine does not allow
+/// it, unless CI requires the check (FLOWTANK_REQUIRE_TMPFS=1).
+fn small_disk(dir: &Path, size: &str) -> Option<()> {
+    std::fs::create_dir_all(dir).unwrap();
+    let mounted = Command::new("mount")
+        .args(["-t", "tmpfs", "-o", &format!("size={size}"), "tmpfs"])
+        .arg(dir)
+        .status()
+        .is_ok_and(|s| s.success());
+    if !mounted {
+        assert!(
+            std::env::var("FLOWTANK_REQUIRE_TMPFS").as_deref() != Ok("1"),
+            "cannot mount a tmpfs at {} (FLOWTANK_REQUIRE_TMPFS=1)",
+            dir.display()
+        );
+        eprintln!("skipped: this machine cannot mount a tmpfs");
+        return None;
+    }
+    Some(())
+}
+
+#[test]
+fn a_full_disk_marks_the_trials_it_cost_says_why_once_and_a_resume_completes_the_run() {
+    let dir = folder("full-disk");
+    let scenario = dir.join("short.toml");
+    let text = SHORT
+        .replace("closed_loop_s = 6.0", "closed_loop_s = 20.0")
+        .replace("rmse_window_s = [2.0, 6.0]", "rmse_window_s = [2.0, 20.0]");
+    std::fs::write(&scenario, &text).unwrap();
+    let whole = dir.join("whole");
+    assert!(run(&scenario, &whole, "1").status.success());
+    // 2 MB holds the first trial's recording (about 0.8 MB) and not the other three's
+    let disk = dir.join("disk");
+    if small_disk(&disk, "2m").is_none() {
+        return;
+    }
+    let out = disk.join("out");
+    let full = run(&scenario, &out, "1");
+    let stderr = String::from_utf8_lossy(&full.stderr).to_string();
+    let unmount = || {
+        let _ = Command::new("umount").arg(&disk).status();
+    };
+    let checks = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        assert!(!full.status.success(), "{stderr}");
+        assert!(!stderr.contains("panicked"), "{stderr}");
+        // one line per lost file, the OS error said once in it
+        let lost: Vec<&str> = stderr
+            .lines()
+            .filter(|l| l.contains("No space left on device"))
+            .collect();
+        assert!(!lost.is_empty(), "{stderr}");
+        for line in &lost {
+            assert_eq!(line.matches("No space left on device").count(), 1, "{line}");
+        }
+        // every finished result kept; the trials whose recording was lost say so; the run is
+        // not complete; no recording under its final name that a reader cannot open
+        let summary: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap())
+                .unwrap();
+        assert_eq!(summary["complete"], false, "{summary}");
+        let trials = summary["trials"].as_array().unwrap();
+        assert_eq!(trials.len(), 4);
+        assert!(trials.iter().any(|t| !t["recording_error"].is_null()));
+        for t in trials {
+            assert_eq!(t["status"], "completed");
+        }
+        for e in std::fs::read_dir(out.join("recordings")).unwrap() {
+            let p = e.unwrap().path();
+            assert!(
+                p.extension().is_some_and(|x| x == "mcap"),
+                "{}",
+                p.display()
+            );
+            python_reads_recording(&p);
+        }
+        for e in std::fs::read_dir(&out).unwrap() {
+            let p = e.unwrap().path();
+            let name = p.file_name().unwrap().to_string_lossy().to_string();
+            assert!(
+                !name.ends_with(".tmp") && !name.contains(".partial"),
+                "{name}"
+            );
+        }
+        // space comes back: the resume reruns what was lost and equals the uninterrupted run
+        assert!(
+            Command::new("mount")
+                .args(["-o", "remount,size=40m"])
+                .arg(&disk)
+                .status()
+                .unwrap()
+                .success()
+        );
+        let resumed = resume(&out);
+        assert!(
+            resumed.status.success(),
+            "{}",
+            String::from_utf8_lossy(&resumed.stderr)
+        );
+        assert_eq!(trial_rows(&out), trial_rows(&whole));
+        let done: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap())
+                .unwrap();
+        assert_eq!(done["complete"], true);
+        assert_eq!(
+            std::fs::read_dir(out.join("recordings")).unwrap().count(),
+            4
+        );
+    }));
+    unmount();
+    let _ = std::fs::remove_dir_all(&dir);
+    if let Err(e) = checks {
+        std::panic::resume_unwind(e);
+    }
+}
+
+#[test]
+fn a_new_run_in_a_used_folder_leaves_none_of_the_earlier_runs_recordings() {
+    let dir = folder("reuse");
+    let four = dir.join("four.toml");
+    std::fs::write(&four, SHORT).unwrap();
+    let two = dir.join("two.toml");
+    std::fs::write(&two, SHORT.replace("[0.0, 22.7]", "[0.0]")).unwrap();
+    let out = dir.join("out");
+    assert!(run(&four, &out, "2").status.success());
+    let recordings = || std::fs::read_dir(out.join("recordings")).unwrap().count();
+    assert_eq!(recordings(), 4);
+    // an earlier run's stray partial recording, as a kill leaves it
+    std::fs::write(
+        out.join("recordings/trial-009-pid-0.0cm_s-rep0.mcap.partial"),
+        b"",
+    )
+    .unwrap();
+    assert!(run(&two, &out, "2").status.success());
+    assert_eq!(recordings(), 2);
     let _ = std::fs::remove_dir_all(&dir);
 }

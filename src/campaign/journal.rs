@@ -46,6 +46,8 @@ struct Entry {
     warmup_s: Option<f64>,
     warmup_steady: bool,
     rmse_rad: Option<f64>,
+    #[serde(default)]
+    recording_error: Option<String>,
     window_errors_rad: Vec<f64>,
     series_time_s: Vec<f64>,
     series_bending_angle_rad: Vec<f64>,
@@ -62,6 +64,7 @@ impl Entry {
             warmup_s: r.warmup_s.is_finite().then_some(r.warmup_s),
             warmup_steady: r.warmup_steady,
             rmse_rad: r.rmse_rad,
+            recording_error: r.recording_error.clone(),
             window_errors_rad: r.window_errors_rad.clone(),
             series_time_s: r.series.time_s.clone(),
             series_bending_angle_rad: r.series.bending_angle_rad.clone(),
@@ -84,6 +87,7 @@ impl Entry {
             warmup_s: self.warmup_s.unwrap_or(f64::NAN),
             warmup_steady: self.warmup_steady,
             rmse_rad: self.rmse_rad,
+            recording_error: self.recording_error,
             window_errors_rad: self.window_errors_rad,
             series: FigureSeries {
                 time_s: self.series_time_s,
@@ -134,7 +138,9 @@ impl Journal {
                 }
             }
         }
-        write_atomically(&self.dir.join(SCENARIO_FILE), scenario_text.as_bytes())
+        let path = self.dir.join(SCENARIO_FILE);
+        write_atomically(&path, scenario_text.as_bytes())
+            .map_err(|source| JournalError::Write { path, source })
     }
 
     /// Records a finished trial (cancelled ones are not kept: a resume runs them again).
@@ -153,7 +159,7 @@ impl Journal {
             path: path.clone(),
             source: std::io::Error::other(e),
         })?;
-        write_atomically(&path, &text)
+        write_atomically(&path, &text).map_err(|source| JournalError::Write { path, source })
     }
 
     /// Where the journal keeps the scenario.
@@ -213,19 +219,20 @@ impl Journal {
 ///
 /// # Errors
 /// The temporary file cannot be written, synced or renamed.
-pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), JournalError> {
+pub fn write_atomically(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     let mut tmp_name = path.as_os_str().to_owned();
     tmp_name.push(".tmp");
     let tmp = PathBuf::from(tmp_name);
-    let err = |source| JournalError::Write {
-        path: path.to_owned(),
-        source,
-    };
-    let mut file = std::fs::File::create(&tmp).map_err(err)?;
-    file.write_all(bytes).map_err(err)?;
-    file.sync_all().map_err(err)?;
-    drop(file);
-    std::fs::rename(&tmp, path).map_err(err)
+    let written = std::fs::File::create(&tmp).and_then(|mut file| {
+        file.write_all(bytes)?;
+        file.sync_all()
+    });
+    let renamed = written.and_then(|()| std::fs::rename(&tmp, path));
+    if renamed.is_err() {
+        // a full disk leaves no half-written temporary file behind
+        let _ = std::fs::remove_file(&tmp);
+    }
+    renamed
 }
 
 #[cfg(test)]
@@ -261,6 +268,7 @@ mod tests {
             warmup_s: 10.0,
             warmup_steady: true,
             rmse_rad: Some(0.1 + 0.2),
+            recording_error: Some("cannot write the recording x.mcap: disk full".into()),
             window_errors_rad: vec![1.0 / 3.0, -2e-300, 5e-324],
             series: FigureSeries {
                 time_s: vec![0.0, 0.01],
@@ -276,6 +284,7 @@ mod tests {
             warmup_s: f64::NAN,
             warmup_steady: false,
             rmse_rad: None,
+            recording_error: None,
             window_errors_rad: Vec::new(),
             series: FigureSeries::default(),
         };
@@ -296,12 +305,29 @@ mod tests {
         assert_eq!(b.rmse_rad, done.rmse_rad);
         assert_eq!(b.window_errors_rad, done.window_errors_rad);
         assert_eq!(b.series.reference_rad, done.series.reference_rad);
+        assert_eq!(b.recording_error, done.recording_error);
         assert_eq!(j.scenario_text().unwrap(), "name = \"x\"\n");
         // resuming keeps them; a new run in the same folder starts empty
         j.start("name = \"x\"\n", true).unwrap();
         assert_eq!(j.results().unwrap().len(), 2);
         j.start("name = \"y\"\n", false).unwrap();
         assert!(j.results().unwrap().is_empty());
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    #[cfg(target_os = "linux")]
+    fn a_failed_atomic_write_leaves_no_temporary_file() {
+        // /dev/full refuses every write with ENOSPC, as a full disk does
+        let dir = std::env::temp_dir().join(format!("flowtank-atomic-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("trials.csv");
+        std::os::unix::fs::symlink("/dev/full", dir.join("trials.csv.tmp")).unwrap();
+        let e = write_atomically(&path, b"index\n0\n").unwrap_err();
+        assert_eq!(e.raw_os_error(), Some(28), "{e}"); // ENOSPC
+        assert!(!path.exists());
+        assert!(std::fs::symlink_metadata(dir.join("trials.csv.tmp")).is_err());
         let _ = std::fs::remove_dir_all(&dir);
     }
 }

@@ -32,6 +32,9 @@ pub struct TrialResult {
     pub warmup_steady: bool,
     /// RMSE over the protocol's window (eq. 10) [rad].
     pub rmse_rad: Option<f64>,
+    /// Why the trial's recording could not be written (a full disk): the simulated result
+    /// stands, the recording is lost, and the run is not complete (`run --resume` reruns it).
+    pub recording_error: Option<String>,
     /// Per-sample errors in the window [rad] (for the distributions), not serialised.
     #[serde(skip)]
     pub window_errors_rad: Vec<f64>,
@@ -79,6 +82,7 @@ impl TrialResult {
                     warmup_s: o.warmup_s,
                     warmup_steady: o.warmup_steady,
                     rmse_rad: rmse,
+                    recording_error: None,
                     window_errors_rad,
                     series: decimate(&o.record),
                 }
@@ -90,6 +94,7 @@ impl TrialResult {
                 warmup_s: f64::NAN,
                 warmup_steady: false,
                 rmse_rad: None,
+                recording_error: None,
                 window_errors_rad: Vec::new(),
                 series: FigureSeries::default(),
             },

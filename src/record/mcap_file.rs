@@ -41,6 +41,22 @@ pub enum RecordError {
     Content { path: PathBuf, detail: String },
 }
 
+impl RecordError {
+    /// The MCAP writer's error, an I/O one (a full disk) said as the OS says it.
+    fn from_mcap(path: &Path, source: mcap::McapError) -> Self {
+        match source {
+            mcap::McapError::Io(source) => Self::Io {
+                path: path.to_owned(),
+                source,
+            },
+            source => Self::Mcap {
+                path: path.to_owned(),
+                source,
+            },
+        }
+    }
+}
+
 /// A line strip to draw in Foxglove's 3D panel.
 #[derive(Debug, Clone, Copy)]
 pub struct Polyline<'a> {
@@ -122,9 +138,9 @@ impl McapRecorder {
             .compression(Some(mcap::Compression::Zstd))
             .profile("")
             .create(BufWriter::new(file))
-            .map_err(|source| RecordError::Mcap {
-                path: path.to_owned(),
-                source,
+            .map_err(|source| {
+                let _ = std::fs::remove_file(&partial);
+                RecordError::from_mcap(path, source)
             })?;
         Ok(Self {
             path: path.to_owned(),
@@ -143,10 +159,7 @@ impl McapRecorder {
     }
 
     fn mcap_err(&self) -> impl Fn(mcap::McapError) -> RecordError + '_ {
-        move |source| RecordError::Mcap {
-            path: self.path.clone(),
-            source,
-        }
+        move |source| RecordError::from_mcap(&self.path, source)
     }
 
     /// A channel of scalar `fields` on `topic` (e.g. "/controller", ["envelope_rad", ...]).
@@ -482,28 +495,45 @@ impl McapRecorder {
             .map_err(self.mcap_err())
     }
 
-    /// Writes the summary and closes the file.
+    /// Writes the summary and closes the file. If that fails (a full disk), the partial file
+    /// is removed rather than given the final name: a reader could not open it.
     pub fn finish(mut self) -> Result<(), RecordError> {
-        self.writer.finish().map_err(|source| RecordError::Mcap {
-            path: self.path.clone(),
-            source,
-        })?;
-        let partial = partial_path(&self.path);
-        let io = |source| RecordError::Io {
-            path: partial.clone(),
-            source,
-        };
-        let file = self
-            .writer
-            .into_inner()
-            .into_inner()
-            .map_err(|e| io(e.into_error()))?;
-        file.sync_all().map_err(io)?;
         self.closing.armed = false;
-        std::fs::rename(&partial, &self.path).map_err(|source| RecordError::Io {
-            path: self.path.clone(),
-            source,
-        })
+        let partial = partial_path(&self.path);
+        let path = self.path.clone();
+        let io = |at: &Path| {
+            let at = at.to_owned();
+            move |source| RecordError::Io { path: at, source }
+        };
+        let closed = self
+            .writer
+            .finish()
+            .map_err(|source| RecordError::from_mcap(&path, source))
+            .and_then(|_| {
+                let file = self
+                    .writer
+                    .into_inner()
+                    .into_inner()
+                    .map_err(|e| io(&partial)(e.into_error()))?;
+                file.sync_all().map_err(io(&partial))?;
+                std::fs::rename(&partial, &path).map_err(io(&path))
+            });
+        if closed.is_err() {
+            let _ = std::fs::remove_file(&partial);
+        }
+        closed
+    }
+
+    /// Gives up a recording after a failed write: its partial file is removed (what it holds
+    /// after the failure cannot be trusted), and nothing takes the final name.
+    pub fn discard(mut self) {
+        self.closing.armed = false;
+        let _ = std::fs::remove_file(partial_path(&self.path));
+    }
+
+    /// The recording's final name.
+    pub fn path(&self) -> &Path {
+        &self.path
     }
 }
 
@@ -546,6 +576,40 @@ mod tests {
         let bytes = std::fs::read(&path).unwrap();
         assert_eq!(mcap::MessageStream::new(&bytes).unwrap().count(), 1);
         let _ = std::fs::remove_file(&path);
+    }
+
+    #[test]
+    #[cfg(target_os = "linux")]
+    fn a_recording_that_cannot_be_written_leaves_nothing_under_its_name() {
+        // /dev/full refuses every write with ENOSPC, as a full disk does
+        let path =
+            std::env::temp_dir().join(format!("flowtank-full-test-{}.mcap", std::process::id()));
+        let _ = std::fs::remove_file(&path);
+        std::os::unix::fs::symlink("/dev/full", partial_path(&path)).unwrap();
+        // whichever write reaches the disk first fails; the recorder is given up there
+        let attempt = || -> RecordError {
+            let mut r = match McapRecorder::create(&path) {
+                Ok(r) => r,
+                Err(e) => return e,
+            };
+            let written = r
+                .add_signal_channel("/controller", &["command"])
+                .and_then(|c| r.write_signals(c, 0.0, &[0.8]));
+            match written {
+                Err(e) => {
+                    r.discard();
+                    e
+                }
+                Ok(()) => r.finish().unwrap_err(),
+            }
+        };
+        let e = attempt();
+        // said as the OS says it, once
+        let text = e.to_string();
+        assert!(matches!(e, RecordError::Io { .. }), "{text}");
+        assert_eq!(text.matches("No space left on device").count(), 1, "{text}");
+        assert!(!path.exists());
+        assert!(std::fs::symlink_metadata(partial_path(&path)).is_err());
     }
 
     #[test]

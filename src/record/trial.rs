@@ -316,6 +316,19 @@ impl TrialRecorder {
         stacks?;
         file
     }
+
+    /// Gives up the recording after a failed write (a full disk): the MCAP file is removed
+    /// (see [`McapRecorder::discard`]); the `.npy` stacks are closed, each holding the frames
+    /// written whole before the failure (their header counts only those). Returns the
+    /// recording's path, for the message that says it was not kept.
+    pub fn discard(self) -> PathBuf {
+        let path = self.file.path().to_owned();
+        if let Some(flow) = self.flow {
+            let _ = flow.finish();
+        }
+        self.file.discard();
+        path
+    }
 }
 
 #[cfg(test)]

@@ -9,7 +9,7 @@ use anyhow::Context;
 use flowtank::campaign::journal::Journal;
 use flowtank::campaign::{Campaign, TrialResult, TrialSpec};
 use flowtank::record::{RecordError, TrialRecorder};
-use flowtank::report::outputs::{write_outputs, write_trials_csv};
+use flowtank::report::outputs::{OutputError, write_outputs, write_progress};
 use flowtank_cosim::{Observer, Tick};
 use flowtank_seam::FieldFrame;
 use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget};
@@ -18,6 +18,7 @@ use std::path::Path;
 use std::process::ExitCode;
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::time::{Duration, Instant};
 
 /// Progress, recording and cancellation of one trial.
 struct RunObserver<'a> {
@@ -37,8 +38,7 @@ impl Observer for RunObserver<'_> {
         if let Some(r) = &mut self.recorder
             && let Err(e) = r.record(tick)
         {
-            self.record_error = Some(e);
-            self.recorder = None;
+            self.give_up(e);
         }
     }
 
@@ -52,13 +52,46 @@ impl Observer for RunObserver<'_> {
         if let Some(r) = &mut self.recorder
             && let Err(e) = r.record_flow_field(time_s, field)
         {
-            self.record_error = Some(e);
-            self.recorder = None;
+            self.give_up(e);
         }
     }
 
     fn cancelled(&self) -> bool {
         self.cancel.load(Ordering::Relaxed)
+    }
+}
+
+/// Removes what an earlier run left in `recordings/` that would lie beside this run's
+/// results: a new run removes every trial's file; a resume removes the `.partial` recordings
+/// of trials killed mid-way (they are run again, and a partial MCAP has no summary a reader
+/// can open).
+fn remove_stale_recordings(dir: &Path, resuming: bool) -> anyhow::Result<()> {
+    let entries =
+        std::fs::read_dir(dir).with_context(|| format!("cannot read {}", dir.display()))?;
+    for entry in entries {
+        let path = entry
+            .with_context(|| format!("cannot read {}", dir.display()))?
+            .path();
+        let Some(file) = path.file_name().and_then(|n| n.to_str()) else {
+            continue;
+        };
+        let stale = file.starts_with("trial-") && (!resuming || file.ends_with(".partial"));
+        if stale {
+            std::fs::remove_file(&path)
+                .with_context(|| format!("cannot remove the stale {}", path.display()))?;
+        }
+    }
+    Ok(())
+}
+
+impl RunObserver<'_> {
+    /// A write failed (a full disk): the trial goes on without its recording, which is removed
+    /// rather than left half-written.
+    fn give_up(&mut self, e: RecordError) {
+        if let Some(r) = self.recorder.take() {
+            r.discard();
+        }
+        self.record_error = Some(e);
     }
 }
 
@@ -82,8 +115,10 @@ fn slug(spec: &TrialSpec) -> String {
 
 /// Runs every trial of `campaign` that `prior` (the results a journal kept, by index) lacks
 /// and writes the outputs of all of them into `out_dir`. Each trial's result goes to the
-/// journal and trials.csv is rewritten (atomically) the moment it finishes, so that a killed
-/// run keeps every finished trial (`flowtank run --resume`).
+/// journal the moment it finishes and trials.csv and summary.json follow ([`Views`]), so that
+/// a killed run keeps every finished trial (`flowtank run --resume`). A write that fails (a
+/// full disk) marks its trial (`recording_error`) and the run (not complete) and is said in
+/// one line; everything else is kept.
 pub fn run(
     campaign: &Campaign,
     args: &RunArgs,
@@ -101,6 +136,7 @@ pub fn run(
     if outputs.mcap {
         std::fs::create_dir_all(&record_dir)
             .with_context(|| format!("cannot create {}", record_dir.display()))?;
+        remove_stale_recordings(&record_dir, args.resume.is_some())?;
     }
     let cancel = cancel_on_ctrl_c();
     // a lattice already uses every core (rayon) or the GPU: its trials run one at a time
@@ -131,12 +167,20 @@ pub fn run(
     }
     overall.set_position(slots.iter().flatten().count() as u64);
     let results: Mutex<Vec<Option<TrialResult>>> = Mutex::new(slots);
-    let record_errors: Mutex<Vec<String>> = Mutex::new(Vec::new());
+    let write_errors: Mutex<Vec<String>> = Mutex::new(Vec::new());
+    let views = Mutex::new(Views::default());
     let version = env!("CARGO_PKG_VERSION");
     std::thread::scope(|scope| {
         for worker in 0..threads {
-            let (campaign, cancel, next, results, record_errors, journal) =
-                (campaign, &cancel, &next, &results, &record_errors, &journal);
+            let (campaign, cancel, next, results, write_errors, views, journal) = (
+                campaign,
+                &cancel,
+                &next,
+                &results,
+                &write_errors,
+                &views,
+                &journal,
+            );
             let (progress, overall, trial_style, outputs, record_dir, name) = (
                 &progress,
                 &overall,
@@ -180,23 +224,20 @@ pub fn run(
                                 serde_json::to_string(spec).unwrap_or_default(),
                             ),
                         ]);
-                        match TrialRecorder::create(
+                        TrialRecorder::create(
                             &record_dir.join(format!("{}.mcap", slug(spec))),
                             outputs.signal_rate_hz,
                             outputs.scene_rate_hz,
                             outputs.snapshot_rate_hz,
                             metadata,
-                        ) {
-                            Ok(r) => Some(r),
-                            Err(e) => {
-                                if let Ok(mut v) = record_errors.lock() {
-                                    v.push(e.to_string());
-                                }
-                                None
-                            }
-                        }
+                        )
+                        .map(Some)
                     } else {
-                        None
+                        Ok(None)
+                    };
+                    let (recorder, mut errors) = match recorder {
+                        Ok(r) => (r, Vec::new()),
+                        Err(e) => (None, vec![e.to_string()]),
                     };
                     let mut observer = RunObserver {
                         bar: bar.clone(),
@@ -205,36 +246,37 @@ pub fn run(
                         record_error: None,
                         ticks: 0,
                     };
-                    let result = campaign.run_trial(spec, &mut observer);
-                    let mut errors = Vec::new();
+                    let mut result = campaign.run_trial(spec, &mut observer);
                     if let Some(e) = observer.record_error.take() {
-                        errors.push(e.to_string());
+                        errors.push(format!("{e} (the recording was not kept)"));
                     }
                     if let Some(r) = observer.recorder.take()
                         && let Err(e) = r.finish()
                     {
-                        errors.push(e.to_string());
+                        errors.push(format!("{e} (the recording was not kept)"));
                     }
-                    if !errors.is_empty()
-                        && let Ok(mut v) = record_errors.lock()
-                    {
-                        v.extend(errors);
+                    if !errors.is_empty() {
+                        result.recording_error = Some(errors.join("; "));
                     }
                     bar.finish_and_clear();
                     overall.inc(1);
-                    if let Err(e) = journal.record(&result)
-                        && let Ok(mut v) = record_errors.lock()
+                    if let Ok(mut r) = results.lock()
+                        && let Ok(mut w) = write_errors.lock()
                     {
-                        v.push(e.to_string());
-                    }
-                    if let Ok(mut r) = results.lock() {
+                        w.extend(errors);
                         r[i] = Some(result);
-                        // every finished row so far, rewritten whole under the lock
                         let so_far: Vec<TrialResult> = r.iter().flatten().cloned().collect();
-                        if let Err(e) = write_trials_csv(&so_far, out_dir)
-                            && let Ok(mut v) = record_errors.lock()
+                        // the views first, the journal last: a trial in the journal is in
+                        // trials.csv too (unless `Views` skipped a rewrite)
+                        if let Ok(mut v) = views.lock()
+                            && let Err(e) = v.refresh(campaign, &so_far, out_dir, &w)
                         {
-                            v.push(e.to_string());
+                            w.push(e.to_string());
+                        }
+                        if let Some(done) = &r[i]
+                            && let Err(e) = journal.record(done)
+                        {
+                            w.push(format!("{e} (a resume will run this trial again)"));
                         }
                     }
                 }
@@ -249,23 +291,61 @@ pub fn run(
         .into_iter()
         .flatten()
         .collect();
-    let record_errors = record_errors.into_inner().unwrap_or_default();
-    let report = write_outputs(campaign, &results, out_dir, cancelled, &record_errors)?;
+    let write_errors = write_errors.into_inner().unwrap_or_default();
+    let report = match write_outputs(campaign, &results, out_dir, cancelled, &write_errors) {
+        Ok(r) => r,
+        Err(e) => {
+            for w in &write_errors {
+                eprintln!("warning: {w}");
+            }
+            return Err(e.into());
+        }
+    };
     if args.json {
         print_json(&report.summary)?;
     } else {
         print!("{}", report.table);
         println!("outputs in {}", out_dir.display());
-        for e in &record_errors {
-            eprintln!("warning: {e}");
-        }
+    }
+    for e in &write_errors {
+        eprintln!("warning: {e}");
     }
     let failed = results.iter().filter(|r| r.status == "failed").count();
     Ok(if cancelled {
         ExitCode::from(130)
-    } else if failed > 0 || !record_errors.is_empty() {
+    } else if failed > 0 || !write_errors.is_empty() {
         ExitCode::from(1)
     } else {
         ExitCode::SUCCESS
     })
+}
+
+/// trials.csv and summary.json while the run goes on, rewritten (atomically) after a trial
+/// finishes, so that a killed run keeps them with every trial finished before (the journal
+/// holds each one as well). Rewriting is whole-file, so its cost grows with the campaign: it
+/// is skipped while less than ten times the last rewrite's time has passed since it, which
+/// keeps it under a tenth of the run (every trial, for trials that take longer than that).
+#[derive(Default)]
+struct Views {
+    last: Option<(Instant, Duration)>,
+}
+
+impl Views {
+    fn refresh(
+        &mut self,
+        campaign: &Campaign,
+        so_far: &[TrialResult],
+        out_dir: &Path,
+        warnings: &[String],
+    ) -> Result<(), OutputError> {
+        if let Some((at, cost)) = self.last
+            && at.elapsed() < cost * 10
+        {
+            return Ok(());
+        }
+        let start = Instant::now();
+        let written = write_progress(campaign, so_far, out_dir, warnings);
+        self.last = Some((Instant::now(), start.elapsed()));
+        written
+    }
 }

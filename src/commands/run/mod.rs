@@ -63,9 +63,11 @@ pub fn run(args: &RunArgs) -> anyhow::Result<ExitCode> {
 }
 
 /// The journal's trials, each checked against the campaign's plan (the same trial, the same
-/// seeds): a journal from another scenario or version is refused, not mixed in.
+/// seeds): a journal from another scenario or version is refused, not mixed in. A trial whose
+/// recording was lost (a full disk) is not kept: the resume runs it again.
 fn kept_trials(journal: &Journal, campaign: &Campaign) -> anyhow::Result<Vec<TrialResult>> {
-    let kept = journal.results()?;
+    let mut kept = journal.results()?;
+    kept.retain(|r| r.recording_error.is_none());
     for r in &kept {
         let planned = campaign.trials.get(r.spec.index);
         if planned != Some(&r.spec) {

@@ -13,8 +13,8 @@ pub enum FigureError {
         /// What is wrong with the data.
         problem: InputError,
     },
-    /// The folder of a figure file could not be created.
-    #[error("cannot create the folder of {}: {source}", file.display())]
+    /// A figure file (or its folder) could not be written.
+    #[error("cannot write {}: {source}", file.display())]
     Io {
         /// The figure file.
         file: PathBuf,

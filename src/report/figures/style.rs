@@ -109,25 +109,45 @@ pub(super) fn write_both<F: Figure>(figure: &F, stem: &Path) -> Result<Vec<PathB
         })?;
     }
     let size = figure.size();
-    {
+    // Each file is drawn under a temporary name and renamed when whole, so that a failed
+    // write (a full disk) leaves no truncated figure under the final name.
+    let png_partial = with_suffix(stem, "partial.png");
+    let drawn = (|| {
         let render = |message| FigureError::Render {
             file: png.clone(),
             message,
         };
         ensure_fonts().map_err(render)?;
-        let root = BitMapBackend::new(&png, size).into_drawing_area();
+        let root = BitMapBackend::new(&png_partial, size).into_drawing_area();
         figure.draw(&root).map_err(render)?;
-        root.present().map_err(de).map_err(render)?;
+        root.present().map_err(de).map_err(render)
+    })()
+    .and_then(|()| {
+        std::fs::rename(&png_partial, &png).map_err(|source| FigureError::Io {
+            file: png.clone(),
+            source,
+        })
+    });
+    if drawn.is_err() {
+        let _ = std::fs::remove_file(&png_partial);
     }
+    drawn?;
+    let mut text = String::new();
     {
         let render = |message| FigureError::Render {
             file: svg.clone(),
             message,
         };
-        let root = SVGBackend::new(&svg, size).into_drawing_area();
+        let root = SVGBackend::with_string(&mut text, size).into_drawing_area();
         figure.draw(&root).map_err(render)?;
         root.present().map_err(de).map_err(render)?;
     }
+    crate::campaign::journal::write_atomically(&svg, text.as_bytes()).map_err(|source| {
+        FigureError::Io {
+            file: svg.clone(),
+            source,
+        }
+    })?;
     Ok(vec![png, svg])
 }
 

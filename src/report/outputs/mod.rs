@@ -8,7 +8,7 @@ mod summary_json;
 mod table;
 mod trials_csv;
 
-use crate::campaign::journal::{JournalError, write_atomically};
+use crate::campaign::journal::write_atomically;
 use crate::campaign::results::{Comparison, ConditionSummary, comparisons, condition_summaries};
 use crate::campaign::{Campaign, TrialResult};
 use std::path::{Path, PathBuf};
@@ -37,7 +37,9 @@ struct Run<'a> {
     results: &'a [TrialResult],
     /// The run was interrupted.
     cancelled: bool,
-    /// Every planned trial ran and completed, uninterrupted.
+    /// Trials are still running (the outputs written between trials).
+    running: bool,
+    /// Every planned trial ran and completed, uninterrupted, and every file was written.
     complete: bool,
     /// The controllers' names in campaign order.
     names: Vec<String>,
@@ -48,7 +50,13 @@ struct Run<'a> {
 }
 
 impl<'a> Run<'a> {
-    fn new(campaign: &'a Campaign, results: &'a [TrialResult], cancelled: bool) -> Self {
+    fn new(
+        campaign: &'a Campaign,
+        results: &'a [TrialResult],
+        cancelled: bool,
+        running: bool,
+        write_errors: &[String],
+    ) -> Self {
         let s = &campaign.scenario.scenario();
         let names: Vec<String> = campaign
             .scenario
@@ -59,12 +67,17 @@ impl<'a> Run<'a> {
         let conditions = condition_summaries(results, &s.flow.speeds_cm_s, &names);
         let tests: Vec<Comparison> = comparisons(results, &names);
         let complete = !cancelled
+            && !running
+            && write_errors.is_empty()
             && results.len() == campaign.trials.len()
-            && results.iter().all(|r| r.status == "completed");
+            && results
+                .iter()
+                .all(|r| r.status == "completed" && r.recording_error.is_none());
         Self {
             campaign,
             results,
             cancelled,
+            running,
             complete,
             names,
             conditions,
@@ -74,34 +87,55 @@ impl<'a> Run<'a> {
 }
 
 /// Writes every output of a campaign into `out_dir`: trials.csv, the figures (when the
-/// scenario asks for them), report.md and summary.json.
+/// scenario asks for them), report.md and summary.json. `write_errors` are the files that
+/// could not be written during the run (each makes the run incomplete).
 pub fn write_outputs(
     campaign: &Campaign,
     results: &[TrialResult],
     out_dir: &Path,
     cancelled: bool,
-    record_errors: &[String],
+    write_errors: &[String],
 ) -> Result<Outputs, OutputError> {
-    let run = Run::new(campaign, results, cancelled);
-    write_trials_csv(results, out_dir)?;
+    let mut run = Run::new(campaign, results, cancelled, false, write_errors);
+    // Every file is attempted even if one fails (a full disk), and summary.json, written
+    // last, says which did not make it.
+    let mut failed: Vec<OutputError> = Vec::new();
+    if let Err(e) = write_trials_csv(results, out_dir) {
+        failed.push(e);
+    }
     let figure_files = if campaign.scenario.scenario().outputs.figures {
         figures::write_figures(results, out_dir)
     } else {
         FigureFiles::default()
     };
-    let warnings: Vec<&String> = figure_files.errors.iter().chain(record_errors).collect();
     let table = table::results_table(&run);
-    write(
-        out_dir.join("report.md"),
-        &report_md::report_md(&run, &table, &figure_files.files, &warnings),
-    )?;
+    {
+        let warnings: Vec<&String> = figure_files.errors.iter().chain(write_errors).collect();
+        let report = report_md::report_md(&run, &table, &figure_files.files, &warnings);
+        if let Err(e) = write(out_dir.join("report.md"), &report) {
+            failed.push(e);
+        }
+    }
+    let failures: Vec<String> = failed.iter().map(ToString::to_string).collect();
+    if !failures.is_empty() {
+        run.complete = false;
+    }
+    let warnings: Vec<&String> = figure_files
+        .errors
+        .iter()
+        .chain(write_errors)
+        .chain(&failures)
+        .collect();
     let summary = summary_json::summary_json(&run, &figure_files.files, &warnings);
     // A Value built by json! always serialises.
-    write(
+    let summary_written = write(
         out_dir.join("summary.json"),
         &serde_json::to_string_pretty(&summary).unwrap_or_default(),
-    )?;
-    Ok(Outputs { summary, table })
+    );
+    match failed.into_iter().next() {
+        Some(first) => Err(first),
+        None => summary_written.map(|()| Outputs { summary, table }),
+    }
 }
 
 /// Writes trials.csv (atomically: a reader never sees half a table) with `results`' rows.
@@ -112,13 +146,28 @@ pub fn write_trials_csv(results: &[TrialResult], out_dir: &Path) -> Result<(), O
     write(out_dir.join("trials.csv"), &trials_csv::trials_csv(results))
 }
 
+/// Writes trials.csv and summary.json of a run still going on (`running` true, `complete`
+/// false) with the trials finished so far: what a killed run leaves.
+///
+/// # Errors
+/// A file cannot be written.
+pub fn write_progress(
+    campaign: &Campaign,
+    results: &[TrialResult],
+    out_dir: &Path,
+    write_errors: &[String],
+) -> Result<(), OutputError> {
+    let run = Run::new(campaign, results, false, true, write_errors);
+    write_trials_csv(results, out_dir)?;
+    let warnings: Vec<&String> = write_errors.iter().collect();
+    let summary = summary_json::summary_json(&run, &[], &warnings);
+    write(
+        out_dir.join("summary.json"),
+        &serde_json::to_string_pretty(&summary).unwrap_or_default(),
+    )
+}
+
 /// Every output file is written through a temporary name, synced and renamed.
 fn write(path: PathBuf, text: &str) -> Result<(), OutputError> {
-    write_atomically(&path, text.as_bytes()).map_err(|e| OutputError {
-        source: match e {
-            JournalError::Write { source, .. } | JournalError::Read { source, .. } => source,
-            JournalError::Malformed { detail, .. } => std::io::Error::other(detail),
-        },
-        path,
-    })
+    write_atomically(&path, text.as_bytes()).map_err(|source| OutputError { path, source })
 }

@@ -18,6 +18,7 @@ pub(super) fn summary_json(
         "scenario": s.name,
         "complete": complete,
         "cancelled": cancelled,
+        "running": run.running,
         "flowtank_version": env!("CARGO_PKG_VERSION"),
         "seeds": { "base": s.seeds.base },
         "scenario_text": campaign.scenario.loaded.text,
