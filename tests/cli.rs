@@ -322,3 +322,28 @@ fn validate_refuses_an_unknown_study_and_study_settings_without_a_study() {
     let out = flowtank(&["validate", "--study", "rom-cross-check", "--suite", "fsi"]);
     assert_eq!(out.status.code(), Some(2));
 }
+
+#[test]
+fn snapshots_larger_than_the_disk_are_refused_by_key_before_anything_runs() {
+    // 600 x 300 cells at 1 kHz for an hour: 1.0e13 bytes of .npy stacks
+    let file = scenario_file(
+        "name = \"too-many-snapshots\"\n[[controllers]]\nname = \"PID\"\npreset = \"paper-pid\"\n\
+         [flow]\nmodel = \"lbm\"\nspeeds_cm_s = [0.0]\n[flow.lbm]\nbackend = \"cpu\"\n\
+         cells_across = 300\n[body]\ntime_step_s = 0.001\n[protocol]\nclosed_loop_s = 3600.0\n\
+         [outputs]\nsnapshot_rate_hz = 1000.0\n",
+    );
+    let out_dir = std::env::temp_dir().join(format!(
+        "flowtank-cli-test-{}-snapshots",
+        std::process::id()
+    ));
+    let out = flowtank(&["run", file.arg(), "--out", out_dir.to_str().unwrap()]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("`outputs.snapshot_rate_hz`"), "{stderr}");
+    assert!(stderr.contains(":16:20:"), "{stderr}");
+    assert!(
+        stderr.contains("bytes") && stderr.contains("free"),
+        "{stderr}"
+    );
+    assert!(!out_dir.exists());
+}

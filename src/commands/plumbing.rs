@@ -57,3 +57,13 @@ pub fn bar_style(template: &str) -> ProgressStyle {
         .unwrap_or_else(|_| ProgressStyle::default_bar())
         .progress_chars("=> ")
 }
+
+/// The bytes free to an unprivileged writer on the file system of `dir` (or of its nearest
+/// existing folder above it, for a folder not yet created); None where it cannot be asked.
+pub fn free_bytes(dir: &Path) -> Option<u64> {
+    let existing = dir.ancestors().find(|p| p.exists())?;
+    let stat = nix::sys::statvfs::statvfs(existing).ok()?;
+    // fsblkcnt_t and c_ulong are not 64 bits on every target
+    #[allow(clippy::useless_conversion)]
+    u64::from(stat.blocks_available()).checked_mul(u64::from(stat.fragment_size()))
+}

@@ -585,6 +585,15 @@ mod tests {
         assert_eq!((e.line, e.column), (5, 24), "{e}");
     }
 
+    #[test]
+    fn a_key_that_is_not_written_is_named_without_a_false_place() {
+        let e = check("name = \"no controllers\"\n[flow]\nspeeds_cm_s = [0.0]\n").unwrap_err();
+        assert_eq!(e.key.as_deref(), Some("controllers"), "{e}");
+        let text = e.to_string();
+        assert!(text.starts_with("test.toml: `controllers`: "), "{text}");
+        assert!(!text.contains(":0:0"), "{text}");
+    }
+
     const TANK: &str = "[[controllers]]\nname = \"PID\"\npreset = \"paper-pid\"\n\
         [flow]\nmodel = \"lbm\"\nspeeds_cm_s = [0.0]\n[flow.lbm]\nbackend = \"cpu\"\n\
         length_m = 1.2\nwidth_m = 0.6\ncells_across = CELLS\n";

@@ -11,6 +11,7 @@
 
 pub mod checked;
 pub mod controller;
+pub mod disk;
 pub mod locate;
 pub mod plant;
 pub mod protocol;
@@ -28,8 +29,11 @@ use flowtank_sim::pneumatics::PneumaticParams;
 use flowtank_sim::rigid::RigidMountParams;
 
 /// A scenario error: where, which key, what is wrong.
+///
+/// Printed `origin:line:column: `key`: message`; without a place in the file (line 0: a key
+/// that is not written at all, nor is any table above it) `origin: `key`: message`.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("{origin}:{line}:{column}: {}{message}", key.as_ref().map(|k| format!("`{k}`: ")).unwrap_or_default())]
+#[error("{}{}{message}", place(origin, *line, *column), key.as_ref().map(|k| format!("`{k}`: ")).unwrap_or_default())]
 pub struct ScenarioError {
     /// File name (or "<embedded>").
     pub origin: String,
@@ -38,6 +42,14 @@ pub struct ScenarioError {
     pub line: usize,
     pub column: usize,
     pub message: String,
+}
+
+fn place(origin: &str, line: usize, column: usize) -> String {
+    if line == 0 {
+        format!("{origin}: ")
+    } else {
+        format!("{origin}:{line}:{column}: ")
+    }
 }
 
 /// A scenario file as written.
@@ -149,7 +161,9 @@ impl LoadedScenario {
         }
     }
 
-    /// An error about `key` (a path such as `controllers[0].learning.pade_order`).
+    /// An error about `key` (a path such as `controllers[0].learning.pade_order`), located
+    /// at the key, or, where it is not written, at the nearest table above it that is.
+    /// The message of a key that is not written says so.
     pub fn error_at(&self, key: &str, message: impl Into<String>) -> ScenarioError {
         let (line, column) = locate::span_of(&self.text, key)
             .map_or((0, 0), |s| locate::line_column(&self.text, s.start));

@@ -41,6 +41,9 @@ pub fn run(args: &RunArgs) -> anyhow::Result<ExitCode> {
         Some(dir) => dir.clone(),
         None => output_dir(args.out.as_deref(), &name),
     };
+    if let Some(free) = super::plumbing::free_bytes(&out_dir) {
+        checked.check_snapshot_room(free)?;
+    }
     if journal.is_some() && checked.study != Study::Trials {
         anyhow::bail!("--resume completes trial campaigns; a channel study is rerun whole");
     }
