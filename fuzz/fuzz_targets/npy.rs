@@ -1,0 +1,8 @@
+//! The `.npy` reader on arbitrary bytes.
+#![no_main]
+
+use libfuzzer_sys::fuzz_target;
+
+fuzz_target!(|data: &[u8]| {
+    let _ = flowtank::record::parse_npy("fuzz.npy", data);
+});
