@@ -5,6 +5,7 @@
 pub mod body;
 pub mod case;
 pub mod controller;
+pub mod convergence;
 pub mod fsi;
 pub mod lbm;
 

@@ -3,11 +3,12 @@
 
 #![allow(clippy::unwrap_used)] // tests may panic on what they check
 
-use flowtank_fsi::lbm::Operator;
 use flowtank_fsi::lbm::collision::MAGIC_EXACT_WALL;
+use flowtank_fsi::lbm::{Operator, Placement, Precision};
 use flowtank_validation::lbm::Backend;
 use flowtank_validation::lbm::analytic::{
-    POISEUILLE_TOLERANCE, WomersleySetup, poiseuille_cases, womersley_order_cases,
+    POISEUILLE_OPERATORS, POISEUILLE_TOLERANCE, WomersleySetup, poiseuille_cases,
+    womersley_order_cases,
 };
 use flowtank_validation::{SuiteOptions, lbm, suite};
 
@@ -72,6 +73,26 @@ fn poiseuille_without_the_slip_term_fails() {
             .iter()
             .all(|c| c.pass)
     );
+}
+
+/// The GPU's f32 arithmetic on the CPU (its oracle): the Poiseuille cases pass at every
+/// operator with the slip term, and fail without it at every operator that has a slip.
+#[test]
+fn in_f32_poiseuille_passes_with_the_slip_and_fails_without_it_wherever_there_is_one() {
+    let f32_path = Backend {
+        exact: Placement::Cpu(Precision::F32),
+        single: Placement::Cpu(Precision::F32),
+        f32_only: true,
+    };
+    for op in POISEUILLE_OPERATORS {
+        let with = poiseuille_cases(&f32_path, op, true);
+        assert!(with.iter().all(|c| c.pass), "{with:#?}");
+        let slip = (16.0 * op.magic() - 3.0).abs();
+        if slip > 1e-9 {
+            let without = poiseuille_cases(&f32_path, op, false);
+            assert!(without.iter().all(|c| !c.pass), "{without:#?}");
+        }
+    }
 }
 
 #[test]

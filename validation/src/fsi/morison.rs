@@ -37,6 +37,7 @@
 //! docs/validation/morison.md §4.
 
 use super::SUITE;
+use crate::convergence::three_grids;
 use crate::lbm::Backend;
 use crate::{Case, CaseBuilder, SuiteOptions};
 use flowtank_fsi::coupling::{CouplingError, ImmersedBody, step_with_body};
@@ -344,66 +345,136 @@ pub const fn quick() -> Setup {
     }
 }
 
-/// The finer set-up of the full suite: 40 cells per diameter, `U_m` = 0.00375 (the same tau;
-/// T = 5333 steps), the box 400 x 400 cells (21 332 steps).
+/// The quick set-up at `cells` per diameter, `U_m` scaled as 1 / D (the same tau and Mach
+/// number per cell; 40 cells: `U_m` = 0.00375, T = 5333 steps, the box 400 x 400 cells).
 #[must_use]
-pub const fn fine() -> Setup {
+pub fn at_resolution(cells: f64) -> Setup {
     Setup {
-        cells_per_diameter: 40.0,
-        max_velocity: 0.00375,
+        cells_per_diameter: cells,
+        max_velocity: quick().max_velocity * quick().cells_per_diameter / cells,
         ..quick()
     }
 }
 
-/// Tolerances `(C_a, C_d, no-slip bound / U_m)` of a set-up: the measured deviations (quick:
-/// +11.9 %, +2.1 %, 8.7e-4; fine: +8.3 %, +2.5 %, 5.5e-4) plus a margin of about 2 points
-/// (f32 or f64 storage, the thread count and the forcing iterations move them by 0.3 % at
-/// most). The added mass's tolerance is the diffuse interface's O(dx) enlargement, not the
-/// reference's uncertainty (docs/validation/morison.md §4 and §6).
-const TOLERANCES: [(&str, f64, f64, f64); 2] = [
-    ("oscillating-cylinder", 0.14, 0.05, 1.5e-3),
-    ("oscillating-cylinder-fine", 0.10, 0.05, 1e-3),
+/// The finer set-up of the full suite: 40 cells per diameter.
+#[must_use]
+pub fn fine() -> Setup {
+    at_resolution(40.0)
+}
+
+/// The three grids of each case (cells per diameter, coarsest last): the quick suite's and the
+/// full suite's.
+const GRIDS: [(&str, [f64; 3]); 2] = [
+    ("oscillating-cylinder", [40.0, 30.0, 20.0]),
+    ("oscillating-cylinder-fine", [60.0, 40.0, 30.0]),
 ];
+
+/// Wang's expansion against Stokes' exact solution at beta = 20: 3e-4 relative in `C_a`
+/// (docs/validation/morison.md §2).
+const WANG_ADDED_MASS_UNCERTAINTY: f64 = 3e-4;
+
+/// The observed order of the added mass must lie within half an order of the formal orders
+/// of the method, first (the diffuse interface of the 4-point kernel, Peskin, Acta Numer. 11,
+/// 479-517, 2002) to second (the lattice): outside that the grids are not in the asymptotic
+/// range and the extrapolation is not to be trusted (Celik et al. 2008).
+const ORDER_RANGE: [f64; 2] = [0.5, 2.5];
+
+/// Tolerances `(C_d, no-slip bound / U_m)` on the finest grid of a case, each the measured
+/// deviation (+2.5 % and 5.5e-4 at 40 cells, +2.7 % and 4.2e-4 at 60) plus a margin: the drag
+/// is knowingly approximate (its +0.8 % O(KC^2) nonlinearity and +0.6 % periodic images are
+/// outside Wang's linear, unbounded theory, §4), so it is not given a convergence band.
+const FINE_GRID_TOLERANCES: [(f64, f64); 2] = [(0.05, 1e-3), (0.05, 1e-3)];
 
 const SOURCE: &str = "Wang, J. Fluid Mech. 32, 55-68 (1968), as Sarpkaya, J. Fluid Mech. 165, \
      61-71 (1986) writes it, with C_a = C_m - 1 for the body moving in still fluid: the large-beta \
      expansion of Stokes' (1851) exact linear solution; force fitted against the velocity \
-     relative to the periodic box's mean flow, the enclosed fluid's inertia removed";
+     relative to the periodic box's mean flow, the enclosed fluid's inertia removed; C_a \
+     Richardson-extrapolated from three grids, its tolerance the fine grid's GCI (Celik, Ghia, \
+     Roache & Freitas, J. Fluids Eng. 130, 078001, 2008) plus Wang's 3e-4";
 
-/// The oscillating-cylinder cases: the quick set-up, and the fine one in the full suite.
+/// The oscillating-cylinder cases: the added mass extrapolated from three grids (20, 30, 40
+/// cells per diameter; the full suite adds 30, 40, 60) against Wang's within the fine grid's
+/// GCI, its observed order, and the drag and no-slip error on the finest grid.
 pub fn cases(options: SuiteOptions) -> Vec<Case> {
     let backend = match Backend::for_cases(options, SUITE, &["oscillating-cylinder"]) {
         Ok(b) => b,
         Err(failed) => return failed,
     };
-    let sets = [quick(), fine()];
     let count = if options.quick { 1 } else { 2 };
+    let (ca, cd) = (
+        wang_added_mass(quick().stokes_number),
+        wang_drag(quick().keulegan_carpenter, quick().stokes_number),
+    );
+    // every resolution once (30 and 40 serve both cases)
+    let mut measured: Vec<(f64, Result<Measured, String>)> = Vec::new();
+    for (_, grids) in GRIDS.iter().take(count) {
+        for cells in grids {
+            if !measured.iter().any(|(c, _)| c == cells) {
+                let m = run(&at_resolution(*cells), &backend.single).map_err(|e| e.to_string());
+                measured.push((*cells, m));
+            }
+        }
+    }
+    let at = |cells: f64| {
+        measured
+            .iter()
+            .find(|(c, _)| *c == cells)
+            .map(|(_, m)| m.clone())
+            .unwrap_or_else(|| Err("not run".into()))
+    };
     let mut out = Vec::new();
-    for (setup, (name, ca_tol, cd_tol, slip_bound)) in sets.iter().zip(TOLERANCES).take(count) {
-        let (ca, cd) = (
-            wang_added_mass(setup.stokes_number),
-            wang_drag(setup.keulegan_carpenter, setup.stokes_number),
-        );
+    for ((name, grids), (cd_tol, slip_bound)) in GRIDS.iter().zip(FINE_GRID_TOLERANCES).take(count)
+    {
         let b = CaseBuilder {
             suite: SUITE,
             case: name,
             source: SOURCE,
         };
-        match run(setup, &backend.single) {
-            Ok(m) => {
-                out.push(b.relative("added_mass_coefficient", ca, m.added_mass, ca_tol, "1"));
-                out.push(b.relative("drag_coefficient", cd, m.drag, cd_tol, "1"));
-                out.push(b.at_most("no_slip_error", slip_bound, m.no_slip_error, "U_m"));
+        let runs: Result<Vec<Measured>, String> = grids.iter().map(|c| at(*c)).collect();
+        let runs = match runs {
+            Ok(r) => r,
+            Err(e) => {
+                out.push(Case::failed(
+                    SUITE,
+                    name,
+                    "added_mass_coefficient",
+                    ca,
+                    "1",
+                    &e,
+                ));
+                continue;
             }
-            Err(e) => out.push(Case::failed(
+        };
+        let h = grids.map(|c| 1.0 / c);
+        let f = [runs[0].added_mass, runs[1].added_mass, runs[2].added_mass];
+        match three_grids(h, f) {
+            Some(g) => {
+                out.push(b.relative(
+                    "added_mass_coefficient (extrapolated)",
+                    ca,
+                    g.extrapolated,
+                    g.gci_fine + WANG_ADDED_MASS_UNCERTAINTY,
+                    "1",
+                ));
+                out.push(b.absolute(
+                    "added_mass_observed_order",
+                    0.5 * (ORDER_RANGE[0] + ORDER_RANGE[1]),
+                    g.observed_order,
+                    0.5 * (ORDER_RANGE[1] - ORDER_RANGE[0]),
+                    "1",
+                ));
+            }
+            None => out.push(Case::failed(
                 SUITE,
                 name,
-                "added_mass_coefficient",
+                "added_mass_coefficient (extrapolated)",
                 ca,
                 "1",
-                &e.to_string(),
+                &format!("the added mass does not converge over {grids:?} cells: {f:?}"),
             )),
         }
+        out.push(b.relative("drag_coefficient", cd, runs[0].drag, cd_tol, "1"));
+        out.push(b.at_most("no_slip_error", slip_bound, runs[0].no_slip_error, "U_m"));
     }
     out
 }

@@ -429,8 +429,8 @@ pub fn setups() -> (Setup, Setup) {
     )
 }
 
-/// The Schäfer-Turek cases. The quick suite (CI) runs 2D-1 and checks `c_d` and `delta_p`;
-/// the full suite adds 2D-1's `c_l` and 2D-2 (10 s of physical time: at 60 cells the peaks
+/// The Schäfer-Turek cases. The quick suite (CI) runs 2D-1 and checks `c_d`, `c_l` and
+/// `delta_p`; the full suite adds 2D-2 (10 s of physical time: at 60 cells the peaks
 /// settle only after about 6.5 s, docs/validation/schafer-turek.md §6). 2D-1's c_L converges
 /// since the inlet takes the wall velocity where each diagonal link crosses it (with the cell
 /// centre's velocity, a spurious cross-flow of O(dx), §4).
@@ -457,9 +457,7 @@ pub fn cases(options: crate::SuiteOptions) -> Vec<crate::Case> {
         Ok(r) => {
             let [(q0, a0, b0), (q1, a1, b1_), (q2, a2, b2)] = BOUNDS_2D_1;
             out.push(interval(&b1, q0, a0, b0, r.c_d, "1"));
-            if !options.quick {
-                out.push(interval(&b1, q1, a1, b1_, r.c_l, "1"));
-            }
+            out.push(interval(&b1, q1, a1, b1_, r.c_l, "1"));
             out.push(interval(&b1, q2, a2, b2, r.delta_p_pa, "Pa"));
         }
         Err(e) => out.push(Case::failed(

@@ -1,7 +1,8 @@
 //! High-Reynolds-number stability: the tank's mid-plane at the top speed (32.6 cm/s), the fish
 //! replaced by a fixed plate of its size (0.23 m long, 20 mm thick: the chamber section
 //! across), Re = U L / nu = 7.5e4. The run must last 5 s of physical time without blowing up
-//! and give a plausible drag coefficient.
+//! and give a plausible drag coefficient. This is a stability check: no published drag of
+//! this plate in this channel exists to validate c_D against, and the bounds below are wide.
 //!
 //! Plausible means bounded by physics on both sides (coefficients on the plate's thickness t):
 //! below by the skin friction of both faces of a laminar flat plate, `2 x 1.328 / sqrt(Re_L) x
@@ -152,13 +153,19 @@ pub fn cases(options: crate::SuiteOptions) -> Vec<crate::Case> {
                 "s",
             ));
             out.push(b.at_least(
-                &format!("mean c_d on the thickness over [1, 5] s ({label})"),
+                &format!(
+                    "mean c_d on the thickness over [1, 5] s within physical bounds (a \
+                     stability check, not a validation of c_d) ({label})"
+                ),
                 friction_bound(),
                 r.c_d_mean,
                 "1",
             ));
             out.push(b.at_most(
-                &format!("mean c_d on the thickness over [1, 5] s ({label})"),
+                &format!(
+                    "mean c_d on the thickness over [1, 5] s within physical bounds (a \
+                     stability check, not a validation of c_d) ({label})"
+                ),
                 NORMAL_PLATE_C_D,
                 r.c_d_mean,
                 "1",

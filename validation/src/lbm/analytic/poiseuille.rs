@@ -19,14 +19,21 @@ pub const POISEUILLE_FORCE: f64 = 1e-6;
 /// Tolerance on the Poiseuille errors, relative to the centreline velocity `g H^2 / (8 nu)`.
 pub const POISEUILLE_TOLERANCE: f64 = 1e-9;
 
-/// The same on the GPU path (f32 populations, f ~ 0.1 resolved to ~1e-8): the force is raised
-/// to give `u_c = 0.02` ([`POISEUILLE_CENTRE_VELOCITY_F32`]), and the tolerance is the f32
-/// round-off of the steady state (measured 0.8e-4 to 5e-4 on lavapipe and in the CPU's own
-/// f32 path).
-pub const POISEUILLE_TOLERANCE_F32: f64 = 2e-3;
+/// The same on the GPU path (f32 populations): half the smallest bounce-back slip among the
+/// operators that have one ([`POISEUILLE_OPERATORS`]: 8.3e-4 u_c at BGK tau = 1 and TRT
+/// Lambda = 1/4), so that a lattice without the slip term fails at every one of them. The force
+/// is raised to give `u_c = 0.1` ([`POISEUILLE_CENTRE_VELOCITY_F32`]) so that the f32 round-off
+/// of the steady state sits below it (it falls as 1/u_c; the steady parabola has no
+/// compressibility error, `u . grad u = 0`).
+pub const POISEUILLE_TOLERANCE_F32: f64 = 0.5 * SMALLEST_SLIP_OVER_CENTRE_VELOCITY;
 
-/// Centreline velocity of the f32 Poiseuille runs.
-pub const POISEUILLE_CENTRE_VELOCITY_F32: f64 = 0.02;
+/// The smallest nonzero `|u_s / u_c| = |16 Lambda - 3| / (3 H^2)` among
+/// [`POISEUILLE_OPERATORS`] (Lambda = 1/4: 1 / 1200).
+pub const SMALLEST_SLIP_OVER_CENTRE_VELOCITY: f64 =
+    1.0 / (3.0 * (POISEUILLE_HEIGHT * POISEUILLE_HEIGHT) as f64);
+
+/// Centreline velocity of the f32 Poiseuille runs (Mach 0.17).
+pub const POISEUILLE_CENTRE_VELOCITY_F32: f64 = 0.1;
 
 /// The Poiseuille operators: BGK at four tau (Lambda = (tau - 1/2)^2 = 0.01 .. 1), TRT at the
 /// exact-wall Lambda = 3/16 and at Lambda = 1/4 and 1/12.
@@ -197,5 +204,18 @@ mod tests {
             magic: MAGIC_EXACT_WALL,
         };
         assert!(bounce_back_slip(1.0, exact).abs() < 1e-15);
+    }
+
+    #[test]
+    fn the_f32_bound_is_below_every_slip_it_must_detect() {
+        let h = POISEUILLE_HEIGHT as f64;
+        let slips: Vec<f64> = POISEUILLE_OPERATORS
+            .iter()
+            .map(|op| ((16.0 * op.magic() - 3.0) / (3.0 * h * h)).abs())
+            .filter(|s| *s > 1e-12)
+            .collect();
+        let smallest = slips.iter().copied().fold(f64::INFINITY, f64::min);
+        assert!((smallest - SMALLEST_SLIP_OVER_CENTRE_VELOCITY).abs() < 1e-15);
+        assert!(slips.iter().all(|s| *s > POISEUILLE_TOLERANCE_F32));
     }
 }
