@@ -16,8 +16,5 @@ lbm_out="$(mktemp -d)"
 cargo run --release -q -- run scenarios/paper-flow-sweep-lbm-quick.toml --backend cpu \
     --out "$lbm_out" --json > "$lbm_out/stdout.json"
 rm -rf "$lbm_out"
-# The quick lattice-Boltzmann suite on the GPU path where a device is required (CI: lavapipe,
-# about 10 minutes there); on a machine without a driver the GPU tests above skipped.
-if [ "${FLOWTANK_REQUIRE_GPU:-0}" = 1 ]; then
-    cargo run --release -q -- validate --suite lbm --quick --backend gpu
-fi
+# The GPU path is tested here by the GPU tests above (every kernel against the CPU oracle, on
+# lavapipe in CI); its validation suite is part of scripts/test-full.sh (FLOWTANK_FULL=1).

@@ -1,0 +1,76 @@
+//! The README's campaign figures ("The campaign": the per-speed mean RMSE table and the pooled
+//! Wilcoxon p) come from the embedded paper campaign as written, and what they claim holds:
+//! PID-LRLES below PID at every speed, the paired test significant. Recordings and figures are
+//! switched off (they do not change the numbers: `tests/run.rs` repeats a run bit for bit).
+
+#![allow(clippy::unwrap_used)] // tests may panic on what they check
+
+use std::process::Command;
+
+/// README "The campaign", as printed there: (speed cm/s, PID mean, PID-LRLES mean) [rad].
+const README_TABLE: [(f64, f64, f64); 5] = [
+    (0.0, 0.0655, 0.0455),
+    (5.10, 0.0644, 0.0441),
+    (13.6, 0.0639, 0.0403),
+    (22.7, 0.0637, 0.0381),
+    (32.6, 0.0670, 0.0479),
+];
+/// README: "pooled paired Wilcoxon p = 6.0e-8 over 25 pairs".
+const README_P: f64 = 6.0e-8;
+
+#[test]
+fn the_readme_campaign_table_and_its_wilcoxon_p_are_what_the_embedded_campaign_gives() {
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/scenarios/paper-flow-sweep.toml"
+    ))
+    .unwrap()
+    .replace("mcap = true", "mcap = false")
+    .replace("figures = true", "figures = false");
+    let dir = std::env::temp_dir().join(format!("flowtank-readme-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let scenario = dir.join("paper.toml");
+    std::fs::write(&scenario, text).unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_flowtank"))
+        .args(["run", scenario.to_str().unwrap(), "--out"])
+        .arg(dir.join("out"))
+        .arg("--json")
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let summary: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let mean = |speed: f64, controller: &str| -> f64 {
+        summary["conditions"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|c| {
+                c["controller"] == controller
+                    && (c["flow_speed_cm_s"].as_f64().unwrap() - speed).abs() < 1e-9
+            })
+            .unwrap()["rmse"]["mean"]
+            .as_f64()
+            .unwrap()
+    };
+    for (speed, pid, lrles) in README_TABLE {
+        let (m_pid, m_lrles) = (mean(speed, "PID"), mean(speed, "PID-LRLES"));
+        // the README prints four decimals
+        assert!((m_pid - pid).abs() <= 5e-5, "PID at {speed}: {m_pid}");
+        assert!(
+            (m_lrles - lrles).abs() <= 5e-5,
+            "PID-LRLES at {speed}: {m_lrles}"
+        );
+        assert!(m_lrles < m_pid, "at {speed} cm/s");
+    }
+    let test = &summary["comparisons"][0];
+    assert_eq!(test["n_pairs"], 25);
+    let p = test["wilcoxon"]["p_value"].as_f64().unwrap();
+    // printed to two significant figures
+    assert!((p - README_P).abs() <= 0.05e-8, "p = {p:e}");
+    assert!(p < 1e-3, "not significant: p = {p:e}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
