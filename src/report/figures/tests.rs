@@ -392,11 +392,13 @@ fn an_unwritable_path_is_an_error_naming_the_file() {
     let err = tracking_figure(&series, &blocker.join("sub").join("fig")).unwrap_err();
     assert!(matches!(err, FigureError::Io { .. }), "{err}");
     assert!(err.to_string().contains("a-file/sub/fig.png"), "{err}");
-    // a folder where the PNG should go: the encoder fails
+    // a folder where the PNG should go: the drawn file cannot take its name, and the
+    // temporary one it was drawn into is removed
     std::fs::create_dir_all(dir.join("taken.png")).unwrap();
     let err = tracking_figure(&series, &dir.join("taken")).unwrap_err();
-    assert!(matches!(err, FigureError::Render { .. }), "{err}");
+    assert!(matches!(err, FigureError::Io { .. }), "{err}");
     assert!(err.to_string().contains("taken.png"), "{err}");
+    assert!(!dir.join("taken.partial.png").exists());
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
