@@ -265,13 +265,16 @@ pub fn run(
                     {
                         w.extend(errors);
                         r[i] = Some(result);
-                        let so_far: Vec<TrialResult> = r.iter().flatten().cloned().collect();
                         // the views first, the journal last: a trial in the journal is in
                         // trials.csv too (unless `Views` skipped a rewrite)
                         if let Ok(mut v) = views.lock()
-                            && let Err(e) = v.refresh(campaign, &so_far, out_dir, &w)
+                            && v.due()
                         {
-                            w.push(e.to_string());
+                            let started = Instant::now();
+                            let so_far: Vec<TrialResult> = r.iter().flatten().cloned().collect();
+                            if let Err(e) = v.write(campaign, &so_far, out_dir, &w, started) {
+                                w.push(e.to_string());
+                            }
                         }
                         if let Some(done) = &r[i]
                             && let Err(e) = journal.record(done)
@@ -331,21 +334,22 @@ struct Views {
 }
 
 impl Views {
-    fn refresh(
+    /// Whether a rewrite is due now (the results are gathered only then).
+    fn due(&self) -> bool {
+        self.last.is_none_or(|(at, cost)| at.elapsed() >= cost * 10)
+    }
+
+    fn write(
         &mut self,
         campaign: &Campaign,
         so_far: &[TrialResult],
         out_dir: &Path,
         warnings: &[String],
+        started: Instant,
     ) -> Result<(), OutputError> {
-        if let Some((at, cost)) = self.last
-            && at.elapsed() < cost * 10
-        {
-            return Ok(());
-        }
-        let start = Instant::now();
         let written = write_progress(campaign, so_far, out_dir, warnings);
-        self.last = Some((Instant::now(), start.elapsed()));
+        // the cost counts gathering the results too
+        self.last = Some((Instant::now(), started.elapsed()));
         written
     }
 }
