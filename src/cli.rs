@@ -29,9 +29,9 @@ pub enum Command {
     /// the embedded static-water-base.toml) and fits the chambers' moment gain and threshold
     /// pressure, the supply and exhaust valves' conductances, the body's damping and the
     /// regulator's lag to the recorded envelope, command and error make-up over the whole
-    /// closed loop, start-up included (with --with-open-loop also to the envelope of the plant
-    /// driven by the recorded command), averaged over seeded realisations (Nelder-Mead on the
-    /// logarithms). Reports each parameter with its uncertainty and whether the recording
+    /// closed loop, start-up included (with --objective closed-and-opened also to the envelope
+    /// of the plant driven by the recorded command; with --objective opened to that alone),
+    /// averaged over seeded realisations (Nelder-Mead on the logarithms). Reports each parameter with its uncertainty and whether the recording
     /// identifies it, and cross-validates: fits the first half, predicts the second. Never
     /// replaces an existing file without --force.
     Calibrate(CalibrateArgs),
@@ -117,12 +117,18 @@ pub struct CalibrateArgs {
     #[arg(long, default_value_t = 120)]
     pub max_evaluations: usize,
     /// Simulated realisations per evaluation (start phase and sensor noise seeded apart;
-    /// with --with-open-loop each is run closed and opened).
+    /// with --objective closed-and-opened each is run closed and opened).
     #[arg(long, default_value_t = 4)]
     pub realisations: usize,
-    /// Add the open-loop term to the cost: the plant driven by the recorded command against
-    /// the recorded envelope (docs/signal-chain.md §6; twice the simulations per evaluation).
-    #[arg(long)]
+    /// What the fit compares with the recording: `closed` (the closed loop's envelope,
+    /// command and error make-up), `closed-and-opened` (and the plant driven by the recorded
+    /// command against the recorded envelope, docs/signal-chain.md §6; twice the simulations
+    /// per evaluation) or `opened` (that alone: an output-error fit of the plant, the closed
+    /// loop then a prediction, §8).
+    #[arg(long, value_enum, default_value_t = ObjectiveArg::Closed)]
+    pub objective: ObjectiveArg,
+    /// The same as `--objective closed-and-opened` (kept for earlier commands).
+    #[arg(long, conflicts_with = "objective")]
     pub with_open_loop: bool,
     /// Skip the cross-validation (fit the first half of the closed loop, predict the second).
     #[arg(long)]
@@ -133,6 +139,30 @@ pub struct CalibrateArgs {
     /// Print one JSON document on stdout instead of text.
     #[arg(long)]
     pub json: bool,
+}
+
+/// `flowtank calibrate --objective`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum ObjectiveArg {
+    Closed,
+    ClosedAndOpened,
+    Opened,
+}
+
+impl CalibrateArgs {
+    /// The objective the flags select.
+    #[must_use]
+    pub fn objective(&self) -> flowtank::calibration::Objective {
+        use flowtank::calibration::Objective;
+        if self.with_open_loop {
+            return Objective::ClosedAndOpened;
+        }
+        match self.objective {
+            ObjectiveArg::Closed => Objective::Closed,
+            ObjectiveArg::ClosedAndOpened => Objective::ClosedAndOpened,
+            ObjectiveArg::Opened => Objective::Opened,
+        }
+    }
 }
 
 #[derive(Debug, Args)]

@@ -81,6 +81,64 @@ fn a_short_calibration_does_not_worsen_the_fit_and_writes_a_readable_scenario() 
     let _ = std::fs::remove_file(&out);
 }
 
+/// The output-error fit (the loop opened, the plant driven by the recorded command) costs the
+/// open-loop term alone, and its report still judges the plant with the loop closed: the
+/// closed loop is what it predicts.
+#[test]
+fn an_opened_loop_calibration_fits_the_open_loop_term_alone_and_reports_the_closed_loop() {
+    let Some(data) = data_file() else {
+        eprintln!("skipping: ../shared/data/static-water-pid.csv is not beside this checkout");
+        return;
+    };
+    let out = std::env::temp_dir().join(format!("flowtank-opened-{}.toml", std::process::id()));
+    let evaluations = (flowtank::calibration::parameters::COUNT + 2).to_string();
+    let run = calibrate(
+        data.to_str().unwrap(),
+        out.to_str().unwrap(),
+        &[
+            "--objective",
+            "opened",
+            "--max-evaluations",
+            &evaluations,
+            "--realisations",
+            "1",
+            "--no-cross-validation",
+            "--no-uncertainty",
+            "--json",
+            "--force",
+        ],
+    );
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&run.stdout).unwrap();
+    assert_eq!(v["objective"], "opened");
+    for cost in [&v["before"], &v["fit"]["cost"]] {
+        // cost = w_o O exactly, the closed-loop terms not simulated
+        let (c, o) = (
+            cost["cost"].as_f64().unwrap(),
+            cost["open_loop_ms"].as_f64().unwrap(),
+        );
+        assert!(o > 0.0 && (c - o).abs() <= 1e-12 * o, "{cost}");
+        assert_eq!(cost["envelope_ms"].as_f64(), Some(0.0), "{cost}");
+        assert!(cost["realisation_rmse_rad"].as_array().unwrap().is_empty());
+    }
+    let (before, after) = (
+        v["before"]["cost"].as_f64().unwrap(),
+        v["fit"]["cost"]["cost"].as_f64().unwrap(),
+    );
+    assert!(after <= before, "cost rose from {before} to {after}");
+    // the judged plant runs both loops: a closed-loop envelope term and one realisation's RMSE
+    let both = &v["both_loops"];
+    assert!(both["envelope_ms"].as_f64().unwrap() > 0.0, "{both}");
+    assert_eq!(both["realisation_rmse_rad"].as_array().unwrap().len(), 1);
+    let text = std::fs::read_to_string(&out).unwrap();
+    assert!(text.contains("--objective opened"), "{text}");
+    let _ = std::fs::remove_file(&out);
+}
+
 #[test]
 fn a_malformed_data_file_is_refused_with_its_line() {
     let bad = std::env::temp_dir().join(format!("flowtank-bad-data-{}.csv", std::process::id()));

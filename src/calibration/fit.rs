@@ -218,22 +218,15 @@ pub fn uncertainty(
             }
         }
     }
-    // the residual's correlation time, from the best fit's first realisation
+    // the residual's correlation time, from the best fit's first realisation (closed loop
+    // where the objective fits it, else opened)
     let sim = calibration.simulate(&fit.values)?;
-    let w = sim
+    let first = sim
         .closed_loop
         .first()
-        .ok_or("no realisation")?
-        .window(target.window_s[0], target.window_s[1]);
-    let rec = calibration
-        .recorded()
-        .window(target.window_s[0], target.window_s[1]);
-    let residual: Vec<f64> = w
-        .envelope_rad
-        .iter()
-        .zip(&rec.envelope_rad)
-        .map(|(a, b)| a - b)
-        .collect();
+        .or_else(|| sim.open_loop.first())
+        .ok_or("no realisation")?;
+    let residual = target.residual(first)?;
     let dt = calibration.recording.dt_s();
     let tau = correlation_time_s(&residual, dt);
     let length = target.window_s[1] - target.window_s[0];

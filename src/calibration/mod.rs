@@ -24,6 +24,7 @@ use objective::Realisations;
 use parameters::COUNT;
 use rayon::prelude::*;
 use replay::Loop;
+use serde::Serialize;
 
 /// Base seed of the realisations' start phases and sensor noise.
 pub const REALISATION_SEED: u64 = 2026;
@@ -37,9 +38,44 @@ pub struct Calibration {
     /// Simulated trials per evaluation of the cost (start phase and sensor noise seeded
     /// differently; 1 simulates the base scenario's trial as written).
     pub realisations: usize,
-    /// Whether each realisation is also run with the loop opened (the plant driven by the
-    /// recorded command) for the cost's open-loop term ([`objective`]).
-    pub open_loop: bool,
+    /// Which loops the cost compares with the recording ([`Objective`]).
+    pub objective: Objective,
+}
+
+/// What a calibration fits the plant to ([`objective`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Objective {
+    /// The closed loop only: envelope, command and the error's make-up (E, U, M).
+    Closed,
+    /// The closed loop and the loop opened (E, U, M and O): each realisation run twice.
+    ClosedAndOpened,
+    /// The loop opened only (O): output-error identification of the plant from the recorded
+    /// command in and the recorded envelope out. The closed loop is not fitted, so its
+    /// agreement with the recording is a prediction (docs/signal-chain.md §8).
+    Opened,
+}
+
+impl Objective {
+    /// The loops an evaluation of the cost simulates.
+    #[must_use]
+    pub fn loops(self) -> &'static [Loop] {
+        match self {
+            Self::Closed => &[Loop::Closed],
+            Self::ClosedAndOpened => &[Loop::Closed, Loop::RecordedCommand],
+            Self::Opened => &[Loop::RecordedCommand],
+        }
+    }
+
+    /// The flag of `flowtank calibrate` that selects it.
+    #[must_use]
+    pub fn flag(self) -> &'static str {
+        match self {
+            Self::Closed => "--objective closed",
+            Self::ClosedAndOpened => "--objective closed-and-opened",
+            Self::Opened => "--objective opened",
+        }
+    }
 }
 
 impl Calibration {
@@ -61,7 +97,7 @@ impl Calibration {
             recording,
             events,
             realisations,
-            open_loop: true,
+            objective: Objective::ClosedAndOpened,
         })
     }
 
@@ -96,18 +132,30 @@ impl Calibration {
         [self.events.loop_closed_s, self.events.end_s]
     }
 
-    /// The realisations of `values`, each on the recording's clock (run in parallel), closed
-    /// loop and, where [`Self::open_loop`], open.
+    /// The realisations of `values` that the objective compares, each on the recording's clock
+    /// (run in parallel).
     ///
     /// # Errors
     /// The scenario is refused or a trial fails.
     pub fn simulate(&self, values: &[f64; COUNT]) -> Result<Realisations, String> {
+        self.simulate_loops(values, self.objective.loops())
+    }
+
+    /// The realisations of `values` with the loop closed and opened, whatever the objective:
+    /// what a fit's report and its cross-validation judge.
+    ///
+    /// # Errors
+    /// As [`Self::simulate`].
+    pub fn simulate_both(&self, values: &[f64; COUNT]) -> Result<Realisations, String> {
+        self.simulate_loops(values, Objective::ClosedAndOpened.loops())
+    }
+
+    fn simulate_loops(
+        &self,
+        values: &[f64; COUNT],
+        modes: &[Loop],
+    ) -> Result<Realisations, String> {
         let campaign = Campaign::new(self.scenario_with(values)).map_err(|e| e.to_string())?;
-        let modes: &[Loop] = if self.open_loop {
-            &[Loop::Closed, Loop::RecordedCommand]
-        } else {
-            &[Loop::Closed]
-        };
         // the first controller's trials (a recording is one controller's)
         let runs: Vec<(Loop, &TrialSpec)> = modes
             .iter()

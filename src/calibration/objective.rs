@@ -18,6 +18,9 @@
 //!   measure the plant itself (§6): output-error identification, which a feedback biases only
 //!   through the disturbance the command answers, small beside the plant's own response.
 //!
+//! Which of the terms a fit uses is its [`super::Objective`]: the terms of a loop that was not
+//! simulated are 0 (the loop opened alone, `cost = w_o O`, is an output-error fit).
+//!
 //! Averaging realisations is what makes the cost depend smoothly on the parameters: one
 //! 60 s closed-loop trial does not contract a perturbation of its trajectory (a change of
 //! `body.damping_time_s` in the 16th digit moves its RMSE by 4 %), so a single trial's cost is
@@ -113,8 +116,22 @@ impl Target {
         let open_loop_ms = self.open_loop_ms(&simulated.open_loop)?;
         let simulated = &simulated.closed_loop[..];
         if simulated.is_empty() {
-            return Err("no simulated realisation".into());
+            // the loop opened only (an output-error fit): E, U and M are not compared
+            return if open_loop_ms.is_some() {
+                let o = open_loop_ms.unwrap_or(0.0);
+                Ok(Cost {
+                    cost: OPEN_LOOP_WEIGHT * o,
+                    envelope_ms: 0.0,
+                    command_ms: 0.0,
+                    make_up: 0.0,
+                    open_loop_ms: o,
+                    realisation_rmse_rad: Vec::new(),
+                })
+            } else {
+                Err("no simulated realisation".into())
+            };
         }
+        let open_loop_ms = open_loop_ms.unwrap_or(0.0);
         let n = self.recorded.time_s.len();
         let avg = average_samples(&self.recorded);
         let (mut e_ms, mut u_ms) = (0.0, 0.0);
@@ -168,8 +185,11 @@ impl Target {
         }
     }
 
-    /// O: the open-loop realisations' mean square envelope difference (0 for none).
-    fn open_loop_ms(&self, open_loop: &[TrialSignals]) -> Result<f64, String> {
+    /// O: the open-loop realisations' mean square envelope difference (None for none).
+    fn open_loop_ms(&self, open_loop: &[TrialSignals]) -> Result<Option<f64>, String> {
+        if open_loop.is_empty() {
+            return Ok(None);
+        }
         let n = self.recorded.time_s.len();
         let mut sum = 0.0;
         for s in open_loop {
@@ -182,7 +202,23 @@ impl Target {
                 .sum::<f64>()
                 / n as f64;
         }
-        Ok(sum / open_loop.len().max(1) as f64)
+        Ok(Some(sum / open_loop.len() as f64))
+    }
+
+    /// The open-loop realisations' envelope residual (recorded minus simulated) over the
+    /// window, the first realisation's: what the uncertainty's correlation time is read from.
+    ///
+    /// # Errors
+    /// The realisation does not cover the window.
+    pub fn residual(&self, s: &TrialSignals) -> Result<Vec<f64>, String> {
+        let w = self.windowed(s, "a realisation")?;
+        Ok(self
+            .recorded
+            .envelope_rad
+            .iter()
+            .zip(&w.envelope_rad)
+            .map(|(r, x)| r - x)
+            .collect())
     }
 }
 
@@ -278,5 +314,21 @@ mod tests {
             .unwrap();
         assert!((c.open_loop_ms - 5e-4).abs() < 1e-12, "{c:?}");
         assert!((c.cost - OPEN_LOOP_WEIGHT * 5e-4).abs() < 1e-12);
+    }
+
+    #[test]
+    fn the_loop_opened_alone_costs_its_open_loop_term_and_nothing_is_an_error() {
+        let rec = signals(0.02);
+        let target = Target::new(&rec, [10.0, 40.0]).unwrap();
+        let c = target
+            .cost(&Realisations {
+                closed_loop: Vec::new(),
+                open_loop: vec![signals(0.03), signals(0.05)],
+            })
+            .unwrap();
+        assert!((c.open_loop_ms - 5e-4).abs() < 1e-12, "{c:?}");
+        assert!((c.cost - OPEN_LOOP_WEIGHT * 5e-4).abs() < 1e-12);
+        assert_eq!(c.envelope_ms + c.command_ms + c.make_up, 0.0);
+        assert!(target.cost(&Realisations::default()).is_err());
     }
 }

@@ -8,10 +8,11 @@ use crate::cli::CalibrateArgs;
 use anyhow::{Context, bail};
 use flowtank::analysis::comparison::{Comparison, compare};
 use flowtank::analysis::decomposition::Bands;
-use flowtank::calibration::Calibration;
 use flowtank::calibration::fit::{Fit, Uncertainty, fit, uncertainty};
+use flowtank::calibration::objective::Cost;
 use flowtank::calibration::objective::Target;
 use flowtank::calibration::parameters::{COUNT, PARAMETERS};
+use flowtank::calibration::{Calibration, Objective};
 use flowtank::measured::RecordedTrial;
 use flowtank::scenario::LoadedScenario;
 use indicatif::{ProgressBar, ProgressDrawTarget};
@@ -34,6 +35,8 @@ struct CrossValidation {
     recorded_rmse_rad: [f64; 2],
     /// The same, simulated (mean over the realisations) [rad].
     simulated_rmse_rad: [f64; 2],
+    /// RMS of the recorded minus the opened loop's envelope over each half [rad].
+    opened_residual_rms_rad: [f64; 2],
     /// |simulated - recorded| / recorded over the predicted half.
     predicted_rmse_error: f64,
     pass: bool,
@@ -74,7 +77,7 @@ pub fn run(args: &CalibrateArgs) -> anyhow::Result<ExitCode> {
     };
     let mut calibration =
         Calibration::new(base, recording, args.realisations).map_err(anyhow::Error::msg)?;
-    calibration.open_loop = args.with_open_loop;
+    calibration.objective = args.objective();
     let recorded = calibration.recorded();
     let [t0, t1] = calibration.closed_loop_window_s();
     let whole = Target::new(&recorded, [t0, t1]).map_err(anyhow::Error::msg)?;
@@ -113,7 +116,7 @@ pub fn run(args: &CalibrateArgs) -> anyhow::Result<ExitCode> {
         &whole,
         start,
         args.max_evaluations,
-        progress("whole closed loop"),
+        progress("whole recording"),
     )
     .map_err(anyhow::Error::msg)?;
     bar.set_message("uncertainty (curvature of the cost)");
@@ -123,9 +126,11 @@ pub fn run(args: &CalibrateArgs) -> anyhow::Result<ExitCode> {
         Some(uncertainty(&calibration, &whole, &fitted).map_err(anyhow::Error::msg)?)
     };
     bar.finish_and_clear();
+    // both loops, whatever the objective fitted: the report judges both
     let sims = calibration
-        .simulate(&fitted.values)
+        .simulate_both(&fitted.values)
         .map_err(anyhow::Error::msg)?;
+    let judged = whole.cost(&sims).map_err(anyhow::Error::msg)?;
     // over the window `flowtank compare` uses: 10 s after the reference starts, to the end
     let window = [calibration.events.reference_start_s + 10.0, t1];
     let comparison = compare(&recorded, &sims.closed_loop, window, Bands::paper())?;
@@ -142,6 +147,7 @@ pub fn run(args: &CalibrateArgs) -> anyhow::Result<ExitCode> {
     let text = calibrated_scenario(
         &calibration,
         &fitted,
+        &judged,
         spread.as_ref(),
         cross.as_ref(),
         args.max_evaluations,
@@ -160,7 +166,9 @@ pub fn run(args: &CalibrateArgs) -> anyhow::Result<ExitCode> {
         "parameters": PARAMETERS.iter().map(|p| p.key).collect::<Vec<_>>(),
         "initial": initial,
         "before": before,
+        "objective": calibration.objective,
         "fit": fitted,
+        "both_loops": judged,
         "uncertainty": spread,
         "cross_validation": cross,
         "comparison": comparison,
@@ -172,6 +180,7 @@ pub fn run(args: &CalibrateArgs) -> anyhow::Result<ExitCode> {
             &calibration,
             &initial,
             &fitted,
+            &judged,
             spread.as_ref(),
             cross.as_ref(),
             &comparison,
@@ -194,9 +203,11 @@ fn cross_validate(
     let second = Target::new(recorded, [mid, t1]).map_err(anyhow::Error::msg)?;
     let f =
         fit(calibration, &first, initial, max_evaluations, progress).map_err(anyhow::Error::msg)?;
+    // both loops, whatever the objective fitted: the closed loop's RMSE is what is predicted
     let sims = calibration
-        .simulate(&f.values)
+        .simulate_both(&f.values)
         .map_err(anyhow::Error::msg)?;
+    let fitted = first.cost(&sims).map_err(anyhow::Error::msg)?;
     let predicted = second.cost(&sims).map_err(anyhow::Error::msg)?;
     let rmse = |w: [f64; 2]| {
         let e = recorded.window(w[0], w[1]).error_rad();
@@ -204,7 +215,7 @@ fn cross_validate(
     };
     let recorded_rmse_rad = [rmse([t0, mid]), rmse([mid, t1])];
     let simulated_rmse_rad = [
-        mean(&f.cost.realisation_rmse_rad),
+        mean(&fitted.realisation_rmse_rad),
         mean(&predicted.realisation_rmse_rad),
     ];
     let err = (simulated_rmse_rad[1] - recorded_rmse_rad[1]).abs() / recorded_rmse_rad[1];
@@ -214,6 +225,7 @@ fn cross_validate(
         fitted: f.values,
         recorded_rmse_rad,
         simulated_rmse_rad,
+        opened_residual_rms_rad: [fitted.open_loop_ms.sqrt(), predicted.open_loop_ms.sqrt()],
         predicted_rmse_error: err,
         pass: err <= CROSS_VALIDATION_TOLERANCE,
     })
@@ -223,6 +235,7 @@ fn print_report(
     c: &Calibration,
     initial: &[f64; COUNT],
     f: &Fit,
+    judged: &Cost,
     u: Option<&Uncertainty>,
     cross: Option<&CrossValidation>,
     comparison: &Comparison,
@@ -233,10 +246,10 @@ fn print_report(
         c.recording.samples.len(),
         c.events.loop_closed_s,
         c.realisations,
-        if c.open_loop {
-            " (closed and opened)"
-        } else {
-            ""
+        match c.objective {
+            Objective::Closed => " (closed loop)",
+            Objective::ClosedAndOpened => " (closed and opened)",
+            Objective::Opened => " (opened: the closed loop is a prediction)",
         },
         f.evaluations
     );
@@ -250,13 +263,13 @@ fn print_report(
         );
     }
     println!(
-        "  cost {:.4e} (envelope {:.3e} rad^2, command {:.3e}, make-up {:.3e}, open loop {:.3e} rad^2); realisations' RMSE {:?} rad",
+        "  cost {:.4e}; with both loops: envelope {:.3e} rad^2, command {:.3e}, make-up {:.3e}, open loop {:.3e} rad^2; closed-loop realisations' RMSE {:?} rad",
         f.cost.cost,
-        f.cost.envelope_ms,
-        f.cost.command_ms,
-        f.cost.make_up,
-        f.cost.open_loop_ms,
-        f.cost.realisation_rmse_rad
+        judged.envelope_ms,
+        judged.command_ms,
+        judged.make_up,
+        judged.open_loop_ms,
+        judged.realisation_rmse_rad
     );
     if let Some(u) = u {
         println!(
@@ -272,17 +285,19 @@ fn print_report(
     }
     if let Some(x) = cross {
         println!(
-            "  cross-validation: fitted {:.1}..{:.1} s (RMSE {:.4} recorded, {:.4} simulated), predicted {:.1}..{:.1} s (RMSE {:.4} recorded, {:.4} simulated: {:+.0} %, {})",
+            "  cross-validation: fitted {:.1}..{:.1} s (RMSE {:.4} recorded, {:.4} simulated; opened residual {:.4}), predicted {:.1}..{:.1} s (RMSE {:.4} recorded, {:.4} simulated: {:+.0} %, {}; opened residual {:.4})",
             x.fit_window_s[0],
             x.fit_window_s[1],
             x.recorded_rmse_rad[0],
             x.simulated_rmse_rad[0],
+            x.opened_residual_rms_rad[0],
             x.predicted_window_s[0],
             x.predicted_window_s[1],
             x.recorded_rmse_rad[1],
             x.simulated_rmse_rad[1],
             100.0 * (x.simulated_rmse_rad[1] - x.recorded_rmse_rad[1]) / x.recorded_rmse_rad[1],
-            if x.pass { "within 25 %" } else { "MISSES 25 %" }
+            if x.pass { "within 25 %" } else { "MISSES 25 %" },
+            x.opened_residual_rms_rad[1]
         );
     }
     let passed = comparison.agreement.iter().filter(|a| a.pass).count();
@@ -323,6 +338,7 @@ fn set_key(table: &mut toml::Table, key: &str, value: f64) -> anyhow::Result<()>
 fn calibrated_scenario(
     c: &Calibration,
     f: &Fit,
+    judged: &Cost,
     u: Option<&Uncertainty>,
     cross: Option<&CrossValidation>,
     max_evaluations: usize,
@@ -349,9 +365,9 @@ fn calibrated_scenario(
          # (docs/signal-chain.md), start-up included (src/calibration/objective.rs).\n",
     );
     header.push_str(&format!(
-        "# Rerun: flowtank calibrate --data ../shared/data/static-water-pid.csv --out scenarios/static-water-calibrated.toml --force --realisations {} --max-evaluations {max_evaluations}{}{}\n",
+        "# Rerun: flowtank calibrate --data ../shared/data/static-water-pid.csv --out scenarios/static-water-calibrated.toml --force --realisations {} --max-evaluations {max_evaluations} {}{}\n",
         c.realisations,
-        if c.open_loop { " --with-open-loop" } else { "" },
+        c.objective.flag(),
         base.map_or_else(String::new, |b| format!(" --base {}", b.display()))
     ));
     for (k, p) in PARAMETERS.iter().enumerate() {
@@ -369,10 +385,10 @@ fn calibrated_scenario(
     header.push_str(&format!(
         "# cost {:.4e}; realisations' RMSE over the closed loop {:.4} rad (recorded {:.4}); opened loop's envelope differs from the recorded by {:.4} rad RMS\n",
         f.cost.cost,
-        mean(&f.cost.realisation_rmse_rad),
+        mean(&judged.realisation_rmse_rad),
         c.recording
             .rmse_between(c.events.loop_closed_s, c.events.end_s),
-        f.cost.open_loop_ms.sqrt()
+        judged.open_loop_ms.sqrt()
     ));
     if let Some(x) = cross {
         header.push_str(&format!(
