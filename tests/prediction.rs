@@ -2,7 +2,8 @@
 //! static-water prediction, the lattice's still-water trial and the paper's campaign in the
 //! reduced-order flow use exactly the plant that
 //! `flowtank calibrate` fitted (scenarios/static-water-calibrated.toml), and the prediction's
-//! clock, reference phase, warm-up and RMSE window are those read from the recording itself.
+//! clock, reference phase and RMSE window are those read from the recording itself, its warm-up
+//! the calibrated trial's.
 
 #![allow(clippy::unwrap_used)] // tests may panic on what they check
 
@@ -47,6 +48,13 @@ fn the_prediction_and_the_campaigns_use_the_calibrated_plant() {
             s.sensor.bend.offset_rad, calibrated.sensor.bend.offset_rad,
             "{name}: the bend sensor's offset differs from the calibrated fish's"
         );
+        if name.starts_with("static-water") {
+            // the recorded trial's start: its warm-up drive and estimator start were fitted
+            assert_eq!(
+                s.protocol.warmup, calibrated.protocol.warmup,
+                "{name}: the warm-up differs from the calibrated trial's"
+            );
+        }
     }
 }
 
@@ -73,5 +81,8 @@ fn the_prediction_runs_table_2_on_the_recordings_clock() {
     let [w0, w1] = s.protocol.rmse_window_s;
     assert!((w0 - (ev.reference_start_s + 10.0 - ev.loop_closed_s)).abs() <= sample);
     assert!((w1 - (ev.end_s - ev.loop_closed_s)).abs() <= sample);
-    assert!((s.protocol.warmup.command - ev.open_loop_command).abs() < 1e-9);
+    // the warm-up is the calibrated trial's start (its drive and when its estimator started
+    // are fitted: the log before the closing is stale, docs/signal-chain.md §4 and §8)
+    let calibrated = scenario("static-water-calibrated.toml").scenario;
+    assert_eq!(s.protocol.warmup, calibrated.protocol.warmup);
 }

@@ -1,6 +1,7 @@
 //! The README's campaign figures ("The campaign": the per-speed mean RMSE table and the pooled
 //! Wilcoxon p) come from the embedded paper campaign as written, and what they claim holds:
-//! PID-LRLES below PID at every speed, the paired test significant. Recordings and figures are
+//! on the plant identified from the recording, Table 2's PID-LRLES above PID at every speed,
+//! the paired test significant (the paper's trials found it below: README "The campaign"). Recordings and figures are
 //! switched off (they do not change the numbers: `tests/run.rs` repeats a run bit for bit).
 
 #![allow(clippy::unwrap_used)] // tests may panic on what they check
@@ -9,14 +10,14 @@ use std::process::Command;
 
 /// README "The campaign", as printed there: (speed cm/s, PID mean, PID-LRLES mean) [rad].
 const README_TABLE: [(f64, f64, f64); 5] = [
-    (0.0, 0.0655, 0.0455),
-    (5.10, 0.0644, 0.0441),
-    (13.6, 0.0639, 0.0403),
-    (22.7, 0.0637, 0.0381),
-    (32.6, 0.0670, 0.0479),
+    (0.0, 0.0702, 0.0796),
+    (5.10, 0.0691, 0.0791),
+    (13.6, 0.0706, 0.0763),
+    (22.7, 0.0712, 0.0779),
+    (32.6, 0.0766, 0.0932),
 ];
-/// README: "pooled paired Wilcoxon p = 6.0e-8 over 25 pairs".
-const README_P: f64 = 6.0e-8;
+/// README: "pooled paired Wilcoxon p = 8.2e-6 over 25 pairs".
+const README_P: f64 = 8.2e-6;
 
 #[test]
 fn the_readme_campaign_table_and_its_wilcoxon_p_are_what_the_embedded_campaign_gives() {
@@ -64,13 +65,13 @@ fn the_readme_campaign_table_and_its_wilcoxon_p_are_what_the_embedded_campaign_g
             (m_lrles - lrles).abs() <= 5e-5,
             "PID-LRLES at {speed}: {m_lrles}"
         );
-        assert!(m_lrles < m_pid, "at {speed} cm/s");
+        assert!(m_lrles > m_pid, "at {speed} cm/s");
     }
     let test = &summary["comparisons"][0];
     assert_eq!(test["n_pairs"], 25);
     let p = test["wilcoxon"]["p_value"].as_f64().unwrap();
     // printed to two significant figures
-    assert!((p - README_P).abs() <= 0.05e-8, "p = {p:e}");
+    assert!((p - README_P).abs() <= 0.05e-6, "p = {p:e}");
     assert!(p < 1e-3, "not significant: p = {p:e}");
     let _ = std::fs::remove_dir_all(&dir);
 }

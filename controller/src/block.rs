@@ -100,6 +100,12 @@ impl EnvelopeController {
         &mut self.tracking
     }
 
+    /// Forgets every sample of the envelope estimator: it starts again from zero (a target
+    /// whose estimator starts shortly before its loop closes).
+    pub fn reset_envelope(&mut self) {
+        self.envelope.reset();
+    }
+
     /// The valve rhythm.
     pub fn rhythm(&self) -> &ValveRhythm {
         &self.rhythm

@@ -70,6 +70,7 @@ impl Trial {
             .map_err(|e| TrialError::Setup(e.to_string()))?;
         self.flow.reset();
         let mut monitor = WarmupMonitor::new(self.warmup, self.controller.rhythm().period_s());
+        let mut estimator_restart_s = monitor.estimator_restart_s();
         let mut stage = Stage::WarmUp;
         let mut closed_loop_start = f64::INFINITY;
         let mut record = ClosedLoopRecord::default();
@@ -78,6 +79,13 @@ impl Trial {
         loop {
             let time_s = k as f64 * dt_c;
             let sensor = self.plant.outputs().bend_sample;
+            if stage == Stage::WarmUp
+                && let Some(t) = estimator_restart_s
+                && time_s + 0.5 * dt_c >= t
+            {
+                self.controller.reset_envelope();
+                estimator_restart_s = None;
+            }
             let out = match stage {
                 Stage::WarmUp => {
                     self.controller

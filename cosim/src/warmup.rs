@@ -26,6 +26,13 @@ pub struct WarmupParams {
     pub steady_periods: usize,
     /// How the loop closes at the end of the warm-up.
     pub closing: LoopClosing,
+    /// Where set, the envelope estimator forgets every sample this long before the loop
+    /// closes and starts again from zero, so that it is still filling when the loop closes.
+    /// The recorded static-water trial's was: its envelope reads 0.435 rad at the closing and
+    /// climbs to 0.589 rad over the next 1.1 s while the drive sits at its floor, the rise of
+    /// a first-order filter (Tf2 = 0.8 s) starting about a second earlier (docs/signal-chain.md
+    /// §8). Needs a warm-up of fixed length (`min_s = max_s`) at least this long.
+    pub estimator_start_before_closing_s: Option<f64>,
 }
 
 /// How the loop closes after the warm-up.
@@ -51,6 +58,7 @@ impl Default for WarmupParams {
             tolerance_rad: 0.005,
             steady_periods: 3,
             closing: LoopClosing::Bumpless,
+            estimator_start_before_closing_s: None,
         }
     }
 }
@@ -84,6 +92,14 @@ impl WarmupParams {
             self.tolerance_rad > 0.0,
             "> 0 rad",
         )?;
+        if let Some(lead) = self.estimator_start_before_closing_s {
+            finite(
+                "protocol.warmup.estimator_start_before_closing_s",
+                lead,
+                lead > 0.0 && lead <= self.min_s && self.min_s == self.max_s,
+                "> 0 s and <= the warm-up's length, with min_s = max_s (a warm-up of fixed length)",
+            )?;
+        }
         if self.steady_periods == 0 {
             return Err(SimError::invalid(
                 "protocol.warmup.steady_periods",
@@ -132,6 +148,13 @@ impl WarmupMonitor {
         }
         (time_s >= self.params.min_s && self.steady >= self.params.steady_periods)
             || time_s >= self.params.max_s
+    }
+
+    /// Time since the warm-up began at which the envelope estimator restarts, if it does.
+    pub fn estimator_restart_s(&self) -> Option<f64> {
+        self.params
+            .estimator_start_before_closing_s
+            .map(|lead| self.params.max_s - lead)
     }
 
     /// Whether the steadiness criterion (not the cap) was met.

@@ -189,3 +189,61 @@ fn replaying_a_trials_own_command_reproduces_its_envelope_exactly() {
     assert!(held.record.command.iter().all(|&u| u == 0.2));
     assert_ne!(held.record.envelope_rad, reference.record.envelope_rad);
 }
+
+/// The envelope at every warm-up tick of a trial whose estimator is the lab's target's
+/// (newest peak, smoothed, Tf2 = 0.8 s), started `lead_s` before the loop closes if given.
+fn peak_filter_warmup(lead_s: Option<f64>) -> Vec<(f64, f64)> {
+    use flowtank_controller::block::EnvelopeController;
+    use flowtank_controller::envelope::{EnvelopeKind, PeakFilterParams};
+    use flowtank_controller::valves::ValveRhythm;
+    struct Envelopes(Vec<(f64, f64)>);
+    impl flowtank_cosim::Observer for Envelopes {
+        fn tick(&mut self, tick: &flowtank_cosim::Tick<'_>) {
+            if tick.stage == flowtank_cosim::Stage::WarmUp {
+                self.0.push((tick.time_s, tick.controller.envelope_rad));
+            }
+        }
+    }
+    let mut t = trial(0.0, 0.01);
+    let tracking = t.controller.tracking().clone();
+    t.controller = EnvelopeController::with_envelope(
+        tracking,
+        ValveRhythm::paper(),
+        EnvelopeKind::PeakFilter(PeakFilterParams::default()),
+    )
+    .unwrap();
+    t.warmup = WarmupParams {
+        min_s: 6.0,
+        max_s: 6.0,
+        command: 0.979,
+        estimator_start_before_closing_s: lead_s,
+        ..WarmupParams::default()
+    };
+    let mut obs = Envelopes(Vec::new());
+    t.run(&mut obs).unwrap();
+    obs.0
+}
+
+/// The lab's estimator, started 1 s before the loop closes, is still filling at the closing:
+/// until the restart the trial is the same to the last bit (the estimator does not drive the
+/// warm-up), right after it the envelope is 0 (no peak yet), and at the closing it is at most
+/// the fraction 1 - (1 - a2)^n of the steady one that a first-order filter (a2 = Ts / (Tf2 +
+/// Ts)) reaches in the n = 100 updates of that second.
+#[test]
+fn an_estimator_started_before_the_closing_is_still_filling_when_the_loop_closes() {
+    let steady = peak_filter_warmup(None);
+    let restarted = peak_filter_warmup(Some(1.0));
+    assert_eq!(steady.len(), restarted.len());
+    let restart = steady.iter().position(|&(t, _)| t >= 5.0 - 1e-9).unwrap();
+    assert_eq!(steady[..restart], restarted[..restart]);
+    assert_eq!(restarted[restart].1, 0.0);
+    let (at_closing, full) = (restarted.last().unwrap().1, steady.last().unwrap().1);
+    let a2 = 0.01 / (0.8 + 0.01);
+    let reached = 1.0 - (1.0_f64 - a2).powi(100);
+    assert!(full > 0.2, "the warm-up bends the body: {full} rad");
+    assert!(
+        at_closing > 0.0 && at_closing <= reached * full * 1.01,
+        "{at_closing} rad at the closing, {full} rad steady (at most {:.3} of it)",
+        reached
+    );
+}

@@ -4,7 +4,10 @@
 //! supply and exhaust valves' conductances (how fast a chamber fills and empties, which shapes
 //! the stroke), the body's damping, the regulator's lag (with the envelope estimator's, the
 //! loop's slow dynamics) and the chambers' threshold pressure (the recording's quasi-static
-//! gain crosses zero at a drive of about 0.37 bar, docs/signal-chain.md §5).
+//! gain crosses zero at a drive of about 0.37 bar, docs/signal-chain.md §5). Two more are the
+//! experiment's initial conditions, which the recording leaves unknown and its start-up
+//! depends on: the warm-up's drive and when the target's envelope estimator started
+//! (docs/signal-chain.md §8).
 
 use crate::scenario::Scenario;
 
@@ -37,7 +40,7 @@ impl std::fmt::Debug for Parameter {
 }
 
 /// The parameters, in the order of a fit's vectors.
-pub const PARAMETERS: [Parameter; 6] = [
+pub const PARAMETERS: [Parameter; 8] = [
     Parameter {
         key: "pneumatics.actuation.moment_gain_n_m_per_pa",
         bounds: [1e-7, 5e-6],
@@ -95,6 +98,31 @@ pub const PARAMETERS: [Parameter; 6] = [
         bounds: [1e3, 0.7e5],
         get: |s| s.pneumatics.actuation.threshold_gauge_pa,
         set: |s, v| s.pneumatics.actuation.threshold_gauge_pa = v,
+    },
+    // The experiment's start, not the plant: what the fish was doing when the loop closed is
+    // unknown (the logged command and angle before the closing are stale values of an earlier
+    // run, docs/signal-chain.md §4) and shapes the recorded start-up, most of the error.
+    Parameter {
+        key: "protocol.warmup.command",
+        // below the drive floor (0.71) every command drives the same
+        bounds: [0.6, 1.2],
+        get: |s| s.protocol.warmup.command,
+        set: |s, v| s.protocol.warmup.command = v,
+    },
+    Parameter {
+        key: "protocol.warmup.estimator_start_before_closing_s",
+        // unset is a start with the warm-up (its length, min_s = max_s); never beyond it
+        bounds: [0.05, 10.0],
+        get: |s| {
+            s.protocol
+                .warmup
+                .estimator_start_before_closing_s
+                .unwrap_or(s.protocol.warmup.min_s)
+        },
+        set: |s, v| {
+            s.protocol.warmup.estimator_start_before_closing_s =
+                Some(v.min(s.protocol.warmup.min_s))
+        },
     },
 ];
 
