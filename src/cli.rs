@@ -27,9 +27,10 @@ pub enum Command {
     ///
     /// Simulates the measured trial with the recorded signal chain (the base scenario; default
     /// the embedded static-water-base.toml) and fits the chambers' moment gain and threshold
-    /// pressure, the supply and exhaust valves' conductances, the body's damping and the
-    /// regulator's lag to the recorded envelope, command and error make-up over the whole
-    /// closed loop, start-up included (with --objective closed-and-opened also to the envelope
+    /// pressure, the supply and exhaust valves' conductances, the body's damping, the
+    /// regulator's lag and the trial's start (the warm-up's drive, when the envelope estimator
+    /// started) to the recorded envelope, command and error make-up over the whole closed
+    /// loop, start-up included (with --objective closed-and-opened also to the envelope
     /// of the plant driven by the recorded command; with --objective opened to that alone),
     /// averaged over seeded realisations (Nelder-Mead on the logarithms). Reports each parameter with its uncertainty and whether the recording
     /// identifies it, and cross-validates: fits the first half, predicts the second. Never
@@ -130,7 +131,7 @@ pub struct CalibrateArgs {
     /// The same as `--objective closed-and-opened` (kept for earlier commands).
     #[arg(long, conflicts_with = "objective")]
     pub with_open_loop: bool,
-    /// Skip the cross-validation (fit the first half of the closed loop, predict the second).
+    /// Skip the cross-validation (fit the first half of the recording, predict the second).
     #[arg(long)]
     pub no_cross_validation: bool,
     /// Skip the uncertainty (the cost's curvature: 2 n^2 + 1 more evaluations).
@@ -181,6 +182,12 @@ pub struct CompareArgs {
     /// The agreement targets are for the closed loop: this mode exits 0 when it runs.
     #[arg(long)]
     pub open_loop: bool,
+    /// With --open-loop: size the disturbance of the regulator's output pressure that would
+    /// explain the residual (the first realisation run again without the scenario's
+    /// disturbance and with 1000 Pa; docs/signal-chain.md §8). An upper bound: the residual
+    /// holds the model's own error too.
+    #[arg(long, requires = "open_loop")]
+    pub size_disturbance: bool,
     /// Simulated realisations (start phase and random streams seeded apart from the
     /// scenario's base seed): the targets are judged on their mean, the slow oscillation on
     /// their mean spectrum. 1 simulates the scenario's trial as written.

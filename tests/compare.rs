@@ -142,3 +142,54 @@ fn a_scenario_whose_reference_is_not_the_recordings_is_refused_with_the_fix() {
     assert!(err.contains("reference"), "{err}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// With the loop opened the residual is sized as a disturbance: four bands, each spread the
+/// reference's scaled by residual over response, the residual taken against the plant without
+/// the scenario's own disturbance (so it does not depend on that disturbance's draw).
+#[test]
+fn the_opened_residual_is_sized_as_a_disturbance_in_four_bands() {
+    let dir = folder("sizing");
+    let data = recording(&dir, 0.02, 0.25, 0.01);
+    let out = compare(
+        &data,
+        &dir.join("out"),
+        &["--open-loop", "--size-disturbance", "--realisations", "1"],
+    );
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let s = &v["disturbance_sizing"];
+    assert_eq!(s["reference_std_pa"].as_f64(), Some(1000.0));
+    let bands = s["bands"].as_array().unwrap();
+    assert_eq!(bands.len(), 4);
+    for b in bands {
+        let (r, d, std) = (
+            b["residual_rms_rad"].as_f64().unwrap(),
+            b["response_rms_rad"].as_f64().unwrap(),
+            b["std_pa"].as_f64().unwrap(),
+        );
+        assert!(d > 0.0 && r > 0.0, "{b}");
+        assert!((std - 1000.0 * r / d).abs() <= 1e-9 * std, "{b}");
+    }
+    // the synthetic fish's 0.25 Hz bump (0.01 rad) lies in the first two bands
+    assert!(
+        bands[1]["residual_rms_rad"].as_f64().unwrap() > 0.005,
+        "{}",
+        bands[1]
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn sizing_a_disturbance_needs_the_loop_opened() {
+    let dir = folder("sizing-closed");
+    let data = recording(&dir, 0.02, 0.25, 0.01);
+    let out = compare(&data, &dir.join("out"), &["--size-disturbance"]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("--open-loop"), "{err}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

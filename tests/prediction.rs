@@ -32,8 +32,8 @@ fn the_prediction_and_the_campaigns_use_the_calibrated_plant() {
         "static-water-prediction.toml",
         "static-water-lbm.toml",
         "paper-flow-sweep.toml",
-        // the lattice campaigns keep the earlier plant: the calibrated one diverges there
-        // (their header says why)
+        // the lattice campaigns keep the earlier plant: fit 2 diverged there (their header says
+        // why), and the opened-loop fit loses its authority in the lattice (README)
     ] {
         let s = scenario(name).scenario;
         assert_eq!(

@@ -10,14 +10,14 @@ use std::process::Command;
 
 /// README "The campaign", as printed there: (speed cm/s, PID mean, PID-LRLES mean) [rad].
 const README_TABLE: [(f64, f64, f64); 5] = [
-    (0.0, 0.0702, 0.0796),
-    (5.10, 0.0691, 0.0791),
-    (13.6, 0.0706, 0.0763),
-    (22.7, 0.0712, 0.0779),
-    (32.6, 0.0766, 0.0932),
+    (0.0, 0.0636, 0.0890),
+    (5.10, 0.0616, 0.0855),
+    (13.6, 0.0598, 0.0796),
+    (22.7, 0.0594, 0.0794),
+    (32.6, 0.0663, 0.0874),
 ];
-/// README: "pooled paired Wilcoxon p = 8.2e-6 over 25 pairs".
-const README_P: f64 = 8.2e-6;
+/// README: "pooled paired Wilcoxon p = 1.2e-7 over 25 pairs".
+const README_P: f64 = 1.2e-7;
 
 #[test]
 fn the_readme_campaign_table_and_its_wilcoxon_p_are_what_the_embedded_campaign_gives() {
@@ -71,7 +71,7 @@ fn the_readme_campaign_table_and_its_wilcoxon_p_are_what_the_embedded_campaign_g
     assert_eq!(test["n_pairs"], 25);
     let p = test["wilcoxon"]["p_value"].as_f64().unwrap();
     // printed to two significant figures
-    assert!((p - README_P).abs() <= 0.05e-6, "p = {p:e}");
+    assert!((p - README_P).abs() <= 0.05e-7, "p = {p:e}");
     assert!(p < 1e-3, "not significant: p = {p:e}");
     let _ = std::fs::remove_dir_all(&dir);
 }

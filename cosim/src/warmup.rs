@@ -29,9 +29,10 @@ pub struct WarmupParams {
     /// Where set, the envelope estimator forgets every sample this long before the loop
     /// closes and starts again from zero, so that it is still filling when the loop closes.
     /// The recorded static-water trial's was: its envelope reads 0.435 rad at the closing and
-    /// climbs to 0.589 rad over the next 1.1 s while the drive sits at its floor, the rise of
-    /// a first-order filter (Tf2 = 0.8 s) starting about a second earlier (docs/signal-chain.md
-    /// §8). Needs a warm-up of fixed length (`min_s = max_s`) at least this long.
+    /// climbs to 0.59 rad over the next 1.1 s while the drive sits at its floor, the rise of
+    /// a first-order filter (Tf2 = 0.8 s) started before the closing (fitted: 1.75 s,
+    /// docs/signal-chain.md §8). The restart falls on the tick nearest `max_s` minus this,
+    /// the closing one tick after `max_s`. Needs a warm-up of fixed length (`min_s = max_s`) at least this long.
     pub estimator_start_before_closing_s: Option<f64>,
 }
 

@@ -7,11 +7,14 @@
 //! - [`forces`]: statistics of a force record (mean drag, lift RMS, shedding frequency);
 //! - [`decomposition`]: the make-up of a tracking error (mean, the reference's harmonics, the
 //!   flapping band, the slow oscillations, the rest);
-//! - [`comparison`]: a simulated trial beside a recorded one, with the agreement targets.
+//! - [`comparison`]: a simulated trial beside a recorded one, with the agreement targets;
+//! - [`disturbance`]: the disturbance that would explain what a plant driven by the recorded
+//!   command leaves of the recorded envelope.
 
 pub mod comparison;
 pub mod decomposition;
 pub mod descriptive;
+pub mod disturbance;
 pub mod forces;
 pub mod rmse;
 pub mod wilcoxon;

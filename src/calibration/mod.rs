@@ -97,7 +97,7 @@ impl Calibration {
             recording,
             events,
             realisations,
-            objective: Objective::ClosedAndOpened,
+            objective: Objective::Closed,
         })
     }
 

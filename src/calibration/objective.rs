@@ -205,8 +205,8 @@ impl Target {
         Ok(Some(sum / open_loop.len() as f64))
     }
 
-    /// The open-loop realisations' envelope residual (recorded minus simulated) over the
-    /// window, the first realisation's: what the uncertainty's correlation time is read from.
+    /// A realisation's envelope residual (recorded minus simulated) over the window, closed or
+    /// opened: what the uncertainty's correlation time is read from.
     ///
     /// # Errors
     /// The realisation does not cover the window.

@@ -20,13 +20,17 @@ pub struct Parameter {
     pub bounds: [f64; 2],
     pub get: fn(&Scenario) -> f64,
     pub set: fn(&mut Scenario, f64),
+    /// Whether the scenario uses it (a fitted value that it does not is not written).
+    pub applies: fn(&Scenario) -> bool,
 }
 
 impl Parameter {
-    /// Whether `value` lies within the bounds (false for NaN).
+    /// Whether `value` lies within the bounds (false for NaN), to the rounding of the fit's
+    /// logarithms (exp(ln 10) is 10 + 2e-15).
     #[must_use]
     pub fn admits(&self, value: f64) -> bool {
-        value >= self.bounds[0] && value <= self.bounds[1]
+        const ROUNDING: f64 = 1e-12;
+        value >= self.bounds[0] * (1.0 - ROUNDING) && value <= self.bounds[1] * (1.0 + ROUNDING)
     }
 }
 
@@ -46,6 +50,7 @@ pub const PARAMETERS: [Parameter; 8] = [
         bounds: [1e-7, 5e-6],
         get: |s| s.pneumatics.actuation.moment_gain_n_m_per_pa,
         set: |s, v| s.pneumatics.actuation.moment_gain_n_m_per_pa = v,
+        applies: |_| true,
     },
     Parameter {
         key: "pneumatics.supply_valve.orifice.sonic_conductance_m3_per_s_pa",
@@ -62,6 +67,7 @@ pub const PARAMETERS: [Parameter; 8] = [
                 .orifice
                 .sonic_conductance_m3_per_s_pa = v
         },
+        applies: |_| true,
     },
     Parameter {
         key: "pneumatics.exhaust_valve.orifice.sonic_conductance_m3_per_s_pa",
@@ -78,12 +84,14 @@ pub const PARAMETERS: [Parameter; 8] = [
                 .orifice
                 .sonic_conductance_m3_per_s_pa = v
         },
+        applies: |_| true,
     },
     Parameter {
         key: "body.damping_time_s",
         bounds: [1e-3, 0.2],
         get: |s| s.body.damping_time_s,
         set: |s, v| s.body.damping_time_s = v,
+        applies: |_| true,
     },
     Parameter {
         key: "pneumatics.regulator.time_constant_s",
@@ -91,6 +99,7 @@ pub const PARAMETERS: [Parameter; 8] = [
         bounds: [5e-3, 2.0],
         get: |s| s.pneumatics.regulator.time_constant_s,
         set: |s, v| s.pneumatics.regulator.time_constant_s = v,
+        applies: |_| true,
     },
     Parameter {
         key: "pneumatics.actuation.threshold_gauge_pa",
@@ -98,6 +107,7 @@ pub const PARAMETERS: [Parameter; 8] = [
         bounds: [1e3, 0.7e5],
         get: |s| s.pneumatics.actuation.threshold_gauge_pa,
         set: |s, v| s.pneumatics.actuation.threshold_gauge_pa = v,
+        applies: |_| true,
     },
     // The experiment's start, not the plant: what the fish was doing when the loop closed is
     // unknown (the logged command and angle before the closing are stale values of an earlier
@@ -108,23 +118,35 @@ pub const PARAMETERS: [Parameter; 8] = [
         bounds: [0.6, 1.2],
         get: |s| s.protocol.warmup.command,
         set: |s, v| s.protocol.warmup.command = v,
+        applies: |_| true,
     },
     Parameter {
         key: "protocol.warmup.estimator_start_before_closing_s",
-        // unset is a start with the warm-up (its length, min_s = max_s); never beyond it
         bounds: [0.05, 10.0],
+        // unset, the estimator starts with the warm-up: its length, within the bounds
         get: |s| {
             s.protocol
                 .warmup
                 .estimator_start_before_closing_s
                 .unwrap_or(s.protocol.warmup.min_s)
+                .clamp(0.05, 10.0)
         },
+        // never beyond the warm-up, and only where it has a fixed length
         set: |s, v| {
-            s.protocol.warmup.estimator_start_before_closing_s =
-                Some(v.min(s.protocol.warmup.min_s))
+            if fixed_warmup(s) {
+                s.protocol.warmup.estimator_start_before_closing_s =
+                    Some(v.min(s.protocol.warmup.min_s));
+            }
         },
+        applies: fixed_warmup,
     },
 ];
+
+/// Whether the warm-up has a fixed length (`min_s = max_s`), which a restart of the estimator
+/// before the closing needs: otherwise that parameter does not apply.
+fn fixed_warmup(s: &Scenario) -> bool {
+    s.protocol.warmup.min_s == s.protocol.warmup.max_s
+}
 
 /// Number of fitted parameters.
 pub const COUNT: usize = PARAMETERS.len();
@@ -188,5 +210,47 @@ mod tests {
         let v = PARAMETERS.map(|p| (p.bounds[0] * p.bounds[1]).sqrt());
         set_values(&mut s, &v);
         assert_eq!(values_of(&s), v);
+    }
+
+    /// A start on a bound (the estimator's start, unset, is the warm-up's 10 s) comes back
+    /// from the fit's logarithm a rounding away from it, and is still admitted.
+    #[test]
+    fn a_value_on_a_bound_is_admitted_after_the_logarithms_round_trip() {
+        for p in &PARAMETERS {
+            for b in p.bounds {
+                assert!(p.admits(b.ln().exp()), "{} at {b:e}", p.key);
+            }
+            assert!(!p.admits(p.bounds[1] * 1.001) && !p.admits(p.bounds[0] * 0.999));
+        }
+    }
+
+    /// The estimator's restart needs a warm-up of fixed length: on any other the parameter
+    /// sets nothing and is not written, so that the scenario stays valid.
+    #[test]
+    fn the_estimator_start_does_not_apply_to_a_warm_up_of_varying_length() {
+        let mut s = crate::scenario::LoadedScenario::from_text(
+            "<embedded>".into(),
+            crate::scenario::PAPER_CAMPAIGN.into(),
+        )
+        .expect("the embedded campaign parses")
+        .scenario;
+        s.protocol.warmup.min_s = 3.0;
+        s.protocol.warmup.max_s = 20.0;
+        let p = PARAMETERS
+            .iter()
+            .find(|p| p.key == "protocol.warmup.estimator_start_before_closing_s")
+            .expect("the parameter is fitted");
+        (p.set)(&mut s, 1.5);
+        assert!(!(p.applies)(&s));
+        assert_eq!(s.protocol.warmup.estimator_start_before_closing_s, None);
+        assert!(s.protocol.warmup.validate().is_ok());
+        // and with a fixed length it is set, never beyond the warm-up
+        s.protocol.warmup.max_s = 3.0;
+        (p.set)(&mut s, 5.0);
+        assert_eq!(
+            s.protocol.warmup.estimator_start_before_closing_s,
+            Some(3.0)
+        );
+        assert!(s.protocol.warmup.validate().is_ok());
     }
 }

@@ -1,6 +1,6 @@
 //! `flowtank calibrate`: fits the plant to a recorded trial with the recorded signal chain in
-//! the loop, start-up included; cross-validates (fits the first half of the closed loop and
-//! predicts the second); reports each parameter with its uncertainty; writes the calibrated
+//! the loop, start-up included; cross-validates (fits the first half of the recording, with
+//! the objective's loops, and predicts the second half's closed loop); reports each parameter with its uncertainty; writes the calibrated
 //! scenario (never over an existing file without `--force`).
 
 use super::print_json;
@@ -345,8 +345,13 @@ fn calibrated_scenario(
     base: Option<&std::path::Path>,
 ) -> anyhow::Result<String> {
     let mut table: toml::Table = toml::from_str(&c.base.text)?;
-    for (p, &v) in PARAMETERS.iter().zip(&f.values) {
-        set_key(&mut table, p.key, v)?;
+    // what the trials ran: the values as the scenario holds them (a parameter's `set` may
+    // bound them), and none that the scenario does not use
+    let fitted = c.scenario_with(&f.values).scenario;
+    for p in &PARAMETERS {
+        if (p.applies)(&fitted) {
+            set_key(&mut table, p.key, (p.get)(&fitted))?;
+        }
     }
     table.insert(
         "name".into(),

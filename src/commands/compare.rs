@@ -11,7 +11,8 @@ use crate::cli::CompareArgs;
 use anyhow::Context;
 use flowtank::analysis::comparison::{Comparison, TrialSignals, compare, envelope_residual};
 use flowtank::analysis::decomposition::{Bands, Decomposition};
-use flowtank::calibration::replay::{Loop, recorded_signals, simulate_realisations};
+use flowtank::analysis::disturbance::{DisturbanceSizing, size_disturbance};
+use flowtank::calibration::replay::{Loop, recorded_signals, simulate, simulate_realisations};
 use flowtank::campaign::Campaign;
 use flowtank::measured::RecordedTrial;
 use flowtank::report::comparison_figure;
@@ -49,6 +50,7 @@ pub fn run(args: &CompareArgs) -> anyhow::Result<ExitCode> {
         loaded.scenario.protocol.trials_per_condition = args.realisations;
         loaded.scenario.protocol.random_start_phase = true;
     }
+    let sizing_base = args.size_disturbance.then(|| loaded.clone());
     let campaign = Campaign::new(loaded)?;
     let name = campaign
         .scenario
@@ -79,6 +81,17 @@ pub fn run(args: &CompareArgs) -> anyhow::Result<ExitCode> {
     ];
     let comparison = compare(&recorded, &realisations, window, Bands::paper())?;
     let residual = envelope_residual(&recorded, simulated, window, Bands::paper())?;
+    let sizing = match sizing_base {
+        Some(base) => Some(sized_disturbance(
+            base,
+            args.controller.as_deref(),
+            &recording,
+            &events,
+            &recorded,
+            window,
+        )?),
+        None => None,
+    };
     let out_dir = output_dir(args.out.as_deref(), &format!("compare-{name}"));
     writable_dir(&out_dir)?;
     std::fs::create_dir_all(&out_dir)
@@ -99,6 +112,7 @@ pub fn run(args: &CompareArgs) -> anyhow::Result<ExitCode> {
         "events": events,
         "comparison": comparison,
         "envelope_residual": residual,
+        "disturbance_sizing": sizing,
         "figures": figures,
     });
     write_signals(&out_dir.join("signals.csv"), &recorded, simulated)?;
@@ -113,6 +127,9 @@ pub fn run(args: &CompareArgs) -> anyhow::Result<ExitCode> {
         }
         print_table(&comparison);
         print_residual(&residual);
+        if let Some(s) = &sizing {
+            print_sizing(s);
+        }
         println!("outputs in {}", out_dir.display());
     }
     Ok(
@@ -183,6 +200,64 @@ fn print_table(c: &Comparison) {
             lines.join(", ")
         );
     }
+}
+
+/// Spread of the reference disturbance the sizing simulates [Pa].
+const REFERENCE_DISTURBANCE_PA: f64 = 1000.0;
+
+/// The first realisation driven by the recorded command again, without the scenario's
+/// disturbance and with the reference one (its correlation time the scenario's), and the
+/// disturbance that would explain the residual ([`size_disturbance`]).
+fn sized_disturbance(
+    base: LoadedScenario,
+    controller: Option<&str>,
+    recording: &RecordedTrial,
+    events: &flowtank::measured::Events,
+    recorded: &TrialSignals,
+    window: [f64; 2],
+) -> anyhow::Result<DisturbanceSizing> {
+    let correlation_time_s = base
+        .scenario
+        .pneumatics
+        .regulator
+        .disturbance
+        .correlation_time_s;
+    let run = |std_pa: f64| -> anyhow::Result<TrialSignals> {
+        let mut s = base.clone();
+        s.scenario.pneumatics.regulator.disturbance.std_pa = std_pa;
+        let campaign = Campaign::new(s)?;
+        simulate(
+            &campaign,
+            controller,
+            recording,
+            events,
+            Loop::RecordedCommand,
+        )
+        .map_err(anyhow::Error::msg)
+    };
+    let (deterministic, disturbed) = (run(0.0)?, run(REFERENCE_DISTURBANCE_PA)?);
+    Ok(size_disturbance(
+        recorded,
+        &deterministic,
+        &disturbed,
+        window,
+        REFERENCE_DISTURBANCE_PA,
+        correlation_time_s,
+    )?)
+}
+
+fn print_sizing(s: &DisturbanceSizing) {
+    let sub: Vec<String> = s.bands[1..]
+        .iter()
+        .map(|b| format!("{:.0}", b.std_pa))
+        .collect();
+    println!(
+        "the disturbance that would explain the residual (an upper bound; correlation time {} s): \
+         {:.0} Pa from the 0.1-0.6 Hz band; {} Pa in 0.1-0.3 / 0.3-0.6 / 0.6-0.9 Hz",
+        s.correlation_time_s,
+        s.std_pa(),
+        sub.join(" / ")
+    );
 }
 
 fn print_residual(r: &Decomposition) {
