@@ -136,6 +136,16 @@ fn an_opened_loop_calibration_fits_the_open_loop_term_alone_and_reports_the_clos
     assert_eq!(both["realisation_rmse_rad"].as_array().unwrap().len(), 1);
     let text = std::fs::read_to_string(&out).unwrap();
     assert!(text.contains("--objective opened"), "{text}");
+    // the written file holds what the fit's trials ran: its parameters read back as fitted
+    let written = flowtank::scenario::LoadedScenario::from_file(&out).unwrap();
+    let read_back = flowtank::calibration::parameters::values_of(&written.scenario);
+    let fitted: Vec<f64> = v["fit"]["values"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect();
+    assert_eq!(read_back.to_vec(), fitted);
     let _ = std::fs::remove_file(&out);
 }
 
