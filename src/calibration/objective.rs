@@ -117,19 +117,15 @@ impl Target {
         let simulated = &simulated.closed_loop[..];
         if simulated.is_empty() {
             // the loop opened only (an output-error fit): E, U and M are not compared
-            return if open_loop_ms.is_some() {
-                let o = open_loop_ms.unwrap_or(0.0);
-                Ok(Cost {
-                    cost: OPEN_LOOP_WEIGHT * o,
-                    envelope_ms: 0.0,
-                    command_ms: 0.0,
-                    make_up: 0.0,
-                    open_loop_ms: o,
-                    realisation_rmse_rad: Vec::new(),
-                })
-            } else {
-                Err("no simulated realisation".into())
-            };
+            let o = open_loop_ms.ok_or("no simulated realisation")?;
+            return Ok(Cost {
+                cost: OPEN_LOOP_WEIGHT * o,
+                envelope_ms: 0.0,
+                command_ms: 0.0,
+                make_up: 0.0,
+                open_loop_ms: o,
+                realisation_rmse_rad: Vec::new(),
+            });
         }
         let open_loop_ms = open_loop_ms.unwrap_or(0.0);
         let n = self.recorded.time_s.len();

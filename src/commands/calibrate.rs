@@ -1,7 +1,8 @@
 //! `flowtank calibrate`: fits the plant to a recorded trial with the recorded signal chain in
 //! the loop, start-up included; cross-validates (fits the first half of the recording, with
-//! the objective's loops, and predicts the second half's closed loop); reports each parameter with its uncertainty; writes the calibrated
-//! scenario (never over an existing file without `--force`).
+//! the objective's loops, and predicts the second half's closed loop); reports each parameter
+//! with its uncertainty; writes the calibrated scenario (never over an existing file without
+//! `--force`).
 
 use super::print_json;
 use crate::cli::CalibrateArgs;

@@ -81,17 +81,18 @@ pub fn run(args: &CompareArgs) -> anyhow::Result<ExitCode> {
     ];
     let comparison = compare(&recorded, &realisations, window, Bands::paper())?;
     let residual = envelope_residual(&recorded, simulated, window, Bands::paper())?;
-    let sizing = match sizing_base {
-        Some(base) => Some(sized_disturbance(
-            base,
-            args.controller.as_deref(),
-            &recording,
-            &events,
-            &recorded,
-            window,
-        )?),
-        None => None,
-    };
+    let sizing = sizing_base
+        .map(|base| {
+            sized_disturbance(
+                base,
+                args.controller.as_deref(),
+                &recording,
+                &events,
+                &recorded,
+                window,
+            )
+        })
+        .transpose()?;
     let out_dir = output_dir(args.out.as_deref(), &format!("compare-{name}"));
     writable_dir(&out_dir)?;
     std::fs::create_dir_all(&out_dir)
