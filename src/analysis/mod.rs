@@ -15,6 +15,7 @@ pub mod comparison;
 pub mod decomposition;
 pub mod descriptive;
 pub mod disturbance;
+pub mod dmd;
 pub mod forces;
 pub mod rmse;
 pub mod wilcoxon;
