@@ -5,6 +5,7 @@
 use super::kinematics::Motion;
 use super::linear_theory::LinearTheory;
 use super::measurement::{Measurement, Setup, run, wrap};
+use crate::convergence::three_grids;
 use crate::fsi::SUITE;
 use crate::{Case, CaseBuilder, Comparison};
 use flowtank_fsi::Water;
@@ -25,13 +26,16 @@ fn speed_label(speed_m_s: f64) -> String {
     }
 }
 
-/// Relative tolerance of the lattice's small-amplitude lateral force against the plate
-/// theory at cell `dx_m`: `0.1 + 15 dx / L`, first order in dx from above (the diffuse
-/// interface adds about two cells to the chord and the smeared boundary layer its viscous
-/// added mass; measured figures in docs/validation/rom-cross-check.md §5).
-fn plate_tolerance(dx_m: f64, length_m: f64) -> f64 {
-    0.1 + 15.0 * dx_m / length_m
-}
+/// The coarsest grid of a grid study [cells across the 0.6 m section]: 8 mm cells, 29 along
+/// the body. Coarser grids are not in the asymptotic range (the plate force's 12/8/4 mm
+/// extrapolate to +18 % with a GCI of 10 %, 8/4/2 mm to -5 % with 23 %;
+/// docs/validation/rom-cross-check.md §5).
+const COARSEST_GRID_CELLS: usize = 75;
+
+/// The observed order of a grid study must lie within half an order of the method's formal
+/// orders, first (the immersed boundary's diffuse interface) to second (the lattice); outside
+/// it the grids are not in the asymptotic range (Celik et al. 2008).
+const ORDER_RANGE: [f64; 2] = [0.5, 2.5];
 
 /// The kinematics and the two models, as every row's source names them.
 const WHAT: &str = "prescribed travelling wave y = A_tip (s/L)^2 sin(omega t - k s) on the default \
@@ -89,30 +93,15 @@ pub(super) fn small_amplitude_cases(
             "1",
         ),
     );
-    let tol = plate_tolerance(m.dx_m, small.length_m());
-    let s2 = format!(
-        "2D potential flow of the infinitely tall waving plate (non-circulatory at U = 0, zero total \
-         circulation; Gauss-Chebyshev solution of the singular integral equation, exact for the \
-         heaving plate rho pi (L/2)^2), strip-scaled by the local height: {:.4} N, {:.2} times the \
-         slender strip's; same wave at A_tip = 4 mm in still water, {grid}. The diffuse interface \
-         over-predicts at first order in dx (measured +28 % at 4 mm, +17 % at 2 mm cells): tolerance \
-         0.1 + 15 dx / L = {:.0} %",
-        theory.plate.norm(),
-        theory.ratio(),
-        100.0 * tol
+    plate_cases(
+        &small,
+        &theory,
+        setup,
+        placement,
+        grid,
+        m.lbm.lateral_amplitude_n,
+        out,
     );
-    let b = CaseBuilder {
-        suite: SUITE,
-        case,
-        source: &s2,
-    };
-    out.push(b.relative(
-        "lbm_lateral_force_over_linear_plate_theory",
-        1.0,
-        m.lbm.lateral_amplitude_n / theory.plate.norm(),
-        tol,
-        "1",
-    ));
     let s3 = format!(
         "phase of the plate theory's lateral force against the strip theory's, arg(F_plate / \
          F_strip) = {:.1} deg (the plate's added mass weights the body's middle more than the tail), \
@@ -121,6 +110,162 @@ pub(super) fn small_amplitude_cases(
         theory.phase_rad().to_degrees()
     );
     out.push(phase_case(case, &theory, &m, 15.0, &s3));
+}
+
+/// A lattice figure on the setup's grid and on the coarser ones of its grid study (halved,
+/// quartered, none coarser than [`COARSEST_GRID_CELLS`]): the cells across and the figure on
+/// each, finest first. `fine` is the setup grid's figure, already measured.
+fn grid_study(
+    setup: &Setup,
+    fine: f64,
+    mut figure_at: impl FnMut(&Setup) -> Result<f64, String>,
+) -> Result<(Vec<usize>, Vec<f64>), String> {
+    let (mut cells, mut values) = (vec![setup.cells_across], vec![fine]);
+    for divisor in [2, 4] {
+        let coarse = setup.cells_across / divisor;
+        if coarse < COARSEST_GRID_CELLS {
+            break;
+        }
+        let v = figure_at(&Setup {
+            cells_across: coarse,
+            ..*setup
+        })
+        .map_err(|e| format!("at {coarse} cells across: {e}"))?;
+        cells.push(coarse);
+        values.push(v);
+    }
+    Ok((cells, values))
+}
+
+/// How a grid study is judged.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Judged {
+    /// With three grids, by the Richardson extrapolation ([`grid_cases`]).
+    Extrapolated,
+    /// By the trend alone: the grids are known not to be in the asymptotic range (a boundary
+    /// layer thinner than the cells), so only the error shrinking is asserted.
+    Trend,
+}
+
+/// The cases of a grid study of a figure whose limit is `reference`. With three grids (the
+/// full suite's 2, 4 and 8 mm) and [`Judged::Extrapolated`]: the Richardson extrapolation
+/// within the finest grid's GCI (Celik et al. 2008) and the observed order within
+/// [`ORDER_RANGE`]. Otherwise (the quick suite's 4 and 8 mm, or [`Judged::Trend`]) the trend:
+/// on each pair of neighbouring grids the error on the finer at most the coarser one's.
+fn grid_cases(
+    b: &CaseBuilder,
+    quantity: &str,
+    reference: f64,
+    study: (&[usize], &[f64], Judged),
+    out: &mut Vec<Case>,
+) {
+    let (cells, values, judged) = study;
+    let extrapolated = format!("{quantity} (extrapolated)");
+    if values.len() < 2 {
+        out.push(Case::failed(
+            b.suite,
+            b.case,
+            &extrapolated,
+            reference,
+            "1",
+            &format!(
+                "{cells:?} cells across leave no coarser grid of at least {COARSEST_GRID_CELLS}"
+            ),
+        ));
+        return;
+    }
+    match (cells, values) {
+        ([c1, c2, c3], [f1, f2, f3]) if judged == Judged::Extrapolated => {
+            let h = [*c1, *c2, *c3].map(|c| 1.0 / c as f64);
+            match three_grids(h, [*f1, *f2, *f3]) {
+                Some(g) => {
+                    out.push(b.relative(&extrapolated, reference, g.extrapolated, g.gci_fine, "1"));
+                    out.push(b.absolute(
+                        &format!("{quantity} observed order"),
+                        0.5 * (ORDER_RANGE[0] + ORDER_RANGE[1]),
+                        g.observed_order,
+                        0.5 * (ORDER_RANGE[1] - ORDER_RANGE[0]),
+                        "1",
+                    ));
+                }
+                None => out.push(Case::failed(
+                    b.suite,
+                    b.case,
+                    &extrapolated,
+                    reference,
+                    "1",
+                    &format!("no convergence over {cells:?} cells across: {values:?}"),
+                )),
+            }
+        }
+        _ => {
+            // the departure from the reference, fine over coarse: at most 1 if it shrinks (a
+            // first-order method gives 1/2)
+            for (c, f) in cells.windows(2).zip(values.windows(2)) {
+                out.push(b.at_most(
+                    &format!(
+                        "{quantity} error, {:.0} mm over {:.0} mm cells",
+                        600.0 / c[0] as f64,
+                        600.0 / c[1] as f64
+                    ),
+                    1.0,
+                    (f[0] - reference).abs() / (f[1] - reference).abs(),
+                    "1",
+                ));
+            }
+        }
+    }
+}
+
+/// The lattice's small-amplitude lateral force against the 2D plate theory, judged by a grid
+/// study ([`grid_cases`]) and not at one grid: the diffuse interface over-predicts it and the
+/// excess shrinks with the cell.
+fn plate_cases(
+    small: &Motion,
+    theory: &LinearTheory,
+    setup: &Setup,
+    placement: &Placement,
+    grid: &str,
+    fine_lateral_n: f64,
+    out: &mut Vec<Case>,
+) {
+    let case = "rom-cross-check-small-amplitude";
+    let quantity = "lbm_lateral_force_over_linear_plate_theory";
+    let plate = theory.plate.norm();
+    let study = grid_study(setup, fine_lateral_n / plate, |s| {
+        run(small, 0.0, s, placement)
+            .map(|m| m.lbm.lateral_amplitude_n / plate)
+            .map_err(|e| e.to_string())
+    });
+    let (cells, ratios) = match study {
+        Ok(x) => x,
+        Err(e) => {
+            out.push(Case::failed(SUITE, case, quantity, 1.0, "1", &e));
+            return;
+        }
+    };
+    let source = format!(
+        "2D potential flow of the infinitely tall waving plate (non-circulatory at U = 0, zero total \
+         circulation; Gauss-Chebyshev solution of the singular integral equation, exact for the \
+         heaving plate rho pi (L/2)^2), strip-scaled by the local height: {plate:.4} N, {:.2} times \
+         the slender strip's; same wave at A_tip = 4 mm in still water, {grid}; grid study over \
+         {cells:?} cells across: the lattice over the theory {ratios:?}. The diffuse interface \
+         over-predicts and the excess shrinks with the cell (measured +67 / +45 / +35 / +28 / +17 % \
+         at 12 / 8 / 6 / 4 / 2 mm)",
+        theory.ratio(),
+    );
+    let b = CaseBuilder {
+        suite: SUITE,
+        case,
+        source: &source,
+    };
+    grid_cases(
+        &b,
+        quantity,
+        1.0,
+        (&cells, &ratios, Judged::Extrapolated),
+        out,
+    );
 }
 
 /// The LBM − ROM phase of the lateral force's fundamental against the linear theories'
@@ -155,7 +300,6 @@ pub(super) fn speed_cases(
     out: &mut Vec<Case>,
 ) {
     let mut previous: Option<Measurement> = None;
-    let mut still_water_thrust: Option<f64> = None;
     for &speed in &SPEEDS_M_S {
         let case = format!("rom-cross-check-{}cm_s", speed_label(speed));
         let case = case.as_str();
@@ -217,36 +361,36 @@ pub(super) fn speed_cases(
                 ));
             }
         }
-        if speed == 0.0 {
-            still_water_thrust = Some(m.rom.thrust_n);
-        }
-        if let Some(t0) = still_water_thrust {
-            let src = format!(
-                "the lattice tank's mean thrust minus the reduced-order model's, within the fast \
-                 model's still-water thrust ({t0:.4} N): measured +0.009, +0.004, -0.001, -0.019, -0.058 N at 4 mm \
-                 cells and +0.034, +0.031, +0.019, +0.004, -0.031 N at 2 mm cells from 0 to 32.6 cm/s, \
-                 the LBM's still-water thrust rising with resolution \
-                 (2D vortex shedding, 0.108/0.133/0.152 N at 4/2/1 mm) and its drag at the top speeds \
-                 above Blasius (the straight body's drag is 3-5 times Blasius' laminar friction at \
-                 2-4 mm cells, first order in dx); {WHAT}; {grid}"
-            );
-            out.push(Case::new(
-                SUITE,
-                case,
-                "thrust_difference_lbm_minus_rom_n",
-                0.0,
-                m.lbm.thrust_n - m.rom.thrust_n,
-                t0.abs(),
-                "N",
-                Comparison::Absolute,
-                &src,
-            ));
-        }
+        // the sign of the thrust, which the README trusts the reduced-order model's trend for
+        // (its zero crossing between 22.7 and 32.6 cm/s); its size differs by what the source
+        // says, knowingly, so no band is put on the difference
+        let src = format!(
+            "the reduced-order model's mean thrust ({:.4} N here): the lattice tank's has the same \
+             sign at every tank speed, both crossing zero between 22.7 and 32.6 cm/s. Their \
+             difference is knowingly approximate and not banded: measured +0.009, +0.004, -0.001, \
+             -0.019, -0.058 N at 4 mm cells and +0.034, +0.031, +0.019, +0.004, -0.031 N at 2 mm \
+             from 0 to 32.6 cm/s, the LBM's still-water thrust rising with resolution (2D vortex \
+             shedding, 0.108/0.133/0.152 N at 4/2/1 mm) and its drag at the top speeds above \
+             Blasius (the straight body's case); LBM thrust {:.4} N; {WHAT}; {grid}",
+            m.rom.thrust_n, m.lbm.thrust_n
+        );
+        out.push(Case::new(
+            SUITE,
+            case,
+            "lbm_thrust_sign_as_rom",
+            m.rom.thrust_n.signum(),
+            m.lbm.thrust_n.signum(),
+            0.0,
+            "1",
+            Comparison::Absolute,
+            &src,
+        ));
         // lateral force of each model against its own linear theory
-        let large = "at A_tip = 40 mm (A/L = 0.17, tail slope up to 0.8) the linear theory \
-             over-predicts: the section's normal turns away from y (cos^2 of the tail angle = 0.6 on \
-             the lateral momentum) and the nonlinear terms take their share; measured 0.52-0.68 \
-             of it (rom) and 0.51-0.78 (lbm, 1-4 mm cells); tolerance 60 %";
+        let large = "at A_tip = 40 mm (A/L = 0.17, tail slope up to 0.8) the linear theory is \
+             an upper bound: the section's normal turns away from y (cos^2 of the tail angle = 0.6 \
+             on the lateral momentum) and the nonlinear terms take their share; measured 0.52-0.68 \
+             of it (rom) and 0.51-0.78 (lbm, 1-4 mm cells). How much below is not derived, so no \
+             lower band is set: the case asserts the bound";
         let src = format!(
             "small-amplitude elongated-body theory F = -i omega sum m_a w ds - U (m_a w)(L), \
              m_a = rho pi h^2 / 4, w = (d/dt + U d/ds) y: {:.4} N; {large}; {WHAT}",
@@ -258,9 +402,9 @@ pub(super) fn speed_cases(
             "rom_lateral_force_amplitude_n",
             theory.strip.norm(),
             m.rom.lateral_amplitude_n,
-            0.6,
+            0.0,
             "N",
-            Comparison::Relative,
+            Comparison::AtMost,
             &src,
         ));
         let src = format!(
@@ -275,9 +419,9 @@ pub(super) fn speed_cases(
             "lbm_lateral_force_amplitude_n",
             theory.plate.norm(),
             m.lbm.lateral_amplitude_n,
-            0.6,
+            0.0,
             "N",
-            Comparison::Relative,
+            Comparison::AtMost,
             &src,
         ));
         let src = format!(
@@ -287,7 +431,7 @@ pub(super) fn speed_cases(
              tail sheds the lateral momentum U (m_a w)(L)); the 3D body (h/L = 0.3) lies between, \
              near the slender limit (Brennen 1982: a rectangular plate of aspect 3.4 has 0.85 of the \
              strip added mass, docs/fsi-benchmarks.md §5). Measured 0.75-1.45 times the ratio (1-4 mm cells; \
-             the large-amplitude factors of the two differ); tolerance 60 %; {WHAT}; {grid}",
+             the large-amplitude factors of the two differ); tolerance 60 %, a margin over those measurements and not a derived bound; {WHAT}; {grid}",
             theory.ratio()
         );
         out.push(Case::new(
@@ -306,7 +450,7 @@ pub(super) fn speed_cases(
              arg(F_plate / F_strip) = {:.1} deg at this speed; the ROM leads the tip's displacement \
              by {:.0} deg, the LBM by {:.0} deg. The 2D plate sheds vortices at large amplitude, \
              which adds a drag-like lag that grows as the grid is refined (measured -42 to +18 deg from \
-             the linear value at 1-4 mm cells); tolerance 45 deg; {WHAT}; {grid}",
+             the linear value at 1-4 mm cells); tolerance 45 deg, a margin over those measurements and not a derived bound; {WHAT}; {grid}",
             theory.phase_rad().to_degrees(),
             m.rom.lateral_phase_rad.to_degrees(),
             m.lbm.lateral_phase_rad.to_degrees()
@@ -405,24 +549,36 @@ pub(super) fn straight_body_cases(
         Comparison::Relative,
         &src,
     ));
-    let bound = 1.0 + 300.0 * m.dx_m / motion.length_m();
+    let quantity = "lbm_drag_over_blasius";
+    let study = grid_study(setup, -m.lbm.thrust_n / blasius, |s| {
+        run(&straight, speed, s, placement)
+            .map(|m| -m.lbm.thrust_n / blasius)
+            .map_err(|e| e.to_string())
+    });
+    let (cells, ratios) = match study {
+        Ok(x) => x,
+        Err(e) => {
+            out.push(Case::failed(SUITE, case, quantity, 1.0, "1", &e));
+            return;
+        }
+    };
     let src = format!(
         "the lattice tank's drag on the straight body against Blasius' laminar friction \
          ({blasius:.5} N): the immersed boundary's diffuse interface (Peskin's 4-point kernel, two \
-         cells either side) and the unresolved boundary layer over-predict the skin friction at \
-         first order in dx (measured 5.0 at 4 mm, 3.0 at 2 mm cells); bound 1 + 300 dx / L = \
-         {bound:.1}. The flapping body's thrust deficit against the ROM at this speed carries this \
-         excess; {grid}"
+         cells either side) and the unresolved boundary layer over-predict the skin friction, and \
+         the excess shrinks with the cell (measured 8.6 / 5.1 / 2.9 times at 8 / 4 / 2 mm). The \
+         boundary layer (5 L / sqrt(Re_L) = 4 mm at the tail) is one or two cells thick at the \
+         finest grid, so the grids are not in the asymptotic range (observed order 0.63, the \
+         extrapolation below zero) and the case tests the trend, not a value; {grid}; grid study \
+         over {cells:?} cells across: {ratios:?} times Blasius. The flapping body's thrust \
+         deficit against the ROM at this speed carries the excess"
     );
-    out.push(Case::new(
-        SUITE,
+    let b = CaseBuilder {
+        suite: SUITE,
         case,
-        "lbm_drag_over_blasius",
-        bound,
-        -m.lbm.thrust_n / blasius,
-        0.0,
-        "1",
-        Comparison::AtMost,
-        &src,
-    ));
+        source: &src,
+    };
+    grid_cases(&b, quantity, 1.0, (&cells, &ratios, Judged::Trend), out);
+    // from above: the diffuse interface thickens the body and the friction with it
+    out.push(b.at_least("lbm_drag_over_blasius", 1.0, ratios[0], "1"));
 }

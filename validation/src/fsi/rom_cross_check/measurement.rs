@@ -294,3 +294,49 @@ mod tests {
         assert!((c[3] - 0.5).abs() < 1e-9);
     }
 }
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)] // tests may panic on what they check
+mod mirror {
+    use super::*;
+    use flowtank_fsi::lbm::Precision;
+
+    /// The tank (lattice, immersed boundary, strip scaling and coupling) is mirror-symmetric
+    /// about its centreline, where the head is clamped: the motion mirrored (y -> -y) gives
+    /// the lateral force mirrored and the same thrust. So a mean side force of the symmetric
+    /// motion in still water (docs/validation/rom-cross-check.md §7) is the flow's choice of
+    /// side, made by the start, not a bias of the discretisation. The reference is exact
+    /// symmetry; the bound is round-off carried through 2 periods of a flow that amplifies
+    /// it (f64 populations; measured 1e-11 of the lateral amplitude): 1e-6 of the amplitude,
+    /// which a head clamped a quarter cell off the centreline already exceeds about 60 times.
+    #[test]
+    fn the_mirrored_motion_gives_the_mirrored_forces_in_still_water() {
+        let motion = Motion::default_fish().unwrap();
+        let mirrored = Motion {
+            tip_amplitude_m: -motion.tip_amplitude_m,
+            ..motion.clone()
+        };
+        // 8 mm cells: 75 across the 0.6 m section, 1 + 1 periods
+        let setup = Setup {
+            cells_across: 75,
+            length_m: 0.6,
+            startup_periods: 1,
+            measured_periods: 1,
+        };
+        let placement = Placement::Cpu(Precision::F64);
+        let a = run(&motion, 0.0, &setup, &placement).unwrap().lbm;
+        let b = run(&mirrored, 0.0, &setup, &placement).unwrap().lbm;
+        let scale = a.lateral_amplitude_n;
+        assert!(scale > 0.1, "{a:?}");
+        assert!(
+            (a.lateral_mean_n + b.lateral_mean_n).abs() < 1e-6 * scale,
+            "{a:?} {b:?}"
+        );
+        assert!(
+            (a.thrust_n - b.thrust_n).abs() < 1e-6 * scale,
+            "{a:?} {b:?}"
+        );
+        assert!((a.lateral_amplitude_n - b.lateral_amplitude_n).abs() < 1e-6 * scale);
+        assert!((wrap(a.lateral_phase_rad - b.lateral_phase_rad - PI)).abs() < 1e-6);
+    }
+}
