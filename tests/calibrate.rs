@@ -146,6 +146,16 @@ fn an_opened_loop_calibration_fits_the_open_loop_term_alone_and_reports_the_clos
         .map(|x| x.as_f64().unwrap())
         .collect();
     assert_eq!(read_back.to_vec(), fitted);
+    // the opened fit sizes the regulator disturbance its residual calls for, over the fit's
+    // window, and the file carries it: the closed loop that was judged ran with it
+    let sized = v["disturbance"]["bands"][0]["std_pa"].as_f64().unwrap();
+    assert!(sized.is_finite() && sized > 0.0, "{}", v["disturbance"]);
+    let d = written.scenario.pneumatics.regulator.disturbance;
+    assert_eq!(d.std_pa, sized);
+    assert_eq!(
+        d.correlation_time_s,
+        v["disturbance"]["correlation_time_s"].as_f64().unwrap()
+    );
     let _ = std::fs::remove_file(&out);
 }
 

@@ -10,14 +10,14 @@ use std::process::Command;
 
 /// README "The campaign", as printed there: (speed cm/s, PID mean, PID-LRLES mean) [rad].
 const README_TABLE: [(f64, f64, f64); 5] = [
-    (0.0, 0.0636, 0.0890),
-    (5.10, 0.0616, 0.0855),
-    (13.6, 0.0598, 0.0796),
-    (22.7, 0.0594, 0.0794),
-    (32.6, 0.0663, 0.0874),
+    (0.0, 0.0647, 0.0930),
+    (5.10, 0.0628, 0.0879),
+    (13.6, 0.0619, 0.0822),
+    (22.7, 0.0610, 0.0794),
+    (32.6, 0.0700, 0.0914),
 ];
-/// README: "pooled paired Wilcoxon p = 1.2e-7 over 25 pairs".
-const README_P: f64 = 1.2e-7;
+/// README: "pooled paired Wilcoxon p = 6.0e-7 over 25 pairs".
+const README_P: f64 = 6.0e-7;
 
 #[test]
 fn the_readme_campaign_table_and_its_wilcoxon_p_are_what_the_embedded_campaign_gives() {

@@ -10,6 +10,7 @@
 //! [`fit::fit`] -> [`fit::uncertainty`]; the command (`flowtank calibrate`) adds the
 //! cross-validation (fit the first half, predict the second) and writes the scenario.
 
+pub mod disturbance;
 pub mod fit;
 pub mod nelder_mead;
 pub mod objective;
@@ -148,6 +149,14 @@ impl Calibration {
     /// As [`Self::simulate`].
     pub fn simulate_both(&self, values: &[f64; COUNT]) -> Result<Realisations, String> {
         self.simulate_loops(values, Objective::ClosedAndOpened.loops())
+    }
+
+    /// The realisations of `values` with the loop closed only.
+    ///
+    /// # Errors
+    /// As [`Self::simulate`].
+    pub fn simulate_closed(&self, values: &[f64; COUNT]) -> Result<Realisations, String> {
+        self.simulate_loops(values, Objective::Closed.loops())
     }
 
     fn simulate_loops(

@@ -9,9 +9,9 @@ use crate::cli::CalibrateArgs;
 use anyhow::{Context, bail};
 use flowtank::analysis::comparison::{Comparison, compare};
 use flowtank::analysis::decomposition::Bands;
+use flowtank::analysis::disturbance::DisturbanceSizing;
 use flowtank::calibration::fit::{Fit, Uncertainty, fit, uncertainty};
-use flowtank::calibration::objective::Cost;
-use flowtank::calibration::objective::Target;
+use flowtank::calibration::objective::{Cost, Realisations, Target};
 use flowtank::calibration::parameters::{COUNT, PARAMETERS};
 use flowtank::calibration::{Calibration, Objective};
 use flowtank::measured::RecordedTrial;
@@ -38,6 +38,9 @@ struct CrossValidation {
     simulated_rmse_rad: [f64; 2],
     /// RMS of the recorded minus the opened loop's envelope over each half [rad].
     opened_residual_rms_rad: [f64; 2],
+    /// With `--objective opened`: the disturbance sized on the fitted half, with which the
+    /// closed loop was simulated.
+    disturbance: Option<DisturbanceSizing>,
     /// |simulated - recorded| / recorded over the predicted half.
     predicted_rmse_error: f64,
     pass: bool,
@@ -126,11 +129,10 @@ pub fn run(args: &CalibrateArgs) -> anyhow::Result<ExitCode> {
     } else {
         Some(uncertainty(&calibration, &whole, &fitted).map_err(anyhow::Error::msg)?)
     };
+    let disturbance = sized(&calibration, &fitted.values, [t0, t1])?;
     bar.finish_and_clear();
     // both loops, whatever the objective fitted: the report judges both
-    let sims = calibration
-        .simulate_both(&fitted.values)
-        .map_err(anyhow::Error::msg)?;
+    let sims = both_loops(&calibration, &fitted.values, disturbance.as_ref())?;
     let judged = whole.cost(&sims).map_err(anyhow::Error::msg)?;
     // over the window `flowtank compare` uses: 10 s after the reference starts, to the end
     let window = [calibration.events.reference_start_s + 10.0, t1];
@@ -145,12 +147,16 @@ pub fn run(args: &CalibrateArgs) -> anyhow::Result<ExitCode> {
             comparison.simulated.rmse_rad
         );
     }
+    let outcome = Outcome {
+        fit: &fitted,
+        judged: &judged,
+        uncertainty: spread.as_ref(),
+        disturbance: disturbance.as_ref(),
+        cross: cross.as_ref(),
+    };
     let text = calibrated_scenario(
         &calibration,
-        &fitted,
-        &judged,
-        spread.as_ref(),
-        cross.as_ref(),
+        &outcome,
         args.max_evaluations,
         args.base.as_deref(),
     )?;
@@ -171,21 +177,14 @@ pub fn run(args: &CalibrateArgs) -> anyhow::Result<ExitCode> {
         "fit": fitted,
         "both_loops": judged,
         "uncertainty": spread,
+        "disturbance": disturbance,
         "cross_validation": cross,
         "comparison": comparison,
     });
     if args.json {
         print_json(&out)?;
     } else {
-        print_report(
-            &calibration,
-            &initial,
-            &fitted,
-            &judged,
-            spread.as_ref(),
-            cross.as_ref(),
-            &comparison,
-        );
+        print_report(&calibration, &initial, &outcome, &comparison);
         println!("wrote {}", args.out.display());
     }
     Ok(ExitCode::SUCCESS)
@@ -204,10 +203,10 @@ fn cross_validate(
     let second = Target::new(recorded, [mid, t1]).map_err(anyhow::Error::msg)?;
     let f =
         fit(calibration, &first, initial, max_evaluations, progress).map_err(anyhow::Error::msg)?;
+    // sized on the fitted half only: the predicted half is not seen
+    let disturbance = sized(calibration, &f.values, [t0, mid])?;
     // both loops, whatever the objective fitted: the closed loop's RMSE is what is predicted
-    let sims = calibration
-        .simulate_both(&f.values)
-        .map_err(anyhow::Error::msg)?;
+    let sims = both_loops(calibration, &f.values, disturbance.as_ref())?;
     let fitted = first.cost(&sims).map_err(anyhow::Error::msg)?;
     let predicted = second.cost(&sims).map_err(anyhow::Error::msg)?;
     let rmse = |w: [f64; 2]| {
@@ -227,20 +226,84 @@ fn cross_validate(
         recorded_rmse_rad,
         simulated_rmse_rad,
         opened_residual_rms_rad: [fitted.open_loop_ms.sqrt(), predicted.open_loop_ms.sqrt()],
+        disturbance,
         predicted_rmse_error: err,
         pass: err <= CROSS_VALIDATION_TOLERANCE,
     })
 }
 
-fn print_report(
+/// With `--objective opened`, the regulator disturbance that explains the fitted plant's
+/// opened residual over `window_s` (docs/signal-chain.md §8): the opened fit identifies the
+/// plant without the disturbance the real stroke carried, and the closed loop it predicts
+/// rings only with it. Other objectives fit the closed loop as it is and size nothing.
+fn sized(
     c: &Calibration,
-    initial: &[f64; COUNT],
-    f: &Fit,
-    judged: &Cost,
-    u: Option<&Uncertainty>,
-    cross: Option<&CrossValidation>,
-    comparison: &Comparison,
-) {
+    values: &[f64; COUNT],
+    window_s: [f64; 2],
+) -> anyhow::Result<Option<DisturbanceSizing>> {
+    if c.objective != Objective::Opened {
+        return Ok(None);
+    }
+    let s = c
+        .size_disturbance(values, window_s)
+        .map_err(anyhow::Error::msg)?;
+    if !(s.std_pa().is_finite() && s.std_pa() >= 0.0) {
+        bail!(
+            "the disturbance sized over {:.1}..{:.1} s is {} Pa: the reference disturbance does \
+             not reach the envelope, so the opened residual cannot be explained by it",
+            window_s[0],
+            window_s[1],
+            s.std_pa()
+        );
+    }
+    Ok(Some(s))
+}
+
+/// Both loops of `values`: the opened one as fitted (no disturbance), the closed one with the
+/// sized disturbance where there is one.
+fn both_loops(
+    c: &Calibration,
+    values: &[f64; COUNT],
+    disturbance: Option<&DisturbanceSizing>,
+) -> anyhow::Result<Realisations> {
+    let mut sims = c.simulate_both(values).map_err(anyhow::Error::msg)?;
+    if let Some(d) = disturbance {
+        sims.closed_loop = c
+            .with_disturbance(d.std_pa())
+            .simulate_closed(values)
+            .map_err(anyhow::Error::msg)?
+            .closed_loop;
+    }
+    Ok(sims)
+}
+
+/// The report's line for a sizing.
+fn describe_sizing(d: &DisturbanceSizing) -> String {
+    let sub: Vec<String> = d.bands[1..]
+        .iter()
+        .map(|b| format!("{:.0}", b.std_pa))
+        .collect();
+    format!(
+        "{:.0} Pa ({} s) from the 0.1-0.6 Hz band; {} Pa in 0.1-0.3 / 0.3-0.6 / 0.6-0.9 Hz",
+        d.std_pa(),
+        d.correlation_time_s,
+        sub.join(" / ")
+    )
+}
+
+/// What a calibration found: the fit, its judgement with both loops, and what the report and
+/// the written file say beside them.
+struct Outcome<'a> {
+    fit: &'a Fit,
+    judged: &'a Cost,
+    uncertainty: Option<&'a Uncertainty>,
+    disturbance: Option<&'a DisturbanceSizing>,
+    cross: Option<&'a CrossValidation>,
+}
+
+fn print_report(c: &Calibration, initial: &[f64; COUNT], o: &Outcome, comparison: &Comparison) {
+    let (f, judged, u, disturbance, cross) =
+        (o.fit, o.judged, o.uncertainty, o.disturbance, o.cross);
     println!(
         "calibrated against {} ({} samples; loop closed at {:.3} s), {} realisations per evaluation{}, {} evaluations",
         c.recording.origin,
@@ -284,7 +347,19 @@ fn print_report(
             );
         }
     }
+    if let Some(d) = disturbance {
+        println!(
+            "  regulator disturbance sized from the opened residual (the closed loop runs with it): {}",
+            describe_sizing(d)
+        );
+    }
     if let Some(x) = cross {
+        if let Some(d) = &x.disturbance {
+            println!(
+                "  cross-validation's disturbance, sized on the fitted half: {}",
+                describe_sizing(d)
+            );
+        }
         println!(
             "  cross-validation: fitted {:.1}..{:.1} s (RMSE {:.4} recorded, {:.4} simulated; opened residual {:.4}), predicted {:.1}..{:.1} s (RMSE {:.4} recorded, {:.4} simulated: {:+.0} %, {}; opened residual {:.4})",
             x.fit_window_s[0],
@@ -338,13 +413,12 @@ fn set_key(table: &mut toml::Table, key: &str, value: f64) -> anyhow::Result<()>
 /// The base scenario with the fitted values, and a header recording the fit.
 fn calibrated_scenario(
     c: &Calibration,
-    f: &Fit,
-    judged: &Cost,
-    u: Option<&Uncertainty>,
-    cross: Option<&CrossValidation>,
+    o: &Outcome,
     max_evaluations: usize,
     base: Option<&std::path::Path>,
 ) -> anyhow::Result<String> {
+    let (f, judged, u, disturbance, cross) =
+        (o.fit, o.judged, o.uncertainty, o.disturbance, o.cross);
     let mut table: toml::Table = toml::from_str(&c.base.text)?;
     // what the trials ran: the values as the scenario holds them (a parameter's `set` may
     // bound them), and none that the scenario does not use
@@ -353,6 +427,18 @@ fn calibrated_scenario(
         if (p.applies)(&fitted) {
             set_key(&mut table, p.key, (p.get)(&fitted))?;
         }
+    }
+    if let Some(d) = disturbance {
+        set_key(
+            &mut table,
+            "pneumatics.regulator.disturbance.std_pa",
+            d.std_pa(),
+        )?;
+        set_key(
+            &mut table,
+            "pneumatics.regulator.disturbance.correlation_time_s",
+            d.correlation_time_s,
+        )?;
     }
     table.insert(
         "name".into(),
@@ -396,9 +482,19 @@ fn calibrated_scenario(
             .rmse_between(c.events.loop_closed_s, c.events.end_s),
         judged.open_loop_ms.sqrt()
     ));
+    if let Some(d) = disturbance {
+        header.push_str(&format!(
+            "# pneumatics.regulator.disturbance: sized from the fitted plant's opened residual over the fit's window, {}\n",
+            describe_sizing(d)
+        ));
+    }
     if let Some(x) = cross {
         header.push_str(&format!(
-            "# cross-validation: the first half's fit predicts the second half's RMSE {:.4} rad (recorded {:.4}, {:+.0} %)\n",
+            "# cross-validation: the first half's fit{} predicts the second half's RMSE {:.4} rad (recorded {:.4}, {:+.0} %)\n",
+            x.disturbance.as_ref().map_or_else(String::new, |d| format!(
+                " (with the disturbance sized on that half, {:.0} Pa)",
+                d.std_pa()
+            )),
             x.simulated_rmse_rad[1],
             x.recorded_rmse_rad[1],
             100.0 * (x.simulated_rmse_rad[1] - x.recorded_rmse_rad[1]) / x.recorded_rmse_rad[1]

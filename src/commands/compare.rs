@@ -11,8 +11,9 @@ use crate::cli::CompareArgs;
 use anyhow::Context;
 use flowtank::analysis::comparison::{Comparison, TrialSignals, compare, envelope_residual};
 use flowtank::analysis::decomposition::{Bands, Decomposition};
-use flowtank::analysis::disturbance::{DisturbanceSizing, size_disturbance};
-use flowtank::calibration::replay::{Loop, recorded_signals, simulate, simulate_realisations};
+use flowtank::analysis::disturbance::DisturbanceSizing;
+use flowtank::calibration::disturbance::sized_disturbance;
+use flowtank::calibration::replay::{Loop, recorded_signals, simulate_realisations};
 use flowtank::campaign::Campaign;
 use flowtank::measured::RecordedTrial;
 use flowtank::report::comparison_figure;
@@ -84,7 +85,7 @@ pub fn run(args: &CompareArgs) -> anyhow::Result<ExitCode> {
     let sizing = sizing_base
         .map(|base| {
             sized_disturbance(
-                base,
+                &base,
                 args.controller.as_deref(),
                 &recording,
                 &events,
@@ -92,7 +93,8 @@ pub fn run(args: &CompareArgs) -> anyhow::Result<ExitCode> {
                 window,
             )
         })
-        .transpose()?;
+        .transpose()
+        .map_err(anyhow::Error::msg)?;
     let out_dir = output_dir(args.out.as_deref(), &format!("compare-{name}"));
     writable_dir(&out_dir)?;
     std::fs::create_dir_all(&out_dir)
@@ -201,50 +203,6 @@ fn print_table(c: &Comparison) {
             lines.join(", ")
         );
     }
-}
-
-/// Spread of the reference disturbance the sizing simulates [Pa].
-const REFERENCE_DISTURBANCE_PA: f64 = 1000.0;
-
-/// The first realisation driven by the recorded command again, without the scenario's
-/// disturbance and with the reference one (its correlation time the scenario's), and the
-/// disturbance that would explain the residual ([`size_disturbance`]).
-fn sized_disturbance(
-    base: LoadedScenario,
-    controller: Option<&str>,
-    recording: &RecordedTrial,
-    events: &flowtank::measured::Events,
-    recorded: &TrialSignals,
-    window: [f64; 2],
-) -> anyhow::Result<DisturbanceSizing> {
-    let correlation_time_s = base
-        .scenario
-        .pneumatics
-        .regulator
-        .disturbance
-        .correlation_time_s;
-    let run = |std_pa: f64| -> anyhow::Result<TrialSignals> {
-        let mut s = base.clone();
-        s.scenario.pneumatics.regulator.disturbance.std_pa = std_pa;
-        let campaign = Campaign::new(s)?;
-        simulate(
-            &campaign,
-            controller,
-            recording,
-            events,
-            Loop::RecordedCommand,
-        )
-        .map_err(anyhow::Error::msg)
-    };
-    let (deterministic, disturbed) = (run(0.0)?, run(REFERENCE_DISTURBANCE_PA)?);
-    Ok(size_disturbance(
-        recorded,
-        &deterministic,
-        &disturbed,
-        window,
-        REFERENCE_DISTURBANCE_PA,
-        correlation_time_s,
-    )?)
 }
 
 fn print_sizing(s: &DisturbanceSizing) {
