@@ -59,6 +59,71 @@ pub enum Command {
     Validate(ValidateArgs),
     /// Run a benchmark and report its figure (speed targets are checked here, not in tests).
     Bench(BenchArgs),
+    /// Analyses of recorded outputs: the wake's dynamic modes.
+    #[command(subcommand)]
+    Analyse(AnalyseCommand),
+}
+
+#[derive(Debug, Subcommand)]
+pub enum AnalyseCommand {
+    /// Exact dynamic mode decomposition of a field stack (Tu et al. 2014).
+    ///
+    /// Reads a `(frames, ny, nx)` or `(frames, nz, ny, nx)` `.npy` stack (flowtank writes
+    /// `<trial>_<field>.npy` beside each trial's MCAP file), its time step from the
+    /// `<prefix>_t.npy` beside it (the longest prefix that has one) unless --dt is given,
+    /// and reports each mode's frequency, growth rate, amplitude and energy rank, the rank
+    /// chosen and the reconstruction error; writes dmd.json and the leading modes
+    /// (modes_re.npy, modes_im.npy) into --out.
+    Dmd(DmdArgs),
+}
+
+#[derive(Debug, Args)]
+pub struct DmdArgs {
+    /// The stack (`.npy`), or with --field the prefix `X` of `X_<field>.npy`.
+    pub file: PathBuf,
+    /// The field of a flowtank trial's stacks (vorticity_1_s, ux_m_s, uy_m_s, pressure_pa).
+    #[arg(long)]
+    pub field: Option<String>,
+    /// Time step between frames [s] (default: from the `_t.npy` beside the stack).
+    #[arg(long)]
+    pub dt: Option<f64>,
+    /// Frames to analyse, `A..B` (first included, last excluded).
+    #[arg(long)]
+    pub frames: Option<String>,
+    /// Region to keep, `x_min,x_max,y_min,y_max` [m] (needs --dx-m and --origin-m: the
+    /// `dx_m`, `origin_x_m`, `origin_y_m` of the trial recording's metadata).
+    #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
+    pub crop: Option<Vec<f64>>,
+    /// Cell size of the stack's grid [m], for --crop.
+    #[arg(long)]
+    pub dx_m: Option<f64>,
+    /// Corner of the grid's cell (0, 0), `x,y` [m], for --crop.
+    #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
+    pub origin_m: Option<Vec<f64>>,
+    /// Keep exactly this many modes (default: Gavish and Donoho's optimal hard threshold).
+    #[arg(long, conflicts_with = "energy")]
+    pub rank: Option<usize>,
+    /// Keep the fewest modes whose singular values hold this fraction of the energy.
+    #[arg(long)]
+    pub energy: Option<f64>,
+    /// Subtract each point's temporal mean first (default: keep it, the mean flow then the
+    /// mode at lambda = 1; over a window that is not a whole number of periods, subtracting
+    /// it biases the frequencies: Chen, Tu & Rowley 2012).
+    #[arg(long)]
+    pub subtract_mean: bool,
+    /// Time-delay embedding: stack this many consecutive frames into one snapshot (for
+    /// standing or low-rank oscillations; 1: none).
+    #[arg(long, default_value_t = 1)]
+    pub delays: usize,
+    /// Leading modes (by amplitude) written to modes_re.npy and modes_im.npy.
+    #[arg(long, default_value_t = 6)]
+    pub modes: usize,
+    /// Output folder (default: out/dmd-<file stem>).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Print one JSON document on stdout instead of text.
+    #[arg(long)]
+    pub json: bool,
 }
 
 #[derive(Debug, Subcommand)]

@@ -1,5 +1,6 @@
 //! One module per subcommand. Each returns the process exit code.
 
+mod analyse;
 mod bench;
 mod calibrate;
 mod compare;
@@ -8,7 +9,7 @@ mod plumbing;
 mod run;
 mod validate;
 
-use crate::cli::{Cli, Command, ControllerCommand};
+use crate::cli::{AnalyseCommand, Cli, Command, ControllerCommand};
 use std::process::ExitCode;
 
 /// Dispatches a parsed command line.
@@ -21,6 +22,7 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Compare(args) => compare::run(&args),
         Command::Validate(args) => validate::run(&args),
         Command::Bench(args) => bench::run(&args),
+        Command::Analyse(AnalyseCommand::Dmd(args)) => analyse::dmd_command(&args),
     }
 }
 

@@ -3,6 +3,7 @@
 //! `foxglove.Grid`), plus CSV and .npy helpers (the .npy reader takes NumPy's own files too).
 //! Only the CLI and this module write files; the simulation hands signals over.
 
+pub mod field_stack;
 pub mod mcap_file;
 pub mod npy;
 pub mod npy_read;

@@ -61,7 +61,11 @@ pub enum RankChoice {
 /// Options of [`dmd`].
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct DmdOptions {
-    /// Remove each point's temporal mean (over all frames) first.
+    /// Remove each point's temporal mean (over all frames) first. Off by default: over a
+    /// window that is not a whole number of every mode's periods the mean is not a mode, and
+    /// removing it reduces DMD to a temporal DFT of the window (Chen, Tu & Rowley 2012,
+    /// J. Nonlinear Sci. 22:887), biasing frequencies and growth rates; kept, the mean flow is
+    /// the mode at lambda = 1.
     pub subtract_mean: bool,
     pub rank: RankChoice,
     /// Frames stacked per column (time-delay embedding); 1 = none. A standing oscillation
@@ -73,7 +77,7 @@ pub struct DmdOptions {
 impl Default for DmdOptions {
     fn default() -> Self {
         Self {
-            subtract_mean: true,
+            subtract_mean: false,
             rank: RankChoice::OptimalHardThreshold,
             hankel_delays: 1,
         }

@@ -374,8 +374,30 @@ fn refuses_empty_frames_and_an_all_zero_stack() {
     let zero = refusal(&vec![vec![0.0_f32; 8]; 5], DT_S, AUTO);
     assert!(zero.starts_with("DegenerateStack"), "{zero}");
     // a constant field is all zero once its mean is removed
-    let constant = refusal(&vec![vec![1.5_f32; 8]; 5], DT_S, AUTO);
-    assert!(constant.starts_with("DegenerateStack"), "{constant}");
+    let constant = vec![vec![1.5_f32; 8]; 5];
+    let removed = dmd(
+        &views(&constant),
+        DT_S,
+        &DmdOptions {
+            subtract_mean: true,
+            ..DmdOptions::default()
+        },
+    );
+    assert!(
+        format!("{:?}", removed.expect_err("refused")).starts_with("DegenerateStack"),
+        "a constant field with its mean removed"
+    );
+    // kept, it is the one mode at lambda = 1 with the constant's amplitude
+    let kept = dmd(&views(&constant), DT_S, &DmdOptions::default()).unwrap();
+    assert_eq!(kept.modes.len(), 1);
+    assert!(
+        (kept.modes[0].eigenvalue_abs - 1.0).abs() < 1e-12,
+        "{kept:?}"
+    );
+    assert!(
+        (kept.modes[0].amplitude_rms - 1.5).abs() < 1e-12,
+        "{kept:?}"
+    );
 }
 
 #[test]

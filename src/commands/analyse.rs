@@ -1,0 +1,144 @@
+//! `flowtank analyse dmd FILE`: the exact DMD of a recorded field stack
+//! ([`flowtank::analysis::dmd`]), read by [`flowtank::record::field_stack`]; writes
+//! `dmd.json` and the leading modes' real and imaginary parts as `.npy` stacks.
+
+use super::plumbing::{output_dir, writable_dir};
+use super::print_json;
+use crate::cli::DmdArgs;
+use anyhow::{Context, bail};
+use flowtank::analysis::dmd::{DmdOptions, RankChoice, dmd};
+use flowtank::record::field_stack::{Crop, StackRequest, read_field_stack};
+use flowtank::record::write_npy;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+/// Parses `A..B`.
+fn frame_range(text: &str) -> anyhow::Result<[usize; 2]> {
+    let (a, b) = text
+        .split_once("..")
+        .with_context(|| format!("--frames {text}: write it as A..B (first..end, end excluded)"))?;
+    let parse = |x: &str| {
+        x.trim()
+            .parse::<usize>()
+            .with_context(|| format!("--frames {text}: `{x}` is not a frame index"))
+    };
+    Ok([parse(a)?, parse(b)?])
+}
+
+/// Runs the decomposition.
+pub fn dmd_command(args: &DmdArgs) -> anyhow::Result<ExitCode> {
+    let path = match &args.field {
+        Some(field) => {
+            let name = args
+                .file
+                .file_name()
+                .and_then(|n| n.to_str())
+                .context("the file has no name to add the field to")?;
+            args.file.with_file_name(format!("{name}_{field}.npy"))
+        }
+        None => args.file.clone(),
+    };
+    let crop = match (&args.crop, args.dx_m, &args.origin_m) {
+        (None, _, _) => None,
+        (Some(r), Some(dx_m), Some(o)) if r.len() == 4 && o.len() == 2 => Some(Crop {
+            region_m: [r[0], r[1], r[2], r[3]],
+            dx_m,
+            origin_m: [o[0], o[1]],
+        }),
+        (Some(r), _, _) if r.len() != 4 => {
+            bail!("--crop {r:?}: give four values, x_min,x_max,y_min,y_max [m]")
+        }
+        _ => bail!("--crop x_min,x_max,y_min,y_max needs --dx-m D and --origin-m X,Y (two values)"),
+    };
+    let rank = match (args.rank, args.energy) {
+        (Some(r), _) => RankChoice::Fixed(r),
+        (None, Some(e)) => RankChoice::EnergyFraction(e),
+        (None, None) => RankChoice::OptimalHardThreshold,
+    };
+    let request = StackRequest {
+        dt_s: args.dt,
+        frames: args.frames.as_deref().map(frame_range).transpose()?,
+        crop,
+    };
+    let stem = path
+        .file_stem()
+        .and_then(|s| s.to_str())
+        .unwrap_or("stack")
+        .to_owned();
+    let out_dir = output_dir(args.out.as_deref(), &format!("dmd-{stem}"));
+    writable_dir(&out_dir)?;
+    let stack = read_field_stack(&path, &request)?;
+    let frames = stack.frame_slices();
+    let options = DmdOptions {
+        subtract_mean: args.subtract_mean,
+        rank,
+        hankel_delays: args.delays,
+    };
+    let result = dmd(&frames, stack.dt_s, &options).with_context(|| path.display().to_string())?;
+    let kept: Vec<usize> = (0..result.modes.len().min(args.modes)).collect();
+    let modes = result
+        .modes(&frames, &kept)
+        .with_context(|| path.display().to_string())?;
+    std::fs::create_dir_all(&out_dir)
+        .with_context(|| format!("cannot create the output folder {}", out_dir.display()))?;
+    let mut shape = vec![kept.len()];
+    if args.delays > 1 {
+        shape.push(args.delays);
+    }
+    shape.extend(&stack.frame_shape);
+    let mut written: Vec<PathBuf> = Vec::new();
+    for (name, part) in [("modes_re.npy", 0), ("modes_im.npy", 1)] {
+        #[allow(clippy::cast_possible_truncation)] // written as float32, as the stacks are
+        let values: Vec<f32> = modes
+            .iter()
+            .flat_map(|m| {
+                m.iter()
+                    .map(move |z| if part == 0 { z.re } else { z.im } as f32)
+            })
+            .collect();
+        let p = out_dir.join(name);
+        write_npy(&p, &shape, &values).with_context(|| format!("cannot write {}", p.display()))?;
+        written.push(p);
+    }
+    let summary = serde_json::json!({
+        "file": path,
+        "dt_s": stack.dt_s,
+        "dt_source": stack.dt_source,
+        "first_frame": stack.first_frame,
+        "frame_shape": stack.frame_shape,
+        "crop_start_cells": stack.crop_start_cells,
+        "dmd": result,
+        "modes_written": kept,
+        "modes_files": written,
+    });
+    let json_path = out_dir.join("dmd.json");
+    std::fs::write(&json_path, serde_json::to_string_pretty(&summary)?)
+        .with_context(|| format!("cannot write {}", json_path.display()))?;
+    if args.json {
+        print_json(&summary)?;
+    } else {
+        println!(
+            "{}: {} frames of {:?} every {:.6} s (from {}), rank {} ({})",
+            path.display(),
+            stack.frames,
+            stack.frame_shape,
+            stack.dt_s,
+            stack.dt_source,
+            result.rank.rank,
+            result.rank.reason
+        );
+        println!("mode  frequency [Hz]  growth [1/s]  |lambda|  amplitude  energy rank");
+        for (k, m) in result.modes.iter().enumerate().take(20) {
+            println!(
+                "{k:4}  {:14.5}  {:12.5}  {:8.5}  {:9.3e}  {:11}",
+                m.frequency_hz, m.growth_rate_1_s, m.eigenvalue_abs, m.amplitude, m.energy_rank
+            );
+        }
+        println!(
+            "reconstruction error {:.3e}; outputs in {}",
+            result.reconstruction_error,
+            out_dir.display()
+        );
+    }
+    Ok(ExitCode::SUCCESS)
+}
