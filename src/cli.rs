@@ -72,8 +72,9 @@ pub enum AnalyseCommand {
     /// `<trial>_<field>.npy` beside each trial's MCAP file), its time step from the
     /// `<prefix>_t.npy` beside it (the longest prefix that has one) unless --dt is given,
     /// and reports each mode's frequency, growth rate, amplitude and energy rank, the rank
-    /// chosen and the reconstruction error; writes dmd.json and the leading modes
-    /// (modes_re.npy, modes_im.npy) into --out.
+    /// chosen and the reconstruction error; writes dmd.json, the leading modes (modes_re.npy,
+    /// modes_im.npy) and a figure (dmd.png, dmd.svg: the eigenvalues on the unit circle,
+    /// amplitude against frequency, the leading oscillatory modes' shapes) into --out.
     Dmd(DmdArgs),
 }
 
@@ -115,6 +116,10 @@ pub struct DmdArgs {
     /// standing or low-rank oscillations; 1: none).
     #[arg(long, default_value_t = 1)]
     pub delays: usize,
+    /// Mark this frequency's harmonics k f in the figure's spectrum [Hz] (the flapping
+    /// frequency, say).
+    #[arg(long)]
+    pub mark_hz: Option<f64>,
     /// Leading modes (by amplitude) written to modes_re.npy and modes_im.npy.
     #[arg(long, default_value_t = 6)]
     pub modes: usize,

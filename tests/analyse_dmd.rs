@@ -114,6 +114,12 @@ fn a_trials_stack_gives_its_known_modes_and_writes_them() {
     let re = read_npy(&out.join("modes_re.npy")).unwrap();
     assert_eq!(re.shape, vec![4, NY, NX]);
     assert!(out.join("dmd.json").is_file());
+    for figure in ["dmd.png", "dmd.svg"] {
+        assert!(
+            std::fs::metadata(out.join(figure)).unwrap().len() > 1000,
+            "{figure}"
+        );
+    }
     assert_eq!(v["file"], stack.to_str().unwrap());
     let _ = std::fs::remove_dir_all(&d);
 }

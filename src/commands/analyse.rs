@@ -1,6 +1,7 @@
 //! `flowtank analyse dmd FILE`: the exact DMD of a recorded field stack
 //! ([`flowtank::analysis::dmd`]), read by [`flowtank::record::field_stack`]; writes
-//! `dmd.json` and the leading modes' real and imaginary parts as `.npy` stacks.
+//! `dmd.json`, the leading modes' real and imaginary parts as `.npy` stacks and the figure
+//! (`dmd.png`, `dmd.svg`).
 
 use super::plumbing::{output_dir, writable_dir};
 use super::print_json;
@@ -9,6 +10,7 @@ use anyhow::{Context, bail};
 use flowtank::analysis::dmd::{DmdOptions, RankChoice, dmd};
 use flowtank::record::field_stack::{Crop, StackRequest, read_field_stack};
 use flowtank::record::write_npy;
+use flowtank::report::{ModeShape, dmd_figure};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -100,6 +102,29 @@ pub fn dmd_command(args: &DmdArgs) -> anyhow::Result<ExitCode> {
         write_npy(&p, &shape, &values).with_context(|| format!("cannot write {}", p.display()))?;
         written.push(p);
     }
+    // the figure's shapes: the leading oscillatory modes (positive frequency) by energy
+    let mut oscillatory: Vec<usize> = (0..result.modes.len())
+        .filter(|&k| result.modes[k].frequency_hz > 0.0)
+        .collect();
+    oscillatory.sort_by_key(|&k| result.modes[k].energy_rank);
+    oscillatory.truncate(3);
+    let shape_values = result
+        .modes(&frames, &oscillatory)
+        .with_context(|| path.display().to_string())?;
+    let shapes: Vec<ModeShape> = oscillatory
+        .iter()
+        .zip(&shape_values)
+        .map(|(&index, values)| ModeShape { index, values })
+        .collect();
+    let figures = dmd_figure(
+        &result,
+        &shapes,
+        &stack.frame_shape,
+        args.mark_hz,
+        &out_dir.join("dmd"),
+    )
+    .map_err(|e| anyhow::anyhow!("{e}"))?;
+    written.extend(figures);
     let summary = serde_json::json!({
         "file": path,
         "dt_s": stack.dt_s,
@@ -109,7 +134,7 @@ pub fn dmd_command(args: &DmdArgs) -> anyhow::Result<ExitCode> {
         "crop_start_cells": stack.crop_start_cells,
         "dmd": result,
         "modes_written": kept,
-        "modes_files": written,
+        "files": written,
     });
     let json_path = out_dir.join("dmd.json");
     std::fs::write(&json_path, serde_json::to_string_pretty(&summary)?)

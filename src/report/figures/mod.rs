@@ -12,12 +12,14 @@
 //! - `axes`: value ranges, tick decimals, the category axis, the flow-speed labels;
 //! - `tracking` (with `decimate`): Figure "dynamic_flow_tracking";
 //! - `error_statistics` (with `violin`, `box_stats`): Figure "error_statistics";
-//! - `comparison`: a simulated trial beside a recorded one (`flowtank compare`).
+//! - `comparison`: a simulated trial beside a recorded one (`flowtank compare`);
+//! - `dmd`: a field stack's dynamic modes (`flowtank analyse dmd`).
 
 mod axes;
 mod box_stats;
 mod comparison;
 mod decimate;
+mod dmd;
 mod error;
 mod error_statistics;
 mod order;
@@ -32,6 +34,7 @@ mod tests;
 
 pub use axes::format_flow_speed_cm_s;
 pub use comparison::comparison_figure;
+pub use dmd::{ModeShape, dmd_figure};
 pub use error::{FigureError, InputError};
 pub use error_statistics::{
     ERROR_FIGURE_HEIGHT_PX, error_statistics_figure, error_statistics_figure_size,
