@@ -58,6 +58,17 @@ fn analyse(args: &[&str]) -> std::process::Output {
         .unwrap()
 }
 
+/// A run that must succeed, its JSON document.
+fn analyse_json(args: &[&str]) -> serde_json::Value {
+    let run = analyse(&[args, &["--json"]].concat());
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    serde_json::from_slice(&run.stdout).unwrap()
+}
+
 /// Noise-free data of two oscillations (rank 4) are decomposed exactly: the frequencies and
 /// the decay to 1e-4 (the stack is float32: its rounding, 6e-8 of the values, bounds what
 /// the eigenvalues keep), the time step read from the times beside the stack. The window
@@ -68,7 +79,7 @@ fn a_trials_stack_gives_its_known_modes_and_writes_them() {
     let d = folder("known");
     let stack = write_trial(&d, None);
     let out = d.join("out");
-    let run = analyse(&[
+    let v = analyse_json(&[
         d.join("trial-0001").to_str().unwrap(),
         "--field",
         "vorticity_1_s",
@@ -76,14 +87,7 @@ fn a_trials_stack_gives_its_known_modes_and_writes_them() {
         "4",
         "--out",
         out.to_str().unwrap(),
-        "--json",
     ]);
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
-    );
-    let v: serde_json::Value = serde_json::from_slice(&run.stdout).unwrap();
     assert!(
         (v["dt_s"].as_f64().unwrap() - DT_S).abs() < 1e-7,
         "{}",
@@ -209,7 +213,7 @@ fn the_eigenvalues_agree_with_pydmds_on_noisy_data() {
         .collect();
     let stack = d.join("noisy_vorticity_1_s.npy");
     write_npy(&stack, &a.shape, &noisy).unwrap();
-    let run = analyse(&[
+    let v = analyse_json(&[
         stack.to_str().unwrap(),
         "--dt",
         &DT_S.to_string(),
@@ -217,14 +221,7 @@ fn the_eigenvalues_agree_with_pydmds_on_noisy_data() {
         "4",
         "--out",
         d.join("out").to_str().unwrap(),
-        "--json",
     ]);
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
-    );
-    let v: serde_json::Value = serde_json::from_slice(&run.stdout).unwrap();
     let ours: Vec<(f64, f64)> = v["dmd"]["modes"]
         .as_array()
         .unwrap()

@@ -10,8 +10,8 @@ use super::axes::tick_decimals;
 use super::decimate::decimate;
 use super::error::FigureError;
 use super::style::{
-    AXIS_DESC_PX, Figure, GRID_BOLD, GRID_LIGHT, LEGEND_PX, REFERENCE_COLOR, TICK_PX, TITLE_PX,
-    bold, de, font, left_center, line, write_both,
+    Figure, LEGEND_PX, REFERENCE_COLOR, TITLE_PX, bold, de, font, house_mesh, left_center, line,
+    write_both,
 };
 use crate::analysis::comparison::{Comparison, TrialSignals};
 use plotters::coord::Shift;
@@ -205,20 +205,17 @@ impl ComparisonPlan {
             .map_err(de)?;
         let decimals = tick_decimals(y_range.1 - y_range.0);
         let y_fmt = |v: &f64| format!("{v:.decimals$}");
-        chart
-            .configure_mesh()
-            .x_desc("time of the recording [s]")
-            .y_desc(y_desc)
-            .x_labels(13)
-            .y_labels(6)
-            .y_label_formatter(&y_fmt)
-            .label_style(font(TICK_PX))
-            .axis_desc_style(font(AXIS_DESC_PX))
-            .bold_line_style(GRID_BOLD)
-            .light_line_style(GRID_LIGHT)
-            .axis_style(line(BLACK, 1))
-            .draw()
-            .map_err(de)?;
+        house_mesh(
+            chart
+                .configure_mesh()
+                .x_desc("time of the recording [s]")
+                .y_desc(y_desc),
+        )
+        .x_labels(13)
+        .y_labels(6)
+        .y_label_formatter(&y_fmt)
+        .draw()
+        .map_err(de)?;
         // the comparison window, shaded
         let shade = RGBColor(240, 240, 250).filled();
         chart
@@ -261,20 +258,17 @@ impl ComparisonPlan {
             .y_label_area_size(110)
             .build_cartesian_2d(0.0..SPECTRUM_MAX_HZ, (lo..hi).log_scale())
             .map_err(de)?;
-        chart
-            .configure_mesh()
-            .x_desc("frequency [Hz]")
-            .y_desc("amplitude [rad]")
-            .x_labels(13)
-            .y_labels(5)
-            .y_label_formatter(&|v: &f64| format!("{v:.0e}"))
-            .label_style(font(TICK_PX))
-            .axis_desc_style(font(AXIS_DESC_PX))
-            .bold_line_style(GRID_BOLD)
-            .light_line_style(GRID_LIGHT)
-            .axis_style(line(BLACK, 1))
-            .draw()
-            .map_err(de)?;
+        house_mesh(
+            chart
+                .configure_mesh()
+                .x_desc("frequency [Hz]")
+                .y_desc("amplitude [rad]"),
+        )
+        .x_labels(13)
+        .y_labels(5)
+        .y_label_formatter(&|v: &f64| format!("{v:.0e}"))
+        .draw()
+        .map_err(de)?;
         for (pts, color) in [(&self.spectra[0], RECORDED), (&self.spectra[1], SIMULATED)] {
             chart
                 .draw_series(LineSeries::new(pts.iter().copied(), line(color, 2)))

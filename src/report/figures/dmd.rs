@@ -9,10 +9,7 @@
 //! draw it once per backend (`style::write_both`).
 
 use super::error::FigureError;
-use super::style::{
-    AXIS_DESC_PX, Figure, GRID_BOLD, GRID_LIGHT, TICK_PX, TITLE_PX, bold, de, font, line,
-    write_both,
-};
+use super::style::{Figure, TITLE_PX, bold, de, font, house_mesh, line, write_both};
 use crate::analysis::dmd::Dmd;
 use faer::c64;
 use plotters::coord::Shift;
@@ -209,17 +206,9 @@ impl DmdPlan {
             .y_label_area_size(90)
             .build_cartesian_2d(-reach..reach, -reach..reach)
             .map_err(de)?;
-        chart
-            .configure_mesh()
-            .x_desc("Re λ")
-            .y_desc("Im λ")
+        house_mesh(chart.configure_mesh().x_desc("Re λ").y_desc("Im λ"))
             .x_labels(5)
             .y_labels(5)
-            .label_style(font(TICK_PX))
-            .axis_desc_style(font(AXIS_DESC_PX))
-            .bold_line_style(GRID_BOLD)
-            .light_line_style(GRID_LIGHT)
-            .axis_style(line(BLACK, 1))
             .draw()
             .map_err(de)?;
         let circle = (0..=360).map(|k| {
@@ -250,20 +239,17 @@ impl DmdPlan {
             .y_label_area_size(110)
             .build_cartesian_2d(0.0..self.frequency_max_hz, (lo..hi).log_scale())
             .map_err(de)?;
-        chart
-            .configure_mesh()
-            .x_desc("frequency [Hz]")
-            .y_desc("amplitude |b|")
-            .x_labels(8)
-            .y_labels(5)
-            .y_label_formatter(&|v: &f64| format!("{v:.0e}"))
-            .label_style(font(TICK_PX))
-            .axis_desc_style(font(AXIS_DESC_PX))
-            .bold_line_style(GRID_BOLD)
-            .light_line_style(GRID_LIGHT)
-            .axis_style(line(BLACK, 1))
-            .draw()
-            .map_err(de)?;
+        house_mesh(
+            chart
+                .configure_mesh()
+                .x_desc("frequency [Hz]")
+                .y_desc("amplitude |b|"),
+        )
+        .x_labels(8)
+        .y_labels(5)
+        .y_label_formatter(&|v: &f64| format!("{v:.0e}"))
+        .draw()
+        .map_err(de)?;
         for &f in &self.marks_hz {
             chart
                 .draw_series(DashedLineSeries::new(

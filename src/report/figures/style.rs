@@ -18,7 +18,9 @@ use std::fmt::Display;
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
+use plotters::chart::MeshStyle;
 use plotters::coord::Shift;
+use plotters::coord::ranged1d::{Ranged, ValueFormatter};
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
@@ -180,4 +182,21 @@ pub(super) fn line(color: RGBColor, width: u32) -> ShapeStyle {
         filled: false,
         stroke_width: width,
     }
+}
+
+/// The house style of an axis mesh: tick and description fonts, the two grid weights, a thin
+/// black axis (every chart of the figures but the category axes).
+pub(super) fn house_mesh<'m, 'a, 'b, X, Y, XT, YT, DB>(
+    mesh: &'m mut MeshStyle<'a, 'b, X, Y, DB>,
+) -> &'m mut MeshStyle<'a, 'b, X, Y, DB>
+where
+    X: Ranged<ValueType = XT> + ValueFormatter<XT>,
+    Y: Ranged<ValueType = YT> + ValueFormatter<YT>,
+    DB: DrawingBackend,
+{
+    mesh.label_style(font(TICK_PX))
+        .axis_desc_style(font(AXIS_DESC_PX))
+        .bold_line_style(GRID_BOLD)
+        .light_line_style(GRID_LIGHT)
+        .axis_style(line(BLACK, 1))
 }

@@ -8,8 +8,8 @@ use super::measurement::{Measurement, Setup, run, wrap};
 use crate::convergence::three_grids;
 use crate::fsi::SUITE;
 use crate::{Case, CaseBuilder, Comparison};
-use flowtank_fsi::Water;
 use flowtank_fsi::lbm::Placement;
+use flowtank_fsi::{FlowError, Water};
 
 /// The tank's bulk speeds [m/s] (the paper's 0, 5.10, 13.6, 22.7, 32.6 cm/s).
 pub const SPEEDS_M_S: [f64; 5] = [0.0, 0.051, 0.136, 0.227, 0.326];
@@ -114,27 +114,37 @@ pub(super) fn small_amplitude_cases(
 
 /// A lattice figure on the setup's grid and on the coarser ones of its grid study (halved,
 /// quartered, none coarser than [`COARSEST_GRID_CELLS`]): the cells across and the figure on
-/// each, finest first. `fine` is the setup grid's figure, already measured.
+/// each, finest first. `fine` is the setup grid's figure, already measured; a coarser run
+/// that fails is a failed case of `case`'s `quantity` (and None).
 fn grid_study(
     setup: &Setup,
     fine: f64,
-    mut figure_at: impl FnMut(&Setup) -> Result<f64, String>,
-) -> Result<(Vec<usize>, Vec<f64>), String> {
+    (case, quantity): (&str, &str),
+    out: &mut Vec<Case>,
+    mut figure_at: impl FnMut(&Setup) -> Result<f64, FlowError>,
+) -> Option<(Vec<usize>, Vec<f64>)> {
     let (mut cells, mut values) = (vec![setup.cells_across], vec![fine]);
     for divisor in [2, 4] {
         let coarse = setup.cells_across / divisor;
         if coarse < COARSEST_GRID_CELLS {
             break;
         }
-        let v = figure_at(&Setup {
+        match figure_at(&Setup {
             cells_across: coarse,
             ..*setup
-        })
-        .map_err(|e| format!("at {coarse} cells across: {e}"))?;
-        cells.push(coarse);
-        values.push(v);
+        }) {
+            Ok(v) => {
+                cells.push(coarse);
+                values.push(v);
+            }
+            Err(e) => {
+                let detail = format!("at {coarse} cells across: {e}");
+                out.push(Case::failed(SUITE, case, quantity, 1.0, "1", &detail));
+                return None;
+            }
+        }
     }
-    Ok((cells, values))
+    Some((cells, values))
 }
 
 /// How a grid study is judged.
@@ -232,17 +242,12 @@ fn plate_cases(
     let case = "rom-cross-check-small-amplitude";
     let quantity = "lbm_lateral_force_over_linear_plate_theory";
     let plate = theory.plate.norm();
-    let study = grid_study(setup, fine_lateral_n / plate, |s| {
-        run(small, 0.0, s, placement)
-            .map(|m| m.lbm.lateral_amplitude_n / plate)
-            .map_err(|e| e.to_string())
-    });
-    let (cells, ratios) = match study {
-        Ok(x) => x,
-        Err(e) => {
-            out.push(Case::failed(SUITE, case, quantity, 1.0, "1", &e));
-            return;
-        }
+    let Some((cells, ratios)) =
+        grid_study(setup, fine_lateral_n / plate, (case, quantity), out, |s| {
+            run(small, 0.0, s, placement).map(|m| m.lbm.lateral_amplitude_n / plate)
+        })
+    else {
+        return;
     };
     let source = format!(
         "2D potential flow of the infinitely tall waving plate (non-circulatory at U = 0, zero total \
@@ -550,17 +555,14 @@ pub(super) fn straight_body_cases(
         &src,
     ));
     let quantity = "lbm_drag_over_blasius";
-    let study = grid_study(setup, -m.lbm.thrust_n / blasius, |s| {
-        run(&straight, speed, s, placement)
-            .map(|m| -m.lbm.thrust_n / blasius)
-            .map_err(|e| e.to_string())
-    });
-    let (cells, ratios) = match study {
-        Ok(x) => x,
-        Err(e) => {
-            out.push(Case::failed(SUITE, case, quantity, 1.0, "1", &e));
-            return;
-        }
+    let Some((cells, ratios)) = grid_study(
+        setup,
+        -m.lbm.thrust_n / blasius,
+        (case, quantity),
+        out,
+        |s| run(&straight, speed, s, placement).map(|m| -m.lbm.thrust_n / blasius),
+    ) else {
+        return;
     };
     let src = format!(
         "the lattice tank's drag on the straight body against Blasius' laminar friction \
