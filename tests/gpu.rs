@@ -260,8 +260,8 @@ fn a_coupled_trial_runs_on_the_gpu_path() {
     )
     .replace("closed_loop_s = 12.0", "closed_loop_s = 0.2")
     .replace("rmse_window_s = [4.0, 12.0]", "rmse_window_s = [0.0, 0.2]")
-    .replace("min_s = 3.0", "min_s = 0.2")
-    .replace("max_s = 6.0", "max_s = 0.2")
+    .replace("min_s = 4.0", "min_s = 0.2")
+    .replace("max_s = 4.0", "max_s = 0.2")
     .replace(
         "[[controllers]]\nname = \"PID\"\npreset = \"paper-pid\"\n",
         "",

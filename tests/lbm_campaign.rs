@@ -47,8 +47,8 @@ fn a_short_lbm_campaign_runs_and_records_the_wake() {
         )
         .replace("closed_loop_s = 12.0", "closed_loop_s = 2.0")
         .replace("rmse_window_s = [4.0, 12.0]", "rmse_window_s = [1.0, 2.0]")
-        .replace("min_s = 3.0", "min_s = 1.0")
-        .replace("max_s = 6.0", "max_s = 1.0");
+        .replace("min_s = 4.0", "min_s = 1.0")
+        .replace("max_s = 4.0", "max_s = 1.0");
     let path = dir.join("short.toml");
     std::fs::write(&path, text).unwrap();
     let out = dir.join("out");
@@ -94,7 +94,7 @@ fn both_lbm_scenarios_pass_the_up_front_checks_and_bad_settings_name_their_key()
     // the full scenario: parse and assemble only (a body step above the coupling's limit is
     // refused before any trial runs, so use that to stop it early)
     let full = scenario("paper-flow-sweep-lbm.toml")
-        .replace("time_step_s = 1.0e-3", "time_step_s = 2.0e-3");
+        .replace("time_step_s = 0.001", "time_step_s = 2.0e-3");
     let path = dir.join("full.toml");
     std::fs::write(&path, full).unwrap();
     let o = run(&path, &dir.join("full"));

@@ -26,14 +26,14 @@ fn data_file() -> Option<PathBuf> {
 }
 
 #[test]
-fn the_prediction_and_the_campaigns_use_the_calibrated_plant() {
+fn the_prediction_and_the_campaigns_use_the_calibrated_plant_and_signal_chain() {
     let calibrated = scenario("static-water-calibrated.toml").scenario;
     for name in [
         "static-water-prediction.toml",
         "static-water-lbm.toml",
         "paper-flow-sweep.toml",
-        // the lattice campaigns keep the earlier plant: fit 2 diverged there (their header says
-        // why), and the opened-loop fit loses its authority in the lattice (README)
+        "paper-flow-sweep-lbm.toml",
+        "paper-flow-sweep-lbm-quick.toml",
     ] {
         let s = scenario(name).scenario;
         assert_eq!(
@@ -47,6 +47,12 @@ fn the_prediction_and_the_campaigns_use_the_calibrated_plant() {
         assert_eq!(
             s.sensor.bend.offset_rad, calibrated.sensor.bend.offset_rad,
             "{name}: the bend sensor's offset differs from the calibrated fish's"
+        );
+        // the lab's signal chain: rate, raw derivative, no anti-windup, drive range, estimator
+        assert_eq!(
+            format!("{:?}", s.control),
+            format!("{:?}", calibrated.control),
+            "{name}: the signal chain differs from the calibrated trial's"
         );
         if name.starts_with("static-water") {
             // the recorded trial's start: its warm-up drive and estimator start were fitted
