@@ -343,8 +343,9 @@ pub struct StudySettings {
 pub struct BenchArgs {
     /// Benchmark: `controller` (ns per PID-LRLES step), `body` (realtime factor of the fish),
     /// `trial` (realtime factor of one closed-loop trial in the reduced-order flow), `lbm`
-    /// (MLUPS and roofline fraction of the lattice-Boltzmann kernel) or `fsi` (realtime
-    /// factor of one coupled trial: the fish in the lattice tank of paper-flow-sweep-lbm.toml).
+    /// (MLUPS and roofline fraction of the lattice-Boltzmann kernel), `fsi` (realtime
+    /// factor of one coupled trial: the fish in the lattice tank of paper-flow-sweep-lbm.toml)
+    /// or `dmd` (seconds of the DMD of a 600 x 300 stack of `--steps` frames, default 200).
     pub name: String,
     /// Number of steps or repetitions (default chosen per benchmark).
     #[arg(long)]

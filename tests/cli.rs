@@ -239,6 +239,24 @@ fn controller_bench_reports_ns_per_step() {
     assert!(v["value"].as_f64().unwrap() > 0.0);
 }
 
+/// The DMD benchmark on a short stack: the synthetic field's two oscillations (rank 4 under
+/// 1 % noise) and the peak memory it reports.
+#[test]
+fn dmd_bench_reports_seconds_and_the_rank_of_its_field() {
+    let out = flowtank(&["bench", "dmd", "--steps", "40", "--json"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v = json(&out);
+    assert_eq!(v["bench"], "dmd");
+    assert_eq!(v["unit"], "s");
+    assert_eq!(v["frames"], 40);
+    assert_eq!(v["rank"], 4, "{v}");
+    assert!(v["value"].as_f64().unwrap() > 0.0);
+}
+
 #[test]
 fn presets_list_the_paper_gains() {
     let out = flowtank(&["controller", "presets", "--json"]);

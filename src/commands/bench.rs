@@ -20,8 +20,9 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<ExitCode> {
         "trial" => trial(args),
         "lbm" => lbm(args),
         "fsi" => fsi(args),
+        "dmd" => dmd_bench(args),
         other => {
-            bail!("unknown benchmark `{other}`; benchmarks: controller, body, trial, lbm, fsi")
+            bail!("unknown benchmark `{other}`; benchmarks: controller, body, trial, lbm, fsi, dmd")
         }
     }
 }
@@ -599,4 +600,98 @@ fn load_average() -> Option<[f64; 3]> {
     let text = std::fs::read_to_string("/proc/loadavg").ok()?;
     let mut it = text.split_whitespace().map(str::parse::<f64>);
     Some([it.next()?.ok()?, it.next()?.ok()?, it.next()?.ok()?])
+}
+
+/// The process's peak resident memory [bytes] (Linux: `VmHWM` of /proc/self/status), if known.
+fn peak_resident_bytes() -> Option<u64> {
+    let text = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = text.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kb: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    kb.checked_mul(1024)
+}
+
+/// Seconds of `flowtank analyse dmd`'s decomposition (the default rank rule, then the six
+/// leading modes) of a 600 x 300 stack of `--steps` frames (default 200; float32, a travelling
+/// and a decaying standing wave with 1 % noise), against the 30 s target of issue 17, and the
+/// process's peak memory over the stack's own size.
+fn dmd_bench(args: &BenchArgs) -> anyhow::Result<ExitCode> {
+    use flowtank::analysis::dmd::{DmdOptions, dmd};
+    let (nx, ny) = (600usize, 300usize);
+    let frames = args.steps.unwrap_or(200).max(3);
+    let dt_s = 0.02;
+    let mut state: u64 = 2026;
+    let mut stack: Vec<f32> = Vec::new();
+    stack
+        .try_reserve_exact(frames * nx * ny)
+        .context("cannot hold the benchmark's stack")?;
+    for f in 0..frames {
+        let t = f as f64 * dt_s;
+        for j in 0..ny {
+            let y = j as f64 / ny as f64;
+            for i in 0..nx {
+                let x = i as f64 / nx as f64;
+                state = state
+                    .wrapping_mul(6_364_136_223_846_793_005)
+                    .wrapping_add(1_442_695_040_888_963_407);
+                let noise = ((state >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 0.035;
+                let v = (std::f64::consts::TAU * (3.0 * x - 1.2 * t)).cos()
+                    * (std::f64::consts::PI * y).sin()
+                    + 0.4
+                        * (std::f64::consts::PI * x).sin()
+                        * (std::f64::consts::TAU * (y - 2.4 * t)).cos()
+                        * (-0.2 * t).exp()
+                    + noise;
+                #[allow(clippy::cast_possible_truncation)] // stored as float32, as the stacks are
+                stack.push(v as f32);
+            }
+        }
+    }
+    let stack_bytes = (stack.len() * std::mem::size_of::<f32>()) as u64;
+    let views: Vec<&[f32]> = stack.chunks_exact(nx * ny).collect();
+    let before = peak_resident_bytes();
+    let start = Instant::now();
+    let result = dmd(&views, dt_s, &DmdOptions::default())?;
+    let leading: Vec<usize> = (0..result.modes.len().min(6)).collect();
+    let modes = result.modes(&views, &leading)?;
+    let seconds = start.elapsed().as_secs_f64();
+    black_box(&modes);
+    let peak = peak_resident_bytes();
+    let out = serde_json::json!({
+        "bench": "dmd",
+        "metric": "seconds",
+        "value": seconds,
+        "unit": "s",
+        "frames": frames,
+        "grid": [ny, nx],
+        "rank": result.rank.rank,
+        "threads": rayon::current_num_threads(),
+        "stack_bytes": stack_bytes,
+        "peak_resident_bytes_before": before,
+        "peak_resident_bytes": peak,
+        "peak_over_stack": peak.map(|p| p as f64 / stack_bytes as f64),
+        "target_s": 30.0,
+        "meets_target": seconds < 30.0,
+    });
+    if args.json {
+        print_json(&out)?;
+    } else {
+        println!(
+            "dmd bench: {frames} frames of {ny} x {nx} (float32, {:.0} MB), rank {}, {} threads",
+            stack_bytes as f64 / 1e6,
+            result.rank.rank,
+            rayon::current_num_threads()
+        );
+        println!(
+            "  decomposition and 6 modes: {seconds:.2} s (target < 30 s: {})",
+            if seconds < 30.0 { "met" } else { "NOT met" }
+        );
+        if let Some(p) = peak {
+            println!(
+                "  peak resident memory {:.0} MB, {:.2} times the stack",
+                p as f64 / 1e6,
+                p as f64 / stack_bytes as f64
+            );
+        }
+    }
+    Ok(ExitCode::SUCCESS)
 }
