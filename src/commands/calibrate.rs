@@ -129,7 +129,7 @@ pub fn run(args: &CalibrateArgs) -> anyhow::Result<ExitCode> {
     } else {
         Some(uncertainty(&calibration, &whole, &fitted).map_err(anyhow::Error::msg)?)
     };
-    let disturbance = sized(&calibration, &fitted.values, [t0, t1])?;
+    let disturbance = sized(&calibration, &fitted.values, [t0, t1]);
     bar.finish_and_clear();
     // both loops, whatever the objective fitted: the report judges both
     let sims = both_loops(&calibration, &fitted.values, disturbance.as_ref())?;
@@ -204,7 +204,7 @@ fn cross_validate(
     let f =
         fit(calibration, &first, initial, max_evaluations, progress).map_err(anyhow::Error::msg)?;
     // sized on the fitted half only: the predicted half is not seen
-    let disturbance = sized(calibration, &f.values, [t0, mid])?;
+    let disturbance = sized(calibration, &f.values, [t0, mid]);
     // both loops, whatever the objective fitted: the closed loop's RMSE is what is predicted
     let sims = both_loops(calibration, &f.values, disturbance.as_ref())?;
     let fitted = first.cost(&sims).map_err(anyhow::Error::msg)?;
@@ -235,28 +235,27 @@ fn cross_validate(
 /// With `--objective opened`, the regulator disturbance that explains the fitted plant's
 /// opened residual over `window_s` (docs/signal-chain.md §8): the opened fit identifies the
 /// plant without the disturbance the real stroke carried, and the closed loop it predicts
-/// rings only with it. Other objectives fit the closed loop as it is and size nothing.
-fn sized(
-    c: &Calibration,
-    values: &[f64; COUNT],
-    window_s: [f64; 2],
-) -> anyhow::Result<Option<DisturbanceSizing>> {
+/// rings only with it. Other objectives fit the closed loop as it is and size nothing. A
+/// sizing that fails (a trial, or a reference disturbance that does not reach the envelope)
+/// is said on stderr and leaves the base's disturbance: the fit before it is not lost.
+fn sized(c: &Calibration, values: &[f64; COUNT], window_s: [f64; 2]) -> Option<DisturbanceSizing> {
     if c.objective != Objective::Opened {
-        return Ok(None);
+        return None;
     }
-    let s = c
-        .size_disturbance(values, window_s)
-        .map_err(anyhow::Error::msg)?;
-    if !(s.std_pa().is_finite() && s.std_pa() >= 0.0) {
-        bail!(
-            "the disturbance sized over {:.1}..{:.1} s is {} Pa: the reference disturbance does \
-             not reach the envelope, so the opened residual cannot be explained by it",
-            window_s[0],
-            window_s[1],
+    let why = match c.size_disturbance(values, window_s) {
+        Ok(s) if s.std_pa().is_finite() && s.std_pa() >= 0.0 => return Some(s),
+        Ok(s) => format!(
+            "it comes out at {} Pa: the reference disturbance does not reach the envelope",
             s.std_pa()
-        );
-    }
-    Ok(Some(s))
+        ),
+        Err(e) => e,
+    };
+    eprintln!(
+        "warning: the regulator disturbance could not be sized over {:.1}..{:.1} s ({why}); \
+         the written scenario keeps the base's",
+        window_s[0], window_s[1]
+    );
+    None
 }
 
 /// Both loops of `values`: the opened one as fitted (no disturbance), the closed one with the
