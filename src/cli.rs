@@ -86,7 +86,7 @@ pub struct DmdArgs {
     #[arg(long)]
     pub field: Option<String>,
     /// Time step between frames [s] (default: from the `_t.npy` beside the stack).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub dt: Option<f64>,
     /// Frames to analyse, `A..B` (first included, last excluded).
     #[arg(long)]
@@ -96,7 +96,7 @@ pub struct DmdArgs {
     #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
     pub crop: Option<Vec<f64>>,
     /// Cell size of the stack's grid [m], for --crop.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub dx_m: Option<f64>,
     /// Corner of the grid's cell (0, 0), `x,y` [m], for --crop.
     #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
