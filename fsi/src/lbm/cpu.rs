@@ -558,4 +558,37 @@ impl<T: Real> LatticeSolver for Lbm<T> {
     fn total_mass(&mut self) -> Result<f64, LbmError> {
         Ok(Self::total_mass(self))
     }
+    fn checkpoint(&mut self) -> Result<lattice_solver::Checkpoint, LbmError> {
+        // the scratch lattice is rewritten by every step before it is read: not saved
+        let saved = Self {
+            f: self.f.clone(),
+            scratch: Populations::new(1, 1),
+            operator: self.operator,
+            boundaries: self.boundaries,
+            force: self.force,
+            steps: self.steps,
+            domain: self.domain.clone(),
+            local_force: self.local_force.clone(),
+        };
+        Ok(lattice_solver::Checkpoint(Box::new(saved)))
+    }
+    fn restore(&mut self, checkpoint: &lattice_solver::Checkpoint) -> Result<(), LbmError> {
+        let saved = checkpoint
+            .0
+            .downcast_ref::<Self>()
+            .filter(|s| s.f.nx() == self.f.nx() && s.f.ny() == self.f.ny())
+            .ok_or(LbmError::InvalidParameter {
+                name: "checkpoint",
+                value: f64::NAN,
+                expected: "taken by this lattice (same precision and size)",
+            })?;
+        self.f.clone_from(&saved.f);
+        self.operator = saved.operator;
+        self.boundaries = saved.boundaries;
+        self.force = saved.force;
+        self.steps = saved.steps;
+        self.domain.clone_from(&saved.domain);
+        self.local_force.clone_from(&saved.local_force);
+        Ok(())
+    }
 }

@@ -101,6 +101,40 @@ pub trait LatticeSolver: Send {
     /// # Errors
     /// Device errors.
     fn total_mass(&mut self) -> Result<f64, LbmError>;
+    /// The whole state (populations, boundary memory, step count, local forces) to return to
+    /// with [`Self::restore`]: what a sub-iterated coupling repeats a time step from.
+    ///
+    /// # Errors
+    /// [`LbmError::Device`] where the backend keeps no checkpoints (the GPU lattice: its
+    /// coupled runs are staggered).
+    fn checkpoint(&mut self) -> Result<Checkpoint, LbmError> {
+        Err(LbmError::Device(format!(
+            "{} keeps no checkpoints: a sub-iterated coupling runs on the CPU lattice",
+            self.describe()
+        )))
+    }
+    /// Returns to `checkpoint` (taken by [`Self::checkpoint`] of this lattice).
+    ///
+    /// # Errors
+    /// A checkpoint of another lattice (type or size), or [`LbmError::Device`] where the
+    /// backend keeps none.
+    fn restore(&mut self, checkpoint: &Checkpoint) -> Result<(), LbmError> {
+        let _ = checkpoint;
+        Err(LbmError::Device(format!(
+            "{} keeps no checkpoints: a sub-iterated coupling runs on the CPU lattice",
+            self.describe()
+        )))
+    }
+}
+
+/// A lattice's saved state ([`LatticeSolver::checkpoint`]), opaque to everyone but the
+/// lattice that took it.
+pub struct Checkpoint(pub(crate) Box<dyn std::any::Any + Send>);
+
+impl std::fmt::Debug for Checkpoint {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("Checkpoint(..)")
+    }
 }
 
 /// The refusal of [`LatticeSolver::macroscopic_at`] for a cell index outside an `n`-cell

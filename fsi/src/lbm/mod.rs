@@ -48,7 +48,7 @@ pub use collision::Operator;
 pub use cpu::{Lbm, REDUCTION_CHUNK};
 pub use domain::{Channel, Domain, Outlet};
 pub use inlet::{Inlet, Profile, Turbulence};
-pub use lattice_solver::LatticeSolver;
+pub use lattice_solver::{Checkpoint, LatticeSolver};
 pub use moments::Fields;
 pub use obstacle::Shape;
 pub use placement::Placement;

@@ -94,12 +94,31 @@ impl Precision {
 pub const PLANE_PAD_BYTES: usize = 192;
 
 /// One lattice worth of populations (the kernel reads one and writes another).
-#[derive(Debug, Clone)]
+#[derive(Debug)]
 pub struct Populations<T> {
     nx: usize,
     ny: usize,
     stride: usize,
     data: Vec<T>,
+}
+
+impl<T: Clone> Clone for Populations<T> {
+    fn clone(&self) -> Self {
+        Self {
+            nx: self.nx,
+            ny: self.ny,
+            stride: self.stride,
+            data: self.data.clone(),
+        }
+    }
+
+    /// Copies into the allocation already there (a coupled run's restore, every sub-iteration).
+    fn clone_from(&mut self, source: &Self) {
+        self.nx = source.nx;
+        self.ny = source.ny;
+        self.stride = source.stride;
+        self.data.clone_from(&source.data);
+    }
 }
 
 impl<T: Real> Populations<T> {

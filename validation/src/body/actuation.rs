@@ -49,14 +49,15 @@ fn valves(left_supply: bool) -> ValvePattern {
 }
 
 /// Left chamber filled from a (very large) tank at 2.5 bar: the 63 % rise time of the chamber
-/// gauge pressure from the implicit update against an RK4 integration (1e-7 s steps) of the same
+/// gauge pressure from the implicit update against an RK4 integration (1e-7 s steps; the full
+/// suite 2e-8 s) of the same
 /// ODE, dp/dt = n R T q_m(p_s, p) / (V(p) + n c p), with the ISO 6358 elliptic law written out
 /// here (no laminar band: the crossing lies at p/p_s ~ 0.74).
 fn chamber_step_response(options: SuiteOptions) -> Vec<Case> {
     let b = CaseBuilder {
         suite: SUITE,
         case: "chamber-step-response",
-        source: "RK4 (dt = 1e-7 s) of the chamber ODE dp/dt = nRT q_m/(V + n c p) with ISO 6358-1 q_m = C p1 rho0 sqrt(T0/T1) sqrt(1 - ((r - b)/(1 - b))^2)",
+        source: "RK4 (dt = 1e-7 s, full suite 2e-8 s) of the chamber ODE dp/dt = nRT q_m/(V + n c p) with ISO 6358-1 q_m = C p1 rho0 sqrt(T0/T1) sqrt(1 - ((r - b)/(1 - b))^2)",
     };
     let mut params = PneumaticParams::default();
     params.supply_tank.volume_m3 = 1.0;

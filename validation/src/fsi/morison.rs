@@ -108,6 +108,9 @@ pub struct Setup {
     pub iterations: usize,
     /// TRT magic parameter.
     pub magic: f64,
+    /// The ring drawn this many cells inside the cylinder's surface (Breugem 2012's
+    /// retraction of the markers, [`flowtank_fsi::coupling::rod::Section`]); 0: on it.
+    pub retraction_cells: f64,
 }
 
 impl Setup {
@@ -182,7 +185,7 @@ impl Setup {
     /// midpoints lie on the circle, so that the `n` markers (one at each edge's arc-length
     /// centre) sit exactly on it, about a cell apart.
     fn markers(&self, center: [f64; 2], n: usize) -> Result<Markers, CouplingError> {
-        let r = 0.5 * self.cells_per_diameter / (PI / n as f64).cos();
+        let r = self.ring_radius() / (PI / n as f64).cos();
         let ring: Vec<[f64; 2]> = (0..=n)
             .map(|k| {
                 let a = 2.0 * PI * (k as f64 - 0.5) / n as f64;
@@ -192,10 +195,16 @@ impl Setup {
         Ok(Markers::from_polyline_count(&ring, n)?)
     }
 
+    /// The marker ring's radius [cells]: the cylinder's less the retraction.
+    #[must_use]
+    pub fn ring_radius(&self) -> f64 {
+        0.5 * self.cells_per_diameter - self.retraction_cells
+    }
+
     /// Number of markers, about one cell apart.
     #[must_use]
     pub fn marker_count(&self) -> usize {
-        (PI * self.cells_per_diameter).round() as usize
+        (2.0 * PI * self.ring_radius()).round() as usize
     }
 }
 
@@ -342,6 +351,7 @@ pub const fn quick() -> Setup {
         fit_periods: 2,
         iterations: 3,
         magic: 0.25,
+        retraction_cells: 0.0,
     }
 }
 
@@ -362,28 +372,51 @@ pub fn fine() -> Setup {
     at_resolution(40.0)
 }
 
-/// The three grids of each case (cells per diameter, coarsest last): the quick suite's and the
-/// full suite's.
-const GRIDS: [(&str, [f64; 3]); 2] = [
-    ("oscillating-cylinder", [40.0, 30.0, 20.0]),
-    ("oscillating-cylinder-fine", [60.0, 40.0, 30.0]),
+/// A case: its name, three grids (cells per diameter, finest first), the ring's retraction
+/// [cells], and whether the quick suite runs it.
+struct GridCase {
+    name: &'static str,
+    grids: [f64; 3],
+    retraction_cells: f64,
+    quick: bool,
+}
+
+/// The cases: the ring on the surface on the quick suite's grids and on the full suite's, and
+/// retracted by Breugem's 0.3 cells, the retraction's check on a flow it was not chosen on
+/// (docs/validation/morison.md §7).
+const GRID_CASES: [GridCase; 3] = [
+    GridCase {
+        name: "oscillating-cylinder",
+        grids: [40.0, 30.0, 20.0],
+        retraction_cells: 0.0,
+        quick: true,
+    },
+    GridCase {
+        name: "oscillating-cylinder-retracted",
+        grids: [40.0, 30.0, 20.0],
+        retraction_cells: flowtank_fsi::coupling::rod::DEFAULT_RETRACTION_CELLS,
+        quick: true,
+    },
+    GridCase {
+        name: "oscillating-cylinder-fine",
+        grids: [60.0, 40.0, 30.0],
+        retraction_cells: 0.0,
+        quick: false,
+    },
 ];
 
 /// Wang's expansion against Stokes' exact solution at beta = 20: 3e-4 relative in `C_a`
 /// (docs/validation/morison.md §2).
 const WANG_ADDED_MASS_UNCERTAINTY: f64 = 3e-4;
 
-/// The observed order of the added mass must lie within half an order of the formal orders
-/// of the method, first (the diffuse interface of the 4-point kernel, Peskin, Acta Numer. 11,
-/// 479-517, 2002) to second (the lattice): outside that the grids are not in the asymptotic
-/// range and the extrapolation is not to be trusted (Celik et al. 2008).
-const ORDER_RANGE: [f64; 2] = [0.5, 2.5];
+/// The observed order of the added mass must lie in the method's range.
+const ORDER_RANGE: [f64; 2] = crate::convergence::IB_LBM_ORDER_RANGE;
 
 /// Tolerances `(C_d, no-slip bound / U_m)` on the finest grid of a case, each the measured
 /// deviation (+2.5 % and 5.5e-4 at 40 cells, +2.7 % and 4.2e-4 at 60) plus a margin: the drag
 /// is knowingly approximate (its +0.8 % O(KC^2) nonlinearity and +0.6 % periodic images are
 /// outside Wang's linear, unbounded theory, §4), so it is not given a convergence band.
-const FINE_GRID_TOLERANCES: [(f64, f64); 2] = [(0.05, 1e-3), (0.05, 1e-3)];
+const FINE_GRID_TOLERANCES: (f64, f64) = (0.05, 1e-3);
 
 const SOURCE: &str = "Wang, J. Fluid Mech. 32, 55-68 (1968), as Sarpkaya, J. Fluid Mech. 165, \
      61-71 (1986) writes it, with C_a = C_m - 1 for the body moving in still fluid: the large-beta \
@@ -400,37 +433,49 @@ pub fn cases(options: SuiteOptions) -> Vec<Case> {
         Ok(b) => b,
         Err(failed) => return failed,
     };
-    let count = if options.quick { 1 } else { 2 };
     let (ca, cd) = (
         wang_added_mass(quick().stokes_number),
         wang_drag(quick().keulegan_carpenter, quick().stokes_number),
     );
-    // every resolution once (30 and 40 serve both cases)
-    let mut measured: Vec<(f64, Result<Measured, String>)> = Vec::new();
-    for (_, grids) in GRIDS.iter().take(count) {
-        for cells in grids {
-            if !measured.iter().any(|(c, _)| c == cells) {
-                let m = run(&at_resolution(*cells), &backend.single).map_err(|e| e.to_string());
-                measured.push((*cells, m));
+    let chosen: Vec<&GridCase> = GRID_CASES
+        .iter()
+        .filter(|c| c.quick || !options.quick)
+        .collect();
+    // every set-up once (30 and 40 cells on the surface serve two cases)
+    let mut measured: Vec<((f64, f64), Result<Measured, String>)> = Vec::new();
+    for case in &chosen {
+        for cells in case.grids {
+            let key = (cells, case.retraction_cells);
+            if !measured.iter().any(|(k, _)| *k == key) {
+                let setup = Setup {
+                    retraction_cells: case.retraction_cells,
+                    ..at_resolution(cells)
+                };
+                let m = run(&setup, &backend.single).map_err(|e| e.to_string());
+                measured.push((key, m));
             }
         }
     }
-    let at = |cells: f64| {
+    let at = |cells: f64, retraction: f64| {
         measured
             .iter()
-            .find(|(c, _)| *c == cells)
+            .find(|(k, _)| *k == (cells, retraction))
             .map(|(_, m)| m.clone())
             .unwrap_or_else(|| Err("not run".into()))
     };
+    let (cd_tol, slip_bound) = FINE_GRID_TOLERANCES;
     let mut out = Vec::new();
-    for ((name, grids), (cd_tol, slip_bound)) in GRIDS.iter().zip(FINE_GRID_TOLERANCES).take(count)
-    {
+    for case in &chosen {
+        let (name, grids) = (case.name, case.grids);
         let b = CaseBuilder {
             suite: SUITE,
             case: name,
             source: SOURCE,
         };
-        let runs: Result<Vec<Measured>, String> = grids.iter().map(|c| at(*c)).collect();
+        let runs: Result<Vec<Measured>, String> = grids
+            .iter()
+            .map(|c| at(*c, case.retraction_cells))
+            .collect();
         let runs = match runs {
             Ok(r) => r,
             Err(e) => {
@@ -475,6 +520,21 @@ pub fn cases(options: SuiteOptions) -> Vec<Case> {
         }
         out.push(b.relative("drag_coefficient", cd, runs[0].drag, cd_tol, "1"));
         out.push(b.at_most("no_slip_error", slip_bound, runs[0].no_slip_error, "U_m"));
+        if case.retraction_cells > 0.0 {
+            // the retraction's claim, on a flow it was not chosen on: drawn inside, the ring's
+            // effective surface comes nearer the cylinder's, so the first-order error shrinks
+            // on every grid (the trend, §7; the effective radius moves by 0.27 of the 0.3 cells)
+            for (cells, retracted) in grids.iter().zip(&runs) {
+                if let Ok(surface) = at(*cells, 0.0) {
+                    out.push(b.at_most(
+                        &format!("added_mass_error_retracted_vs_surface_at_{cells}_cells"),
+                        (surface.added_mass - ca).abs(),
+                        (retracted.added_mass - ca).abs(),
+                        "1",
+                    ));
+                }
+            }
+        }
     }
     out
 }

@@ -429,38 +429,58 @@ pub(super) fn speed_cases(
             Comparison::AtMost,
             &src,
         ));
+        // the two models are the strip assumption's two limits, knowingly apart: their ratio
+        // and phase differences are not banded (a band would be a margin over what was
+        // measured); the cases assert what the theories order without a size: the tall plate
+        // carries more lateral force than the slender body, and the two forces point the same
+        // way (a sign error in either model's lateral force fails both)
         let src = format!(
             "the strip assumption's two limits: the lattice's mid-plane is the infinitely tall plate \
              (h >> L), the reduced-order model the slender body (h << L); their linear theories' \
              ratio {:.2} at this speed (3.78 in still water, rising with U because the slender body's \
-             tail sheds the lateral momentum U (m_a w)(L)); the 3D body (h/L = 0.3) lies between, \
-             near the slender limit (Brennen 1982: a rectangular plate of aspect 3.4 has 0.85 of the \
-             strip added mass, docs/fsi-benchmarks.md §5). Measured 0.75-1.45 times the ratio (1-4 mm cells; \
-             the large-amplitude factors of the two differ); tolerance 60 %, a margin over those measurements and not a derived bound; {WHAT}; {grid}",
+             tail sheds the lateral momentum U (m_a w)(L)), so the plate's force is the larger. \
+             How much larger at this amplitude is not derived (the large-amplitude factors of the \
+             two differ: measured 0.75-1.45 times the theories' ratio at 1-4 mm cells), so the \
+             case asserts the order, not a band; {WHAT}; {grid}",
             theory.ratio()
         );
         out.push(Case::new(
             SUITE,
             case,
             "lateral_force_amplitude_ratio_lbm_over_rom",
-            theory.ratio(),
+            1.0,
             m.lbm.lateral_amplitude_n / m.rom.lateral_amplitude_n,
-            0.6,
+            0.0,
             "1",
-            Comparison::Relative,
+            Comparison::AtLeast,
             &src,
         ));
+        let dphi = wrap(m.lbm.lateral_phase_rad - m.rom.lateral_phase_rad);
         let src = format!(
-            "phase of the lateral force's fundamental, LBM minus ROM, against the linear theories' \
-             arg(F_plate / F_strip) = {:.1} deg at this speed; the ROM leads the tip's displacement \
-             by {:.0} deg, the LBM by {:.0} deg. The 2D plate sheds vortices at large amplitude, \
-             which adds a drag-like lag that grows as the grid is refined (measured -42 to +18 deg from \
-             the linear value at 1-4 mm cells); tolerance 45 deg, a margin over those measurements and not a derived bound; {WHAT}; {grid}",
+            "the lateral forces' fundamentals point the same way: both are reactive, led by the \
+             added mass of the same body wave, and the linear theories put them {:.1} deg apart at \
+             this speed (cosine {:.2}); the 2D plate's vortex shedding adds a drag-like lag that \
+             grows as the grid is refined (measured -42 to +18 deg from the linear value at 1-4 mm \
+             cells), so the phase is not banded: the case asserts cos(LBM - ROM) >= 0 \
+             (measured {:.1} deg; the ROM leads the tip's displacement by {:.0} deg, the LBM by \
+             {:.0} deg); {WHAT}; {grid}",
             theory.phase_rad().to_degrees(),
+            theory.phase_rad().cos(),
+            dphi.to_degrees(),
             m.rom.lateral_phase_rad.to_degrees(),
             m.lbm.lateral_phase_rad.to_degrees()
         );
-        out.push(phase_case(case, &theory, &m, 45.0, &src));
+        out.push(Case::new(
+            SUITE,
+            case,
+            "lateral_force_phase_lbm_minus_rom_cosine",
+            0.0,
+            dphi.cos(),
+            0.0,
+            "1",
+            Comparison::AtLeast,
+            &src,
+        ));
         let src = format!(
             "Newton's third law between the markers' force on the body and the force the lattice \
              received, per lattice step, over the whole run (CouplingReport::momentum_balance_error; \

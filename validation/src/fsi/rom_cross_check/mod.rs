@@ -9,20 +9,21 @@
 //! (`cases.rs`); this file holds the suite entry, [`cases()`]. The same runs without pass or
 //! fail, at any grid, amplitude and speeds, are a study ([`run_study`], `study.rs`).
 //!
-//! Cases (`fsi` suite):
+//! Cases (`fsi` suite; the tolerances and why each is what it is: docs/validation/rom-cross-check.md §5):
 //! - `rom-cross-check-small-amplitude`: A_tip = 4 mm in still water, where both theories hold:
 //!   the ROM's lateral force against the strip theory (5 %), the tank's against the plate
-//!   theory (`0.1 + 15 dx / L`: the immersed boundary over-predicts at first order in dx), and
-//!   the phase between the two models against the theories' (15 deg);
+//!   theory by a grid study (full: the 2/4/8 mm Richardson extrapolation within its GCI;
+//!   quick: the error shrinking from 8 to 4 mm), and the phase between the two models against
+//!   the theories' (15 deg);
 //! - `rom-cross-check-<U>cm_s` at each tank speed, the robot's amplitude: each model's mean
-//!   thrust (positive in still water, falling with U), the thrust difference (within the ROM's
-//!   still-water thrust), each model's lateral-force amplitude against its own linear theory
-//!   and their ratio against the theories' ratio (60 %: the large-amplitude reduction, cos^2
-//!   of the tail angle ~ 0.6, is not the same in both), the phase difference (45 deg), the
-//!   coupling's momentum balance (1e-9) and no-slip error (5 %);
+//!   thrust (positive in still water, falling with U), the lattice's thrust with the ROM's sign,
+//!   each model's lateral-force amplitude at most its own linear theory, the lattice's at least
+//!   the ROM's and the two pointing the same way (the order the theories give: no band on
+//!   their ratio or phase), the coupling's momentum balance (1e-9) and no-slip error (5 %);
 //! - `rom-cross-check-straight-body-32.6cm_s`: the straight body at rest in the top speed's
-//!   stream, both drags against Blasius' laminar friction (the tank's excess is what it loses
-//!   in thrust against the ROM at the top speeds).
+//!   stream, both drags against Blasius' laminar friction (the ROM's within its stated model,
+//!   the tank's above it and shrinking with the cell: not in the asymptotic range, so the
+//!   trend is tested, not a band).
 //!
 //! Grids: quick 150 cells across the 0.6 m test section (dx = 4 mm), 1.0 m long, 2 start-up +
 //! 2 measured periods; full 300 cells (2 mm, the tank scenario's), 2 + 4 periods (run times

@@ -4,7 +4,7 @@
 use super::THICKNESS_M;
 use super::benchmark::{Benchmark, Reference};
 use super::measurement::Measured;
-use super::setup::Setup;
+use super::setup::{Coupling, Setup};
 use flowtank_fsi::coupling::SchemeChoice;
 use flowtank_fsi::coupling::rod::{ImmersedParams, Section};
 use flowtank_fsi::lbm::Outlet;
@@ -67,12 +67,13 @@ pub fn fsi2(cells: usize, elements: usize, duration_s: f64) -> Setup {
             scheme: SchemeChoice::MultiDirect,
             ..ImmersedParams::default()
         },
+        coupling: Coupling::Staggered,
     }
 }
 
-/// FSI3 at 30 cells per diameter (the only resolution found stable,
-/// docs/validation/turek-hron.md §15) for `duration_s`, the bar held for the first 0.3 s
-/// (released into the impulsive start it diverges, §9).
+/// FSI3 at 30 cells per diameter with the staggered coupling (the only resolution it holds,
+/// docs/validation/turek-hron.md §15; [`fsi3_sub_iterated`] runs finer) for `duration_s`, the
+/// bar held for the first 0.3 s (released into the impulsive start it diverges, §9).
 #[must_use]
 pub fn fsi3(duration_s: f64) -> Setup {
     Setup {
@@ -82,8 +83,41 @@ pub fn fsi3(duration_s: f64) -> Setup {
     }
 }
 
+/// The sub-iterated coupling of the FSI3 grid study: a residual of 1e-3 of the nodes' step
+/// (1e-4 moves the quantities by less than 0.1 %, docs/validation/turek-hron.md §17), at most
+/// 20 passes (none of a run reaches 7).
+pub const SUB_ITERATED: Coupling = Coupling::SubIterated {
+    tolerance: 1e-3,
+    max_iterations: 20,
+};
+
+/// FSI3 at `cells` per diameter with the sub-iterated coupling, which holds it at 36 and 40
+/// cells where the staggered one diverges at release (docs/validation/turek-hron.md §15, §17).
+#[must_use]
+pub fn fsi3_sub_iterated(cells: usize, duration_s: f64) -> Setup {
+    Setup {
+        cells_per_diameter: cells,
+        coupling: SUB_ITERATED,
+        ..fsi3(duration_s)
+    }
+}
+
+/// The FSI3 grid study's resolutions [cells per diameter], finest first (the full suite).
+pub const FSI3_GRIDS: [usize; 3] = [40, 36, 30];
+
+/// The name of FSI3's sub-iterated case at `cells` per diameter.
+#[must_use]
+pub fn fsi3_grid_name(cells: usize) -> &'static str {
+    match cells {
+        40 => "turek-hron-fsi3-40-cells",
+        36 => "turek-hron-fsi3-36-cells",
+        _ => "turek-hron-fsi3-30-cells-sub-iterated",
+    }
+}
+
 /// The cases of the full or the quick suite (the quick one: FSI2 at 20 cells per diameter,
-/// FSI3 over a shorter run; both against the benchmark's 10 %).
+/// FSI3 over a shorter run; the full one adds FSI3's grid study with the sub-iterated
+/// coupling; all against the benchmark's 10 %).
 #[must_use]
 pub fn variants(quick: bool) -> Vec<Variant> {
     let (fsi2_setup, fsi3_duration_s) = if quick {
@@ -91,7 +125,7 @@ pub fn variants(quick: bool) -> Vec<Variant> {
     } else {
         (fsi2(30, 30, 12.0), 6.0)
     };
-    vec![
+    let mut out = vec![
         Variant {
             name: "turek-hron-fsi2",
             setup: fsi2_setup,
@@ -102,5 +136,13 @@ pub fn variants(quick: bool) -> Vec<Variant> {
             setup: fsi3(fsi3_duration_s),
             periods: 3,
         },
-    ]
+    ];
+    if !quick {
+        out.extend(FSI3_GRIDS.iter().map(|&cells| Variant {
+            name: fsi3_grid_name(cells),
+            setup: fsi3_sub_iterated(cells, fsi3_duration_s),
+            periods: 3,
+        }));
+    }
+    out
 }

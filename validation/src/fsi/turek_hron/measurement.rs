@@ -29,6 +29,11 @@ pub struct History {
     pub markers: usize,
     /// Wall-clock time of the run [s].
     pub wall_s: f64,
+    /// Lattice passes per rod step (1 for the staggered coupling): mean and largest.
+    pub passes: [f64; 2],
+    /// Rod steps whose sub-iterations stopped at the limit, and the largest residual left
+    /// (fraction of the step).
+    pub unconverged: (usize, f64),
 }
 
 /// The benchmark's quantities.
@@ -46,6 +51,21 @@ pub struct Measured {
     pub lift_n: [f64; 2],
     /// Periods measured.
     pub periods: usize,
+}
+
+impl Measured {
+    /// Every quantity NaN: what a run that failed gives.
+    #[must_use]
+    pub const fn missing() -> Self {
+        Self {
+            ux_m: [f64::NAN; 2],
+            uy_m: [f64::NAN; 2],
+            uy_frequency_hz: f64::NAN,
+            drag_n: [f64::NAN; 2],
+            lift_n: [f64::NAN; 2],
+            periods: 0,
+        }
+    }
 }
 
 impl History {
@@ -123,6 +143,8 @@ mod tests {
             worst_balance: 0.0,
             markers: 0,
             wall_s: 0.0,
+            passes: [1.0; 2],
+            unconverged: (0, 0.0),
         };
         let m = h.measure(3).unwrap();
         assert!(

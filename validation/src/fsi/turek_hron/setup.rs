@@ -9,6 +9,24 @@ use flowtank_fsi::coupling::rod::{ImmersedParams, Section};
 use flowtank_fsi::lbm::{Operator, Outlet};
 use flowtank_sim::rod::{Clamp, Rod, RodLayout, RodParams, RodSegment};
 
+/// How the lattice and the bar meet in each rod step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Coupling {
+    /// Once: the lattice with the bar as it is at the step's start, then the rod with the
+    /// lattice's force (explicit, staggered).
+    Staggered,
+    /// Repeated from the step's start until the bar's end-of-step nodes agree with those the
+    /// lattice moved the markers to: a Dirichlet-Neumann fixed point with Aitken's dynamic
+    /// relaxation (Küttler & Wall 2008, Comput. Mech. 43:61, eqs. 43-44), the implicit
+    /// coupling that a bar as light as the fluid needs (docs/validation/turek-hron.md §17).
+    SubIterated {
+        /// Converged when the nodes' residual is at most this fraction of their step.
+        tolerance: f64,
+        /// At most this many lattice passes per rod step (the last iterate is kept).
+        max_iterations: usize,
+    },
+}
+
 /// A set-up of the coupled run.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Setup {
@@ -42,6 +60,8 @@ pub struct Setup {
     pub correct_added_mass: bool,
     /// How the markers are forced.
     pub forcing: ImmersedParams,
+    /// How the lattice and the bar meet in a rod step.
+    pub coupling: Coupling,
 }
 
 impl Setup {
@@ -139,10 +159,20 @@ impl Setup {
             SchemeChoice::MultiDirect => "multi-direct",
             SchemeChoice::ConjugateResidual => "conjugate-residual",
         };
+        let coupling = match self.coupling {
+            Coupling::Staggered => "staggered coupling".to_owned(),
+            Coupling::SubIterated {
+                tolerance,
+                max_iterations,
+            } => format!(
+                "sub-iterated coupling (Aitken, residual {tolerance} of the step, at most \
+                 {max_iterations} passes)"
+            ),
+        };
         format!(
             "D = {} cells, u_mean = {} (lattice), {} rod elements (implicitness {}), {} \
-             lattice steps per rod step, {section}, {scheme} forcing, m_a = {} kg/m, bar held \
-             {} s, {} s simulated",
+             lattice steps per rod step, {coupling}, {section}, {scheme} forcing, m_a = {} \
+             kg/m, bar held {} s, {} s simulated",
             self.cells_per_diameter,
             self.mean_velocity_lattice,
             self.elements,
