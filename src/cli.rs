@@ -70,8 +70,9 @@ pub enum AnalyseCommand {
     ///
     /// Reads a `(frames, ny, nx)` or `(frames, nz, ny, nx)` `.npy` stack (flowtank writes
     /// `<trial>_<field>.npy` beside each trial's MCAP file), its time step from the
-    /// `<prefix>_t.npy` beside it (the longest prefix that has one) unless --dt is given,
-    /// and reports each mode's frequency, growth rate, amplitude and energy rank, the rank
+    /// `<prefix>_t.npy` beside it (the longest prefix that has one) unless --dt is given, or
+    /// one --field of a trial recording's `/flow/grid` (`TRIAL.mcap`: times, cell size and
+    /// corner from the grids themselves), and reports each mode's frequency, growth rate, amplitude and energy rank, the rank
     /// chosen and the reconstruction error; writes dmd.json, the leading modes (modes_re.npy,
     /// modes_im.npy) and a figure (dmd.png, dmd.svg: the eigenvalues on the unit circle,
     /// amplitude against frequency, the leading oscillatory modes' shapes) into --out.
@@ -80,9 +81,11 @@ pub enum AnalyseCommand {
 
 #[derive(Debug, Args)]
 pub struct DmdArgs {
-    /// The stack (`.npy`), or with --field the prefix `X` of `X_<field>.npy`.
+    /// The stack (`.npy`), with --field the prefix `X` of `X_<field>.npy`, or a trial
+    /// recording (`.mcap`, with --field).
     pub file: PathBuf,
-    /// The field of a flowtank trial's stacks (vorticity_1_s, ux_m_s, uy_m_s, pressure_pa).
+    /// The field of a flowtank trial's stacks or recording (vorticity_1_s, ux_m_s, uy_m_s,
+    /// pressure_pa).
     #[arg(long)]
     pub field: Option<String>,
     /// Time step between frames [s] (default: from the `_t.npy` beside the stack).
@@ -91,8 +94,9 @@ pub struct DmdArgs {
     /// Frames to analyse, `A..B` (first included, last excluded).
     #[arg(long)]
     pub frames: Option<String>,
-    /// Region to keep, `x_min,x_max,y_min,y_max` [m] (needs --dx-m and --origin-m: the
-    /// `dx_m`, `origin_x_m`, `origin_y_m` of the trial recording's metadata).
+    /// Region to keep, `x_min,x_max,y_min,y_max` [m] in the tank's frame: the grid's cell
+    /// size and corner come from the recording (the `.mcap` itself, or the trial's `.mcap`
+    /// beside a `.npy` stack), or from --dx-m and --origin-m.
     #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
     pub crop: Option<Vec<f64>>,
     /// Cell size of the stack's grid [m], for --crop.

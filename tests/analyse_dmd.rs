@@ -166,6 +166,134 @@ fn a_crop_without_the_grids_placement_and_a_bad_frame_range_are_refused() {
     let _ = std::fs::remove_dir_all(&d);
 }
 
+/// The field `write_trial` writes, at frame `f`, as the rows of a snapshot frame.
+fn waves(f: usize) -> Vec<f32> {
+    let t = f as f64 * DT_S;
+    let mut v = Vec::with_capacity(NX * NY);
+    for j in 0..NY {
+        let y = j as f64 / NY as f64;
+        for i in 0..NX {
+            let x = i as f64 / NX as f64;
+            v.push(
+                ((TAU * (2.0 * x - 1.3 * t)).cos() * (std::f64::consts::PI * y).sin()
+                    + 0.5
+                        * (std::f64::consts::PI * x).sin()
+                        * (TAU * (y - 3.1 * t)).cos()
+                        * (-0.2 * t).exp()) as f32,
+            );
+        }
+    }
+    v
+}
+
+/// The positive frequencies of a run's modes, sorted.
+fn frequencies(v: &serde_json::Value) -> Vec<f64> {
+    let mut f: Vec<f64> = v["dmd"]["modes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|m| m["frequency_hz"].as_f64().unwrap())
+        .filter(|f| *f > 0.0)
+        .collect();
+    f.sort_by(f64::total_cmp);
+    f
+}
+
+/// A recording's `/flow/grid` is the same stack as the `.npy` beside it: the same modes, its
+/// times from the grids' timestamps; a crop in metres takes the grid's placement from the
+/// recording (the `.mcap` itself, or the one beside the `.npy`), so neither needs --dx-m.
+#[test]
+fn a_recording_gives_the_modes_of_the_stack_beside_it_and_its_placement_for_a_crop() {
+    use flowtank::record::{SnapshotGrid, SnapshotWriter};
+    let d = folder("recording");
+    let grid = SnapshotGrid {
+        nx: NX,
+        ny: NY,
+        dx_m: 0.01,
+        origin_m: [-0.1, 0.05],
+    };
+    // another field beside, so that the reader must pick its field out of each cell
+    let mut w =
+        SnapshotWriter::create(&d, "trial-0002", grid, &["ux_m_s", "vorticity_1_s"]).unwrap();
+    for f in 0..FRAMES {
+        let other = vec![f as f32; NX * NY];
+        w.write(f as f64 * DT_S, &[&other, &waves(f)]).unwrap();
+    }
+    let files = w.finish().unwrap();
+    let mcap = files.mcap.to_str().unwrap();
+    let npy = d.join("trial-0002_vorticity_1_s.npy");
+    let npy = npy.to_str().unwrap();
+    let out = |name: &str| d.join(name).to_str().unwrap().to_owned();
+    let whole_mcap = analyse_json(&[mcap, "--field", "vorticity_1_s", "--out", &out("a")]);
+    let whole_npy = analyse_json(&[npy, "--out", &out("b")]);
+    assert!((whole_mcap["dt_s"].as_f64().unwrap() - DT_S).abs() < 1e-9);
+    let (fa, fb) = (frequencies(&whole_mcap), frequencies(&whole_npy));
+    assert_eq!(fa.len(), 2, "{fa:?}");
+    assert!(
+        (fa[0] - 1.3).abs() < 1e-4 && (fa[1] - 3.1).abs() < 1e-4,
+        "{fa:?}"
+    );
+    for (a, b) in fa.iter().zip(&fb) {
+        assert!((a - b).abs() < 1e-9, "{fa:?} vs {fb:?}");
+    }
+    // cells of 1 cm from (-0.1, 0.05): centres x = -0.095 + 0.01 i, y = 0.055 + 0.01 j
+    let crop = "0.0,0.1,0.1,0.2";
+    let a = analyse_json(&[
+        mcap,
+        "--field",
+        "vorticity_1_s",
+        "--crop",
+        crop,
+        "--out",
+        &out("c"),
+    ]);
+    let b = analyse_json(&[npy, "--crop", crop, "--out", &out("e")]);
+    assert_eq!(a["crop_start_cells"], serde_json::json!([10, 5]));
+    assert_eq!(a["frame_shape"], serde_json::json!([10, 10]));
+    assert_eq!(a["crop_start_cells"], b["crop_start_cells"]);
+    assert_eq!(a["frame_shape"], b["frame_shape"]);
+    let (fa, fb) = (frequencies(&a), frequencies(&b));
+    assert!(!fa.is_empty());
+    for (x, y) in fa.iter().zip(&fb) {
+        assert!((x - y).abs() < 1e-9, "{fa:?} vs {fb:?}");
+    }
+    // the field must be named, and be one of the grid's
+    for (args, expect) in [
+        (
+            vec![mcap],
+            "give --field: the grid holds ux_m_s, vorticity_1_s",
+        ),
+        (
+            vec![mcap, "--field", "pressure_pa"],
+            "no field `pressure_pa`: the grid holds ux_m_s, vorticity_1_s",
+        ),
+        (
+            vec![mcap, "--field", "vorticity_1_s", "--dx-m", "0.01"],
+            "a recording's grids carry their own",
+        ),
+    ] {
+        let run = analyse(&[args, vec!["--out", &out("bad")]].concat());
+        assert!(!run.status.success());
+        let err = String::from_utf8_lossy(&run.stderr);
+        assert!(err.contains(expect), "{err}");
+    }
+    // a recording cut short (a killed writer) is refused, naming the file, not half read
+    let bytes = std::fs::read(&files.mcap).unwrap();
+    let cut = d.join("cut.mcap");
+    std::fs::write(&cut, &bytes[..bytes.len() / 2]).unwrap();
+    let run = analyse(&[
+        cut.to_str().unwrap(),
+        "--field",
+        "vorticity_1_s",
+        "--out",
+        &out("cut"),
+    ]);
+    assert!(!run.status.success());
+    let err = String::from_utf8_lossy(&run.stderr);
+    assert!(err.contains("cut.mcap") && err.contains("damaged"), "{err}");
+    let _ = std::fs::remove_dir_all(&d);
+}
+
 /// Whether the PyDMD cross-check must run: CI installs pydmd and sets
 /// FLOWTANK_REQUIRE_PYTHON_PYDMD=1; elsewhere a missing package skips it.
 fn pydmd_available() -> bool {

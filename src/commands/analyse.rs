@@ -1,5 +1,6 @@
 //! `flowtank analyse dmd FILE`: the exact DMD of a recorded field stack
-//! ([`flowtank::analysis::dmd`]), read by [`flowtank::record::field_stack`]; writes
+//! ([`flowtank::analysis::dmd`]), read by [`flowtank::record::field_stack`] from a `.npy`
+//! stack or by [`flowtank::record::grid_stack`] from a trial recording's `/flow/grid`; writes
 //! `dmd.json`, the leading modes' real and imaginary parts as `.npy` stacks and the figure
 //! (`dmd.png`, `dmd.svg`).
 
@@ -9,6 +10,7 @@ use crate::cli::DmdArgs;
 use anyhow::{Context, bail};
 use flowtank::analysis::dmd::{DmdOptions, RankChoice, dmd};
 use flowtank::record::field_stack::{Crop, StackRequest, read_field_stack};
+use flowtank::record::grid_stack::{GridRequest, grid_geometry_beside, read_grid_stack};
 use flowtank::record::write_npy;
 use flowtank::report::{ModeShape, dmd_figure};
 use std::path::PathBuf;
@@ -29,8 +31,12 @@ fn frame_range(text: &str) -> anyhow::Result<[usize; 2]> {
 
 /// Runs the decomposition.
 pub fn dmd_command(args: &DmdArgs) -> anyhow::Result<ExitCode> {
+    let from_recording = args
+        .file
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("mcap"));
     let path = match &args.field {
-        Some(field) => {
+        Some(field) if !from_recording => {
             let name = args
                 .file
                 .file_name()
@@ -38,29 +44,67 @@ pub fn dmd_command(args: &DmdArgs) -> anyhow::Result<ExitCode> {
                 .context("the file has no name to add the field to")?;
             args.file.with_file_name(format!("{name}_{field}.npy"))
         }
-        None => args.file.clone(),
+        _ => args.file.clone(),
     };
-    let crop = match (&args.crop, args.dx_m, &args.origin_m) {
-        (None, _, _) => None,
-        (Some(r), Some(dx_m), Some(o)) if r.len() == 4 && o.len() == 2 => Some(Crop {
-            region_m: [r[0], r[1], r[2], r[3]],
-            dx_m,
-            origin_m: [o[0], o[1]],
-        }),
-        (Some(r), _, _) if r.len() != 4 => {
-            bail!("--crop {r:?}: give four values, x_min,x_max,y_min,y_max [m]")
-        }
-        _ => bail!("--crop x_min,x_max,y_min,y_max needs --dx-m D and --origin-m X,Y (two values)"),
+    let region_m = match &args.crop {
+        None => None,
+        Some(r) if r.len() == 4 => Some([r[0], r[1], r[2], r[3]]),
+        Some(r) => bail!("--crop {r:?}: give four values, x_min,x_max,y_min,y_max [m]"),
     };
     let rank = match (args.rank, args.energy) {
         (Some(r), _) => RankChoice::Fixed(r),
         (None, Some(e)) => RankChoice::EnergyFraction(e),
         (None, None) => RankChoice::OptimalHardThreshold,
     };
-    let request = StackRequest {
-        dt_s: args.dt,
-        frames: args.frames.as_deref().map(frame_range).transpose()?,
-        crop,
+    let frames_range = args.frames.as_deref().map(frame_range).transpose()?;
+    let stack = if from_recording {
+        if args.dx_m.is_some() || args.origin_m.is_some() {
+            bail!(
+                "--dx-m and --origin-m are for a .npy stack: a recording's grids carry their own \
+                 cell size and corner"
+            );
+        }
+        read_grid_stack(
+            &path,
+            &GridRequest {
+                field: args.field.as_deref(),
+                dt_s: args.dt,
+                frames: frames_range,
+                region_m,
+            },
+        )?
+    } else {
+        // the crop's placement: given, or the recording's beside the stack
+        let crop = match (region_m, args.dx_m, &args.origin_m) {
+            (None, _, _) => None,
+            (Some(region_m), Some(dx_m), Some(o)) if o.len() == 2 => Some(Crop {
+                region_m,
+                dx_m,
+                origin_m: [o[0], o[1]],
+            }),
+            (Some(region_m), None, None) => match grid_geometry_beside(&path)? {
+                Some((dx_m, origin_m)) => Some(Crop {
+                    region_m,
+                    dx_m,
+                    origin_m,
+                }),
+                None => bail!(
+                    "--crop needs the grid's placement: no trial recording (`<prefix>.mcap`) \
+                     beside {} has it; give --dx-m D and --origin-m X,Y",
+                    path.display()
+                ),
+            },
+            _ => bail!(
+                "--crop x_min,x_max,y_min,y_max needs both --dx-m D and --origin-m X,Y (two \
+                 values), or neither (then the recording beside the stack gives them)"
+            ),
+        };
+        let request = StackRequest {
+            dt_s: args.dt,
+            frames: frames_range,
+            crop,
+        };
+        read_field_stack(&path, &request)?
     };
     let stem = path
         .file_stem()
@@ -69,7 +113,6 @@ pub fn dmd_command(args: &DmdArgs) -> anyhow::Result<ExitCode> {
         .to_owned();
     let out_dir = output_dir(args.out.as_deref(), &format!("dmd-{stem}"));
     writable_dir(&out_dir)?;
-    let stack = read_field_stack(&path, &request)?;
     let frames = stack.frame_slices();
     let options = DmdOptions {
         subtract_mean: args.subtract_mean,

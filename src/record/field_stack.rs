@@ -171,7 +171,7 @@ pub fn read_field_stack(path: &Path, request: &StackRequest) -> Result<FieldStac
 }
 
 /// The cells `[i0, i1, j0, j1]` (half-open) whose centres lie in the crop's region.
-fn crop_cells(c: &Crop, nx: usize, ny: usize) -> Result<[usize; 4], String> {
+pub(super) fn crop_cells(c: &Crop, nx: usize, ny: usize) -> Result<[usize; 4], String> {
     let [x0, x1, y0, y1] = c.region_m;
     if !(c.dx_m.is_finite() && c.dx_m > 0.0) {
         return Err(format!("--dx-m {}: a cell size must be > 0", c.dx_m));
@@ -228,25 +228,33 @@ fn time_step_beside(path: &Path, frames: usize) -> Result<(f64, String), StackEr
             times.values.len()
         )));
     }
-    if frames < 2 {
-        return Err(err(format!("{frames} frame: no time step")));
-    }
     let t: Vec<f64> = (0..frames).filter_map(|k| times.values.get(k)).collect();
+    let dt = uniform_step(&t).map_err(|e| err(format!("{times_file}: {e}")))?;
+    Ok((dt, times_file))
+}
+
+/// The mean step of frame times `t`, each step within [`TIME_STEP_JITTER`] of it.
+///
+/// # Errors
+/// Fewer than two frames, times that do not increase, a step off the mean (naming the frame).
+pub(super) fn uniform_step(t: &[f64]) -> Result<f64, String> {
+    let frames = t.len();
+    if frames < 2 {
+        return Err(format!("{frames} frame: no time step"));
+    }
     let dt = (t[frames - 1] - t[0]) / (frames - 1) as f64;
     if !(dt.is_finite() && dt > 0.0) {
-        return Err(err(format!(
-            "{times_file}: the frame times do not increase"
-        )));
+        return Err("the frame times do not increase".into());
     }
     if let Some(k) = (1..frames).find(|&k| ((t[k] - t[k - 1]) - dt).abs() > TIME_STEP_JITTER * dt) {
-        return Err(err(format!(
-            "{times_file}: frame {k} comes {:.6e} s after frame {}, the mean step is {dt:.6e} s: \
-             the frames are not uniform in time (give --frames to take a uniform part)",
+        return Err(format!(
+            "frame {k} comes {:.6e} s after frame {}, the mean step is {dt:.6e} s: the frames \
+             are not uniform in time (give --frames to take a uniform part)",
             t[k] - t[k - 1],
             k - 1
-        )));
+        ));
     }
-    Ok((dt, times_file))
+    Ok(dt)
 }
 
 #[cfg(test)]

@@ -4,6 +4,7 @@
 //! Only the CLI and this module write files; the simulation hands signals over.
 
 pub mod field_stack;
+pub mod grid_stack;
 pub mod mcap_file;
 pub mod npy;
 pub mod npy_read;
