@@ -136,20 +136,54 @@ fn chamber_step_response(options: SuiteOptions) -> Vec<Case> {
         ))
     };
     let mut out = Vec::new();
-    match measure(1e-4) {
-        Ok((t63, _)) => out.push(b.relative("t63 at 0.1 ms steps", reference, t63, 0.02, "s")),
-        Err(why) => out.push(Case::failed(
-            SUITE,
-            b.case,
-            "t63 at 0.1 ms steps",
-            reference,
-            "s",
-            &why,
-        )),
-    }
-    match measure(1e-3) {
-        Ok((t63, residual)) => {
-            out.push(b.relative("t63 at 1 ms steps", reference, t63, 0.15, "s"));
+    // The chamber's update is first order in its step: the error is judged by a step study
+    // (0.4, 0.2, 0.1 ms; Celik et al. 2008), not a band. The extrapolated rise time must meet
+    // the RK4 reference within the finest step's GCI (RK4 at 1e-7 s errs by O(h^4) of it:
+    // nothing at this scale), the observed order must be the update's first within half an
+    // order, and the controller's 1 ms step must err by at most what that first-order error
+    // grows to at 1 ms: |t(1 ms) - t_ext| <= |t(0.1 ms) - t_ext| (1 ms / 0.1 ms)^p (1 + GCI).
+    let steps_s = [1e-4, 2e-4, 4e-4];
+    let runs: Result<Vec<(f64, f64)>, String> = steps_s.iter().map(|&dt| measure(dt)).collect();
+    let coarse = measure(1e-3);
+    match (runs, coarse) {
+        (Ok(runs), Ok((t_1ms, residual))) => {
+            let t = [runs[0].0, runs[1].0, runs[2].0];
+            match crate::convergence::three_grids(steps_s, t) {
+                Some(g) => {
+                    out.push(b.relative(
+                        "t63 extrapolated from 0.1/0.2/0.4 ms steps",
+                        reference,
+                        g.extrapolated,
+                        g.gci_fine,
+                        "s",
+                    ));
+                    out.push(b.absolute(
+                        "t63 observed order in the step",
+                        1.0,
+                        g.observed_order,
+                        0.5,
+                        "1",
+                    ));
+                    let fine_error = (t[0] - g.extrapolated).abs();
+                    let bound = fine_error
+                        * (1e-3 / steps_s[0]).powf(g.observed_order)
+                        * (1.0 + g.gci_fine);
+                    out.push(b.at_most(
+                        "|t63 at 1 ms steps - extrapolated|",
+                        bound,
+                        (t_1ms - g.extrapolated).abs(),
+                        "s",
+                    ));
+                }
+                None => out.push(Case::failed(
+                    SUITE,
+                    b.case,
+                    "t63 extrapolated from 0.1/0.2/0.4 ms steps",
+                    reference,
+                    "s",
+                    &format!("the rise times {t:?} s at 0.1/0.2/0.4 ms do not converge"),
+                )),
+            }
             out.push(b.at_most(
                 "|p_chamber - p_tank| after 80 ms at 1 ms steps",
                 1.0,
@@ -157,10 +191,10 @@ fn chamber_step_response(options: SuiteOptions) -> Vec<Case> {
                 "Pa",
             ));
         }
-        Err(why) => out.push(Case::failed(
+        (Err(why), _) | (_, Err(why)) => out.push(Case::failed(
             SUITE,
             b.case,
-            "t63 at 1 ms steps",
+            "t63 extrapolated from 0.1/0.2/0.4 ms steps",
             reference,
             "s",
             &why,
