@@ -76,6 +76,7 @@ fn a_short_campaign_writes_its_report_and_repeats_bit_for_bit() {
         assert!(rmse > 0.0 && rmse < 0.5, "{t}");
     }
     assert_eq!(summary["comparisons"][0]["n_pairs"], 2);
+    check_swimming_metrics(&summary);
     for file in [
         "summary.json",
         "trials.csv",
@@ -84,12 +85,40 @@ fn a_short_campaign_writes_its_report_and_repeats_bit_for_bit() {
         "tracking.svg",
         "error-statistics.png",
         "error-statistics.svg",
+        "strouhal.png",
+        "strouhal.svg",
     ] {
         assert!(a.join(file).is_file(), "{file} missing");
+    }
+    let csv = std::fs::read_to_string(a.join("trials.csv")).unwrap();
+    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    for column in [
+        "flapping_frequency_hz",
+        "tail_excursion_m",
+        "strouhal",
+        "mean_thrust_n",
+        "pitch_torque_mean_n_m",
+        "pitch_torque_amplitude_n_m",
+        "yaw_torque_mean_n_m",
+        "yaw_torque_amplitude_n_m",
+        "force_torque_saturated_share",
+        "strouhal_note",
+    ] {
+        assert!(
+            header.contains(&column),
+            "trials.csv lacks {column}: {header:?}"
+        );
     }
     let report = std::fs::read_to_string(a.join("report.md")).unwrap();
     assert!(
         report.contains("PID-LRLES") && report.contains("(0.025)"),
+        "{report}"
+    );
+    assert!(
+        report.contains("## Strouhal number and thrust")
+            && report.contains("| 0 | PID | 1 |")
+            && report.contains("U = 0: no free stream")
+            && report.contains("[strouhal.png](strouhal.png)"),
         "{report}"
     );
     let recordings: Vec<_> = std::fs::read_dir(a.join("recordings"))
@@ -114,6 +143,70 @@ fn a_short_campaign_writes_its_report_and_repeats_bit_for_bit() {
     assert_eq!(trials(&a), trials(&b));
     python_reads_recording(&recordings[0]);
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The swimming metrics of the short campaign's trials: at 22.7 cm/s the flapping frequency is
+/// the rhythm's within the frequency resolution of the window, A_tail lies between 0 and the
+/// body length and St is finite and positive; at U = 0 there is no St, and the note says why.
+fn check_swimming_metrics(summary: &serde_json::Value) {
+    let resolved = &summary["resolved"];
+    let window = resolved["protocol"]["rmse_window_s"].as_array().unwrap();
+    let resolution_hz = 1.0 / (window[1].as_f64().unwrap() - window[0].as_f64().unwrap());
+    let body = &resolved["body"];
+    let body_length_m: f64 = [
+        "front_cuff_length_m",
+        "active_length_m",
+        "tail_cuff_length_m",
+        "fin_length_m",
+    ]
+    .iter()
+    .map(|k| body[k].as_f64().unwrap())
+    .sum();
+    for t in summary["trials"].as_array().unwrap() {
+        let controller = t["spec"]["controller"].as_u64().unwrap() as usize;
+        let rhythm_hz = resolved["controllers"][controller]["rhythm"]["flap_frequency_hz"]
+            .as_f64()
+            .unwrap();
+        let f = t["flapping_frequency_hz"].as_f64().unwrap();
+        assert!((f - rhythm_hz).abs() < resolution_hz, "{f} Hz: {t}");
+        let excursion = t["tail_excursion_m"].as_f64().unwrap();
+        assert!(excursion > 0.0 && excursion < body_length_m, "{t}");
+        for key in [
+            "mean_thrust_n",
+            "pitch_torque_mean_n_m",
+            "pitch_torque_amplitude_n_m",
+            "yaw_torque_mean_n_m",
+            "yaw_torque_amplitude_n_m",
+            "force_torque_saturated_share",
+        ] {
+            assert!(t[key].as_f64().unwrap().is_finite(), "{key}: {t}");
+        }
+        // the tail's sideways beat loads the mast about z
+        assert!(t["yaw_torque_amplitude_n_m"].as_f64().unwrap() > 0.0, "{t}");
+        let speed_cm_s = t["spec"]["flow_speed_cm_s"].as_f64().unwrap();
+        if speed_cm_s > 0.0 {
+            let st = t["strouhal"].as_f64().unwrap();
+            assert!(st.is_finite() && st > 0.0, "{t}");
+            let expected = f * excursion / (speed_cm_s / 100.0);
+            assert!(
+                (st - expected).abs() <= 1e-12 * expected,
+                "{st} vs {expected}: {t}"
+            );
+            assert!(t["strouhal_note"].is_null(), "{t}");
+        } else {
+            assert!(t["strouhal"].is_null(), "{t}");
+            assert_eq!(t["strouhal_note"], "U = 0: no free stream", "{t}");
+        }
+    }
+    for c in summary["conditions"].as_array().unwrap() {
+        assert!(c["flapping_frequency_hz"]["mean"].as_f64().is_some(), "{c}");
+        assert!(c["mean_thrust_n"]["std"].as_f64().is_some(), "{c}");
+        assert_eq!(
+            c["strouhal"].is_null(),
+            c["flow_speed_cm_s"].as_f64().unwrap() == 0.0,
+            "{c}"
+        );
+    }
 }
 
 /// Reads a recording with the Python `mcap` package. CI installs it and sets

@@ -26,6 +26,17 @@ pub struct ClosedLoopRecord {
     /// e = q - q* [rad].
     pub error_rad: Vec<f64>,
     pub command: Vec<f64>,
+    /// Lateral position `y` of the rod's tail node (its free end) [m]: the rod's frame has the
+    /// mount frame's axes with its origin at the clamp, so this is the mount-frame `y` less the
+    /// clamp's (the carriage's sway, when enabled, is not in it).
+    pub tail_lateral_m: Vec<f64>,
+    /// The F/T sensor's held reading rotated from the sensor frame into the mount frame
+    /// (`x` downstream, `y` lateral, `z` up): the force the fish and cuff exert on the mast [N]
+    /// and its torque about the sensor origin [N m].
+    pub mast_force_mount_n: Vec<[f64; 3]>,
+    pub mast_torque_mount_n_m: Vec<[f64; 3]>,
+    /// Whether that reading had any of its six axes clipped to the sensor's range.
+    pub force_torque_saturated: Vec<bool>,
 }
 
 /// Result of a trial.
@@ -176,6 +187,15 @@ impl Trial {
                         .push(out.tracking.signals.reference_rad);
                     record.error_rad.push(out.tracking.signals.error_rad);
                     record.command.push(out.command);
+                    record
+                        .tail_lateral_m
+                        .push(self.plant.body().rod().tip_position_m()[1]);
+                    let mast = self.plant.held_wrench_in_mount_frame();
+                    record.mast_force_mount_n.push(mast.force_n);
+                    record.mast_torque_mount_n_m.push(mast.torque_n_m);
+                    record
+                        .force_torque_saturated
+                        .push(plant_out.wrench.saturated);
                 }
             }
             if observer.cancelled() {

@@ -17,7 +17,7 @@ use serde::{Deserialize, Serialize};
 use crate::SimError;
 use crate::fish::{FIN, FishBody, FishBodyParams};
 use crate::pneumatics::{PneumaticParams, PneumaticSystem, Side};
-use crate::rigid::{RigidMount, RigidMountParams};
+use crate::rigid::{RigidMount, RigidMountParams, Wrench};
 use crate::sensor::{
     BendSensor, BendSensorParams, ForceTorqueSensor, ForceTorqueSensorParams, WrenchSample,
 };
@@ -150,6 +150,14 @@ impl FishPlant {
     /// Outputs after the last step.
     pub fn outputs(&self) -> PlantOutputs {
         self.outputs
+    }
+
+    /// The F/T sensor's held reading ([`PlantOutputs::wrench`], sensor frame) expressed in the
+    /// mount frame (`x` downstream, `y` lateral, `z` up; torque about the sensor origin): the
+    /// axes in which thrust and the pitch and yaw torques are defined.
+    pub fn held_wrench_in_mount_frame(&self) -> Wrench {
+        let w = self.outputs.wrench;
+        self.mount.sensor_to_mount_frame(w.force_n, w.torque_n_m)
     }
 
     /// Advances the pneumatics by `dt_s` under the held `command` (regulator units) and

@@ -378,6 +378,16 @@ impl RigidMount {
         array(vec3(pose.attachment_position_m) - vec3(self.params.body_attachment_m))
     }
 
+    /// `force_n`, `torque_n_m` given in the sensor frame `S` (a reading of the F/T sensor),
+    /// expressed in the mount frame `M`: the inverse of the rotation [`Self::mast_wrench`]
+    /// applies. Both frames share the origin, so the torque stays about the sensor origin.
+    pub fn sensor_to_mount_frame(&self, force_n: [f64; 3], torque_n_m: [f64; 3]) -> Wrench {
+        Wrench {
+            force_n: array(self.sensor_rotation * vec3(force_n)),
+            torque_n_m: array(self.sensor_rotation * vec3(torque_n_m)),
+        }
+    }
+
     /// The wrench the hanging subtree (cuff + carriage) exerts on the mast, about the sensor
     /// origin, in the sensor frame: what the F/T sensor measures (before its own sampling).
     pub fn mast_wrench(&self) -> Wrench {
@@ -453,6 +463,9 @@ mod tests {
         // Sensor x = mount y, sensor y = -mount x: a mount +x force reads as sensor -y.
         let w = m.mast_wrench();
         assert!(close(w.force_n, [0.0, -1.0, 0.0], 1e-12), "{w:?}");
+        // and rotating the reading back gives the mount-frame force
+        let back = m.sensor_to_mount_frame(w.force_n, w.torque_n_m);
+        assert!(close(back.force_n, [1.0, 0.0, 0.0], 1e-12), "{back:?}");
     }
 
     #[test]

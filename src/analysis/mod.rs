@@ -5,6 +5,8 @@
 //!   the crate's one quantile (type 7, also used by the report's figures);
 //! - [`wilcoxon`]: the paired Wilcoxon signed-rank test (scipy.stats.wilcoxon's defaults);
 //! - [`forces`]: statistics of a force record (mean drag, lift RMS, shedding frequency);
+//! - [`strouhal`]: a trial's flapping frequency, tail excursion, Strouhal number, thrust and
+//!   mast torques;
 //! - [`decomposition`]: the make-up of a tracking error (mean, the reference's harmonics, the
 //!   flapping band, the slow oscillations, the rest);
 //! - [`comparison`]: a simulated trial beside a recorded one, with the agreement targets;
@@ -18,6 +20,7 @@ pub mod disturbance;
 pub mod dmd;
 pub mod forces;
 pub mod rmse;
+pub mod strouhal;
 pub mod wilcoxon;
 
 /// Why an analysis could not be computed.

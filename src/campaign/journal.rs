@@ -10,6 +10,7 @@
 
 use super::results::FigureSeries;
 use super::{TrialResult, TrialSpec};
+use crate::analysis::strouhal::SwimMetrics;
 use serde::{Deserialize, Serialize};
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
@@ -46,6 +47,9 @@ struct Entry {
     warmup_s: Option<f64>,
     warmup_steady: bool,
     rmse_rad: Option<f64>,
+    /// Absent from the journals of earlier versions, which then read back without it.
+    #[serde(default)]
+    swim: SwimMetrics,
     #[serde(default)]
     recording_error: Option<String>,
     window_errors_rad: Vec<f64>,
@@ -64,6 +68,7 @@ impl Entry {
             warmup_s: r.warmup_s.is_finite().then_some(r.warmup_s),
             warmup_steady: r.warmup_steady,
             rmse_rad: r.rmse_rad,
+            swim: r.swim.clone(),
             recording_error: r.recording_error.clone(),
             window_errors_rad: r.window_errors_rad.clone(),
             series_time_s: r.series.time_s.clone(),
@@ -87,6 +92,7 @@ impl Entry {
             warmup_s: self.warmup_s.unwrap_or(f64::NAN),
             warmup_steady: self.warmup_steady,
             rmse_rad: self.rmse_rad,
+            swim: self.swim,
             recording_error: self.recording_error,
             window_errors_rad: self.window_errors_rad,
             series: FigureSeries {
@@ -268,6 +274,16 @@ mod tests {
             warmup_s: 10.0,
             warmup_steady: true,
             rmse_rad: Some(0.1 + 0.2),
+            swim: SwimMetrics {
+                flapping_periods: 11,
+                flapping_frequency_hz: Some(1.2 + 1e-15),
+                tail_excursion_m: Some(0.1 / 3.0),
+                strouhal: None,
+                strouhal_note: Some("U = 0: no free stream".into()),
+                mean_thrust_n: Some(-2e-300),
+                yaw_torque_amplitude_n_m: Some(5e-324),
+                ..SwimMetrics::default()
+            },
             recording_error: Some("cannot write the recording x.mcap: disk full".into()),
             window_errors_rad: vec![1.0 / 3.0, -2e-300, 5e-324],
             series: FigureSeries {
@@ -284,6 +300,7 @@ mod tests {
             warmup_s: f64::NAN,
             warmup_steady: false,
             rmse_rad: None,
+            swim: SwimMetrics::default(),
             recording_error: None,
             window_errors_rad: Vec::new(),
             series: FigureSeries::default(),
@@ -306,6 +323,7 @@ mod tests {
         assert_eq!(b.window_errors_rad, done.window_errors_rad);
         assert_eq!(b.series.reference_rad, done.series.reference_rad);
         assert_eq!(b.recording_error, done.recording_error);
+        assert_eq!(b.swim, done.swim);
         assert_eq!(j.scenario_text().unwrap(), "name = \"x\"\n");
         // resuming keeps them; a new run in the same folder starts empty
         j.start("name = \"x\"\n", true).unwrap();
@@ -313,6 +331,31 @@ mod tests {
         j.start("name = \"y\"\n", false).unwrap();
         assert!(j.results().unwrap().is_empty());
         let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn a_journal_entry_without_the_swimming_metrics_still_reads() {
+        // what an earlier version wrote: no `swim`
+        let mut v = serde_json::to_value(Entry::of(&TrialResult {
+            spec: spec(3),
+            status: "completed",
+            failure: None,
+            warmup_s: 4.0,
+            warmup_steady: true,
+            rmse_rad: Some(0.02),
+            swim: SwimMetrics::default(),
+            recording_error: None,
+            window_errors_rad: vec![0.01],
+            series: FigureSeries::default(),
+        }))
+        .unwrap();
+        v.as_object_mut().unwrap().remove("swim");
+        let r = serde_json::from_value::<Entry>(v)
+            .unwrap()
+            .into_result()
+            .unwrap();
+        assert_eq!(r.rmse_rad, Some(0.02));
+        assert_eq!(r.swim, SwimMetrics::default());
     }
 
     #[test]

@@ -1,9 +1,12 @@
-//! What a campaign produces: per-trial RMSE (eq. 10) and errors, per-condition statistics, the
-//! paired Wilcoxon test, and the paper's values beside the simulated ones.
+//! What a campaign produces: per-trial RMSE (eq. 10) and errors, the per-trial swimming
+//! metrics (flapping frequency, tail excursion, Strouhal number, thrust, mast torques),
+//! per-condition statistics, the paired Wilcoxon test, and the paper's values beside the
+//! simulated ones.
 
 use super::TrialSpec;
 use crate::analysis::descriptive::{Summary, summarize};
 use crate::analysis::rmse::rmse_over_window;
+use crate::analysis::strouhal::{SwimMetrics, SwimSignals, swim_metrics};
 use crate::analysis::wilcoxon::{WilcoxonResult, wilcoxon_signed_rank};
 use flowtank_cosim::{ClosedLoopRecord, TrialError, TrialOutcome};
 use serde::Serialize;
@@ -32,6 +35,10 @@ pub struct TrialResult {
     pub warmup_steady: bool,
     /// RMSE over the protocol's window (eq. 10) [rad].
     pub rmse_rad: Option<f64>,
+    /// Flapping frequency, tail excursion, St, thrust and mast torques over the same window
+    /// (completed trials; all `None` otherwise).
+    #[serde(flatten)]
+    pub swim: SwimMetrics,
     /// Why the trial's recording could not be written (a full disk): the simulated result
     /// stands, the recording is lost, and the run is not complete (`run --resume` reruns it).
     pub recording_error: Option<String>,
@@ -67,6 +74,22 @@ impl TrialResult {
                 } else {
                     None
                 };
+                let swim = if o.completed {
+                    swim_metrics(
+                        &SwimSignals {
+                            time_s: &o.record.time_s,
+                            tail_lateral_m: &o.record.tail_lateral_m,
+                            mast_force_n: &o.record.mast_force_mount_n,
+                            mast_torque_n_m: &o.record.mast_torque_mount_n_m,
+                            force_torque_saturated: &o.record.force_torque_saturated,
+                        },
+                        window_s,
+                        spec.flow_speed_m_s(),
+                    )
+                    .unwrap_or_else(|e| SwimMetrics::missing(e.to_string()))
+                } else {
+                    SwimMetrics::default()
+                };
                 let window_errors_rad = o
                     .record
                     .time_s
@@ -82,6 +105,7 @@ impl TrialResult {
                     warmup_s: o.warmup_s,
                     warmup_steady: o.warmup_steady,
                     rmse_rad: rmse,
+                    swim,
                     recording_error: None,
                     window_errors_rad,
                     series: decimate(&o.record),
@@ -94,6 +118,7 @@ impl TrialResult {
                 warmup_s: f64::NAN,
                 warmup_steady: false,
                 rmse_rad: None,
+                swim: SwimMetrics::default(),
                 recording_error: None,
                 window_errors_rad: Vec::new(),
                 series: FigureSeries::default(),
@@ -150,6 +175,12 @@ pub struct ConditionSummary {
     pub trials: usize,
     pub rmse: Option<Summary>,
     pub paper_mean_rmse_rad: Option<f64>,
+    /// The swimming metrics of the condition's trials that have them (None: none has).
+    pub flapping_frequency_hz: Option<Summary>,
+    pub tail_excursion_m: Option<Summary>,
+    /// None at U = 0 (no free stream).
+    pub strouhal: Option<Summary>,
+    pub mean_thrust_n: Option<Summary>,
 }
 
 /// A paired comparison of two controllers over all speeds.
@@ -172,17 +203,24 @@ pub fn condition_summaries(
     let mut out = Vec::new();
     for (c, &speed) in speeds.iter().enumerate() {
         for (k, name) in controllers.iter().enumerate() {
-            let rmse: Vec<f64> = results
+            let cell: Vec<&TrialResult> = results
                 .iter()
                 .filter(|r| r.spec.condition == c && r.spec.controller == k)
-                .filter_map(|r| r.rmse_rad)
                 .collect();
+            let of = |pick: fn(&TrialResult) -> Option<f64>| {
+                summarize(&cell.iter().filter_map(|r| pick(r)).collect::<Vec<f64>>()).ok()
+            };
+            let rmse: Vec<f64> = cell.iter().filter_map(|r| r.rmse_rad).collect();
             out.push(ConditionSummary {
                 flow_speed_cm_s: speed,
                 controller: name.clone(),
                 trials: rmse.len(),
                 rmse: summarize(&rmse).ok(),
                 paper_mean_rmse_rad: paper_rmse(speed, name),
+                flapping_frequency_hz: of(|r| r.swim.flapping_frequency_hz),
+                tail_excursion_m: of(|r| r.swim.tail_excursion_m),
+                strouhal: of(|r| r.swim.strouhal),
+                mean_thrust_n: of(|r| r.swim.mean_thrust_n),
             });
         }
     }

@@ -12,6 +12,7 @@
 //! - `axes`: value ranges, tick decimals, the category axis, the flow-speed labels;
 //! - `tracking` (with `decimate`): Figure "dynamic_flow_tracking";
 //! - `error_statistics` (with `violin`, `box_stats`): Figure "error_statistics";
+//! - `strouhal`: Figure "strouhal", St of every trial against U over the efficient band;
 //! - `comparison`: a simulated trial beside a recorded one (`flowtank compare`);
 //! - `dmd`: a field stack's dynamic modes (`flowtank analyse dmd`).
 
@@ -23,6 +24,7 @@ mod dmd;
 mod error;
 mod error_statistics;
 mod order;
+mod strouhal;
 mod style;
 mod tracking;
 mod trial;
@@ -38,6 +40,9 @@ pub use dmd::{ModeShape, dmd_figure};
 pub use error::{FigureError, InputError};
 pub use error_statistics::{
     ERROR_FIGURE_HEIGHT_PX, error_statistics_figure, error_statistics_figure_size,
+};
+pub use strouhal::{
+    EFFICIENT_STROUHAL_BAND, STROUHAL_FIGURE_SIZE_PX, StrouhalPoint, strouhal_figure,
 };
 pub use style::controller_color;
 pub use tracking::{

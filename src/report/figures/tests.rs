@@ -427,3 +427,87 @@ fn controllers_keep_their_colours() {
     let more = vec!["PID".to_string(), "A".to_string(), "B".to_string()];
     assert_ne!(controller_color("A", &more), controller_color("B", &more));
 }
+
+fn strouhal_points() -> Vec<StrouhalPoint> {
+    let mut out = Vec::new();
+    for &v in &SPEEDS_M_S {
+        for c in CONTROLLERS {
+            for trial in 0..3 {
+                // f A_tail / U for 1.2 Hz and a 5 cm excursion; nothing at U = 0
+                let strouhal = if v > 0.0 {
+                    1.2 * (0.05 + 0.001 * trial as f64) / v
+                } else {
+                    0.0
+                };
+                out.push(StrouhalPoint {
+                    flow_speed_m_s: v,
+                    controller: c.to_string(),
+                    trial,
+                    strouhal,
+                });
+            }
+        }
+    }
+    out
+}
+
+#[test]
+fn the_strouhal_figure_is_written_without_still_water() {
+    let (dir, keep) = figure_dir("strouhal");
+    let files = strouhal_figure(&strouhal_points(), &dir.join("strouhal")).unwrap();
+    assert_eq!(
+        files,
+        vec![dir.join("strouhal.png"), dir.join("strouhal.svg")]
+    );
+    assert_eq!(png_size(&files[0]), STROUHAL_FIGURE_SIZE_PX);
+    check_svg(
+        &files[1],
+        STROUHAL_FIGURE_SIZE_PX,
+        &[
+            "flow speed U [cm/s]",
+            "St = f A_tail / U",
+            "efficient band, St 0.2–0.4",
+            "PID, each trial",
+            "PID-LRLES, condition mean",
+        ],
+    );
+    if !keep {
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}
+
+#[test]
+fn bad_strouhal_numbers_are_errors_naming_the_problem() {
+    let (dir, _) = figure_dir("bad-strouhal");
+    let stem = dir.join("strouhal");
+    let still: Vec<StrouhalPoint> = strouhal_points()
+        .into_iter()
+        .filter(|p| p.flow_speed_m_s == 0.0)
+        .collect();
+    assert!(matches!(
+        input_problem(strouhal_figure(&still, &stem)),
+        InputError::Empty { .. }
+    ));
+    let mut p = strouhal_points();
+    p[7].strouhal = f64::NAN;
+    assert!(matches!(
+        input_problem(strouhal_figure(&p, &stem)),
+        InputError::NotFinite { .. }
+    ));
+    let mut p = strouhal_points();
+    p[7].strouhal = -0.3;
+    assert!(matches!(
+        input_problem(strouhal_figure(&p, &stem)),
+        InputError::Negative {
+            field: "strouhal",
+            ..
+        }
+    ));
+    let mut p = strouhal_points();
+    p[8].trial = p[7].trial;
+    assert!(matches!(
+        input_problem(strouhal_figure(&p, &stem)),
+        InputError::Duplicate { .. }
+    ));
+    assert!(!dir.exists(), "nothing is written for bad input");
+}

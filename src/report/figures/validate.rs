@@ -69,6 +69,19 @@ pub(super) fn validate_statistic(s: &TrialStatistic) -> Result<(), InputError> {
     check_finite(&item, "errors_rad", &s.errors_rad)
 }
 
+/// One trial's Strouhal number: named, at a finite non-negative speed, finite and
+/// non-negative.
+pub(super) fn validate_strouhal(
+    controller: &str,
+    flow_speed_m_s: f64,
+    trial: usize,
+    strouhal: f64,
+) -> Result<(), InputError> {
+    let item = describe_trial(controller, flow_speed_m_s, trial);
+    check_identity(&item, controller, flow_speed_m_s)?;
+    check_scalar(&item, "strouhal", strouhal)
+}
+
 pub(super) fn check_counts(speeds: usize, controllers: usize) -> Result<(), InputError> {
     for (what, count, max) in [
         ("flow speeds", speeds, MAX_SPEEDS),

@@ -1,9 +1,10 @@
 //! The written report of a campaign. Step order of [`write_outputs`]: trials.csv, the figures
 //! (when the scenario asks for them), report.md (with the results table also printed on the
-//! terminal) and summary.json; each stage is one file here.
+//! terminal, and the Strouhal table) and summary.json; each stage is one file here.
 
 mod figures;
 mod report_md;
+mod strouhal_table;
 mod summary_json;
 mod table;
 mod trials_csv;
@@ -43,7 +44,7 @@ struct Run<'a> {
     complete: bool,
     /// The controllers' names in campaign order.
     names: Vec<String>,
-    /// Per (speed, controller) statistics of the per-trial RMSE.
+    /// Per (speed, controller) statistics of the per-trial RMSE and swimming metrics.
     conditions: Vec<ConditionSummary>,
     /// The paired tests of each controller against the first.
     tests: Vec<Comparison>,

@@ -1,5 +1,5 @@
 //! report.md: the heading, a notice when the run is incomplete, the protocol, the results
-//! table, then the failed trials, the figures and the warnings.
+//! table, the Strouhal table, then the failed trials, the figures and the warnings.
 
 use super::Run;
 use std::fmt::Write as _;
@@ -39,6 +39,7 @@ pub(super) fn report_md(
         s.protocol.closed_loop_s
     );
     md.push_str(table);
+    md.push_str(&super::strouhal_table::strouhal_table(run, figure_files));
     let failures: Vec<_> = results.iter().filter(|r| r.status == "failed").collect();
     if !failures.is_empty() {
         let _ = writeln!(md, "\n## Failed trials\n");

@@ -1,5 +1,7 @@
 //! summary.json: the run's status, version and seeds, the scenario text and everything
-//! resolved from it, every trial, the statistics, the tests, the figures and the warnings.
+//! resolved from it, every trial (its RMSE and swimming metrics: flapping frequency, tail
+//! excursion, St, thrust, mast torques), the per-condition statistics (of the RMSE, f,
+//! A_tail, St and thrust), the tests, the figures and the warnings.
 
 use super::Run;
 use std::path::PathBuf;
@@ -58,6 +60,7 @@ pub(super) fn summary_json(
         },
         "trials": results,
         "conditions": conditions,
+        "strouhal_efficient_band": crate::report::EFFICIENT_STROUHAL_BAND,
         "comparisons": tests,
         "figures": figure_files,
         "warnings": warnings,

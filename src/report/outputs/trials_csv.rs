@@ -1,18 +1,32 @@
-//! trials.csv: one row per trial that ran, by index, with its seeds, its failure and why its
-//! recording was lost (if it was).
+//! trials.csv: one row per trial that ran, by index, with its seeds, its swimming metrics
+//! (flapping frequency, tail excursion, St, thrust, mast torques, the F/T clipping), its
+//! failure and why its recording was lost (if it was).
 
 use crate::campaign::TrialResult;
 use std::fmt::Write as _;
 
-/// The CSV text, header first; a message's double quotes become single ones.
+/// The header; every column but the identifiers carries its unit.
+const HEADER: &str = "index,flow_speed_cm_s,controller,repetition,status,warmup_s,warmup_steady,rmse_rad,flapping_frequency_hz,tail_excursion_m,strouhal,mean_thrust_n,pitch_torque_mean_n_m,pitch_torque_amplitude_n_m,yaw_torque_mean_n_m,yaw_torque_amplitude_n_m,force_torque_saturated_share,start_phase_s,sensor_seed,turbulence_seed,failure,recording_error,strouhal_note";
+
+/// A value with 7 significant digits in scientific form, empty where there is none
+/// (the forces and torques span decades, so fixed decimals would lose the small ones).
+fn sci(v: Option<f64>) -> String {
+    v.map_or(String::new(), |v| format!("{v:.6e}"))
+}
+
+/// A message as a quoted field: its double quotes become single ones.
+fn quoted(text: Option<&str>) -> String {
+    format!("\"{}\"", text.unwrap_or_default().replace('"', "'"))
+}
+
+/// The CSV text, header first.
 pub(super) fn trials_csv(results: &[TrialResult]) -> String {
-    let mut csv = String::from(
-        "index,flow_speed_cm_s,controller,repetition,status,warmup_s,warmup_steady,rmse_rad,start_phase_s,sensor_seed,turbulence_seed,failure,recording_error\n",
-    );
+    let mut csv = format!("{HEADER}\n");
     for r in results {
+        let m = &r.swim;
         let _ = writeln!(
             csv,
-            "{},{},{},{},{},{:.4},{},{},{:.6},{},{},\"{}\",\"{}\"",
+            "{},{},{},{},{},{:.4},{},{},{},{},{},{},{},{},{},{},{},{:.6},{},{},{},{},{}",
             r.spec.index,
             r.spec.flow_speed_cm_s,
             r.spec.controller_name,
@@ -21,14 +35,23 @@ pub(super) fn trials_csv(results: &[TrialResult]) -> String {
             r.warmup_s,
             r.warmup_steady,
             r.rmse_rad.map_or(String::new(), |v| format!("{v:.6}")),
+            m.flapping_frequency_hz
+                .map_or(String::new(), |v| format!("{v:.6}")),
+            sci(m.tail_excursion_m),
+            m.strouhal.map_or(String::new(), |v| format!("{v:.6}")),
+            sci(m.mean_thrust_n),
+            sci(m.pitch_torque_mean_n_m),
+            sci(m.pitch_torque_amplitude_n_m),
+            sci(m.yaw_torque_mean_n_m),
+            sci(m.yaw_torque_amplitude_n_m),
+            m.force_torque_saturated_share
+                .map_or(String::new(), |v| format!("{v:.4}")),
             r.spec.start_phase_s,
             r.spec.sensor_seed,
             r.spec.turbulence_seed,
-            r.failure.clone().unwrap_or_default().replace('"', "'"),
-            r.recording_error
-                .clone()
-                .unwrap_or_default()
-                .replace('"', "'")
+            quoted(r.failure.as_deref()),
+            quoted(r.recording_error.as_deref()),
+            quoted(m.strouhal_note.as_deref()),
         );
     }
     csv
