@@ -124,6 +124,21 @@ pub struct DmdArgs {
     /// frequency, say).
     #[arg(long)]
     pub mark_hz: Option<f64>,
+    /// Also fit optimized DMD (Askham & Kutz 2018, variable projection, started from the
+    /// exact DMD's eigenvalues): unbiased by noise where exact DMD's growth rates decay too
+    /// fast.
+    #[arg(long)]
+    pub optimized: bool,
+    /// Also bag optimized DMD over this many random subsets of the frames (BOP-DMD, Sashidhar
+    /// & Kutz 2022): each eigenvalue's mean and spread across them.
+    #[arg(long)]
+    pub bagging: Option<usize>,
+    /// Share of the frames in each bagging subset.
+    #[arg(long, default_value_t = flowtank::analysis::dmd::BOP_DMD_FRACTION)]
+    pub bagging_fraction: f64,
+    /// Seed of the bagging subsets.
+    #[arg(long, default_value_t = flowtank::analysis::dmd::BOP_DMD_SEED)]
+    pub seed: u64,
     /// Leading modes (by amplitude) written to modes_re.npy and modes_im.npy.
     #[arg(long, default_value_t = 6)]
     pub modes: usize,

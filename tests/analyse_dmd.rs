@@ -294,6 +294,57 @@ fn a_recording_gives_the_modes_of_the_stack_beside_it_and_its_placement_for_a_cr
     let _ = std::fs::remove_dir_all(&d);
 }
 
+/// `--optimized` and `--bagging` report optimized DMD's modes and each eigenvalue's spread over
+/// the subsets (the library's own tests check their accuracy and PyDMD's agreement); with
+/// time delays they are refused.
+#[test]
+fn optimized_and_bagged_dmd_are_reported_beside_the_exact_one() {
+    let d = folder("optimized");
+    let stack = write_trial(&d, None);
+    let s = stack.to_str().unwrap();
+    let out = d.join("out");
+    let v = analyse_json(&[
+        s,
+        "--rank",
+        "4",
+        "--bagging",
+        "12",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let mut f: Vec<f64> = v["optimized"]["modes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|m| m["frequency_hz"].as_f64().unwrap())
+        .filter(|f| *f > 0.0)
+        .collect();
+    f.sort_by(f64::total_cmp);
+    assert_eq!(f.len(), 2, "{}", v["optimized"]);
+    assert!(
+        (f[0] - 1.3).abs() < 1e-6 && (f[1] - 3.1).abs() < 1e-6,
+        "{f:?}"
+    );
+    let bagged = v["bagging"]["eigenvalues"].as_array().unwrap();
+    assert_eq!(bagged.len(), 4);
+    assert_eq!(v["bagging"]["trials"], 12);
+    for e in bagged {
+        // noise-free data: every subset gives the same eigenvalues
+        assert!(e["frequency_hz_std"].as_f64().unwrap() < 1e-6, "{e}");
+    }
+    let run = analyse(&[
+        s,
+        "--optimized",
+        "--delays",
+        "2",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(!run.status.success());
+    assert!(String::from_utf8_lossy(&run.stderr).contains("drop --delays"));
+    let _ = std::fs::remove_dir_all(&d);
+}
+
 /// Whether the PyDMD cross-check must run: CI installs pydmd and sets
 /// FLOWTANK_REQUIRE_PYTHON_PYDMD=1; elsewhere a missing package skips it.
 fn pydmd_available() -> bool {

@@ -8,8 +8,11 @@ use super::plumbing::{output_dir, writable_dir};
 use super::print_json;
 use crate::cli::DmdArgs;
 use anyhow::{Context, bail};
-use flowtank::analysis::dmd::{DmdOptions, RankChoice, dmd};
-use flowtank::record::field_stack::{Crop, StackRequest, read_field_stack};
+use flowtank::analysis::dmd::{
+    BopDmd, BopDmdOptions, DmdOptions, OptimizedDmd, OptimizedDmdOptions, RankChoice, bop_dmd, dmd,
+    optimized_dmd,
+};
+use flowtank::record::field_stack::{Crop, FieldStack, StackRequest, read_field_stack};
 use flowtank::record::grid_stack::{GridRequest, grid_geometry_beside, read_grid_stack};
 use flowtank::record::write_npy;
 use flowtank::report::{ModeShape, dmd_figure};
@@ -120,6 +123,7 @@ pub fn dmd_command(args: &DmdArgs) -> anyhow::Result<ExitCode> {
         hankel_delays: args.delays,
     };
     let result = dmd(&frames, stack.dt_s, &options).with_context(|| path.display().to_string())?;
+    let (optimized, bagged) = fitted(args, &frames, &stack, rank)?;
     let kept: Vec<usize> = (0..result.modes.len().min(args.modes)).collect();
     let modes = result
         .modes(&frames, &kept)
@@ -176,6 +180,8 @@ pub fn dmd_command(args: &DmdArgs) -> anyhow::Result<ExitCode> {
         "frame_shape": stack.frame_shape,
         "crop_start_cells": stack.crop_start_cells,
         "dmd": result,
+        "optimized": optimized,
+        "bagging": bagged,
         "modes_written": kept,
         "files": written,
     });
@@ -202,6 +208,37 @@ pub fn dmd_command(args: &DmdArgs) -> anyhow::Result<ExitCode> {
                 m.frequency_hz, m.growth_rate_1_s, m.eigenvalue_abs, m.amplitude, m.energy_rank
             );
         }
+        if let Some(o) = &optimized {
+            println!(
+                "optimized DMD ({} iterations, {}converged, residual {:.3e}):",
+                o.iterations,
+                if o.converged { "" } else { "not " },
+                o.residual
+            );
+            println!("mode  frequency [Hz]  growth [1/s]  amplitude  energy rank");
+            for (k, m) in o.modes.iter().enumerate().take(20) {
+                println!(
+                    "{k:4}  {:14.5}  {:12.5}  {:9.3e}  {:11}",
+                    m.frequency_hz, m.growth_rate_1_s, m.amplitude, m.energy_rank
+                );
+            }
+        }
+        if let Some(b) = &bagged {
+            println!(
+                "bagged over {} subsets of {} frames ({} fitted, seed {}):",
+                b.trials, b.subset_frames, b.fitted_trials, b.seed
+            );
+            println!("mode  frequency [Hz] (mean +- std)  growth [1/s] (mean +- std)");
+            for (k, e) in b.eigenvalues.iter().enumerate().take(20) {
+                println!(
+                    "{k:4}  {:12.5} +- {:9.2e}  {:12.5} +- {:9.2e}",
+                    e.frequency_hz_mean,
+                    e.frequency_hz_std,
+                    e.growth_rate_1_s_mean,
+                    e.growth_rate_1_s_std
+                );
+            }
+        }
         println!(
             "reconstruction error {:.3e}; outputs in {}",
             result.reconstruction_error,
@@ -209,4 +246,48 @@ pub fn dmd_command(args: &DmdArgs) -> anyhow::Result<ExitCode> {
         );
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// Optimized DMD and its bagging, when asked for, at the exact DMD's rank rule.
+fn fitted(
+    args: &DmdArgs,
+    frames: &[&[f32]],
+    stack: &FieldStack,
+    rank: RankChoice,
+) -> anyhow::Result<(Option<OptimizedDmd>, Option<BopDmd>)> {
+    if !(args.optimized || args.bagging.is_some()) {
+        return Ok((None, None));
+    }
+    if args.delays > 1 {
+        bail!("--optimized and --bagging fit the frames themselves: drop --delays");
+    }
+    let times_s: Vec<f64> = (0..frames.len())
+        .map(|k| (stack.first_frame + k) as f64 * stack.dt_s)
+        .collect();
+    let options = OptimizedDmdOptions {
+        subtract_mean: args.subtract_mean,
+        rank,
+        ..OptimizedDmdOptions::default()
+    };
+    let file = stack.file.display().to_string();
+    match args.bagging {
+        Some(trials) => {
+            let b = bop_dmd(
+                frames,
+                &times_s,
+                &BopDmdOptions {
+                    optimized: options,
+                    trials,
+                    fraction: args.bagging_fraction,
+                    seed: args.seed,
+                },
+            )
+            .with_context(|| file.clone())?;
+            Ok((Some(b.reference.clone()), Some(b)))
+        }
+        None => Ok((
+            Some(optimized_dmd(frames, &times_s, &options).with_context(|| file)?),
+            None,
+        )),
+    }
 }

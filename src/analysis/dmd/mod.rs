@@ -697,3 +697,15 @@ fn reconstruction_error(kh: &[f64], columns: usize, c: &[c64], lambda: &[c64], b
 
 #[cfg(test)]
 mod tests;
+
+mod bagging;
+mod optimized;
+pub use bagging::{
+    BOP_DMD_FRACTION, BOP_DMD_SEED, BOP_DMD_TRIALS, BaggedEigenvalue, BopDmd, BopDmdOptions,
+    bop_dmd,
+};
+pub use optimized::{
+    Eigenvalue, Initialisation, OPTIMIZED_DMD_MAX_ITERATIONS, OPTIMIZED_DMD_TOLERANCE,
+    OptimizedDmd, OptimizedDmdError, OptimizedDmdMode, OptimizedDmdOptions, StopReason,
+    optimized_dmd,
+};
