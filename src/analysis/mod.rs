@@ -13,6 +13,7 @@
 //! - [`disturbance`]: the disturbance that would explain what a plant driven by the recorded
 //!   command leaves of the recorded envelope.
 
+pub mod bumps;
 pub mod comparison;
 pub mod decomposition;
 pub mod descriptive;
