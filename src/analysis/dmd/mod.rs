@@ -360,6 +360,28 @@ pub fn dmd<T: Copy + Into<f64> + Sync>(
     })
 }
 
+/// Refuses a request for modes unless `frames` is the analysed stack (`[frames, points]`) and
+/// every index is below `modes` (exact and optimized DMD alike).
+pub(crate) fn check_mode_request<T>(
+    frames: &[&[T]],
+    indices: &[usize],
+    [expected_frames, points]: [usize; 2],
+    modes: usize,
+) -> Result<(), DmdError> {
+    if frames.len() != expected_frames || frames.iter().any(|f| f.len() != points) {
+        return Err(DmdError::FramesMismatch {
+            frames: expected_frames,
+            points,
+            got_frames: frames.len(),
+            got_points: frames.first().map_or(0, |f| f.len()),
+        });
+    }
+    if let Some(&index) = indices.iter().find(|&&i| i >= modes) {
+        return Err(DmdError::ModeIndex { index, modes });
+    }
+    Ok(())
+}
+
 impl Dmd {
     /// The exact modes Φ_j (d·n complex values each, row `l·n + p` = delay l, point p) of the
     /// modes at `indices` into [`Dmd::modes`]; `frames` must be the analysed stack.
@@ -368,21 +390,12 @@ impl Dmd {
         frames: &[&[T]],
         indices: &[usize],
     ) -> Result<Vec<Vec<c64>>, DmdError> {
-        let got_points = frames.first().map_or(0, |f| f.len());
-        if frames.len() != self.frames || frames.iter().any(|f| f.len() != self.points) {
-            return Err(DmdError::FramesMismatch {
-                frames: self.frames,
-                points: self.points,
-                got_frames: frames.len(),
-                got_points,
-            });
-        }
-        if let Some(&index) = indices.iter().find(|&&i| i >= self.modes.len()) {
-            return Err(DmdError::ModeIndex {
-                index,
-                modes: self.modes.len(),
-            });
-        }
+        check_mode_request(
+            frames,
+            indices,
+            [self.frames, self.points],
+            self.modes.len(),
+        )?;
         let mean = scan(frames, self.subtract_mean)?;
         let (n, d) = (self.points, self.hankel_delays);
         let columns = self.frames + 1 - d;

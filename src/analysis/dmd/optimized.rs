@@ -213,18 +213,6 @@ pub enum OptimizedDmdError {
     Start,
     #[error("optimized DMD: the {what} failed: {detail}")]
     LinearAlgebra { what: &'static str, detail: String },
-    #[error("optimized DMD: mode {index} requested, there are {modes}")]
-    ModeIndex { index: usize, modes: usize },
-    #[error(
-        "optimized DMD: modes need the analysed stack ({frames} × {points}), got {got_frames} × \
-         {got_points}"
-    )]
-    FramesMismatch {
-        frames: usize,
-        points: usize,
-        got_frames: usize,
-        got_points: usize,
-    },
     #[error("BOP-DMD: at least 2 trials are needed, got {0}")]
     TooFewTrials(usize),
     #[error("BOP-DMD: the fraction of frames per trial must lie in (0, 1), got {0}")]
@@ -469,21 +457,12 @@ impl OptimizedDmd {
         frames: &[&[T]],
         indices: &[usize],
     ) -> Result<Vec<Vec<c64>>, OptimizedDmdError> {
-        let got_points = frames.first().map_or(0, |f| f.len());
-        if frames.len() != self.frames || frames.iter().any(|f| f.len() != self.points) {
-            return Err(OptimizedDmdError::FramesMismatch {
-                frames: self.frames,
-                points: self.points,
-                got_frames: frames.len(),
-                got_points,
-            });
-        }
-        if let Some(&index) = indices.iter().find(|&&i| i >= self.modes.len()) {
-            return Err(OptimizedDmdError::ModeIndex {
-                index,
-                modes: self.modes.len(),
-            });
-        }
+        super::check_mode_request(
+            frames,
+            indices,
+            [self.frames, self.points],
+            self.modes.len(),
+        )?;
         let mean = super::scan(frames, self.subtract_mean)?;
         let m = self.frames;
         Ok(indices
