@@ -4,6 +4,9 @@
 
 #![allow(clippy::unwrap_used)] // tests may panic on what they check
 
+mod common {
+    pub mod python;
+}
 use flowtank::record::{read_npy, write_npy};
 use std::f64::consts::TAU;
 use std::path::{Path, PathBuf};
@@ -345,22 +348,9 @@ fn optimized_and_bagged_dmd_are_reported_beside_the_exact_one() {
     let _ = std::fs::remove_dir_all(&d);
 }
 
-/// Whether the PyDMD cross-check must run: CI installs pydmd and sets
-/// FLOWTANK_REQUIRE_PYTHON_PYDMD=1; elsewhere a missing package skips it.
+/// Whether the pydmd cross-check runs (CI installs it and sets FLOWTANK_REQUIRE_PYTHON_PYDMD=1).
 fn pydmd_available() -> bool {
-    let required = std::env::var("FLOWTANK_REQUIRE_PYTHON_PYDMD").is_ok_and(|v| v == "1");
-    let probe = Command::new("python3")
-        .args(["-c", "import numpy, pydmd"])
-        .output();
-    let ok = probe.as_ref().is_ok_and(|o| o.status.success());
-    assert!(
-        ok || !required,
-        "FLOWTANK_REQUIRE_PYTHON_PYDMD=1 but `import pydmd` fails: {probe:?}"
-    );
-    if !ok {
-        eprintln!("skipping the PyDMD cross-check: python3 cannot import numpy and pydmd");
-    }
-    ok
+    common::python::module_available("pydmd", "FLOWTANK_REQUIRE_PYTHON_PYDMD")
 }
 
 /// Another code on the same data: PyDMD's exact DMD (its `DMD`, SVD of the snapshot matrix,

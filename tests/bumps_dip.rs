@@ -3,6 +3,9 @@
 
 #![allow(clippy::unwrap_used)] // tests may panic on what they check
 
+mod common {
+    pub mod python;
+}
 use std::f64::consts::TAU;
 use std::io::Write;
 use std::process::{Command, Stdio};
@@ -11,22 +14,9 @@ use flowtank::analysis::bumps::dip_statistic;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-/// Whether the cross-check must run: with FLOWTANK_REQUIRE_PYTHON_DIPTEST=1 a missing
-/// package fails it; elsewhere it skips.
+/// Whether the diptest cross-check runs (CI installs it and sets FLOWTANK_REQUIRE_PYTHON_DIPTEST=1).
 fn diptest_available() -> bool {
-    let required = std::env::var("FLOWTANK_REQUIRE_PYTHON_DIPTEST").is_ok_and(|v| v == "1");
-    let probe = Command::new("python3")
-        .args(["-c", "import numpy, diptest"])
-        .output();
-    let ok = probe.as_ref().is_ok_and(|o| o.status.success());
-    assert!(
-        ok || !required,
-        "FLOWTANK_REQUIRE_PYTHON_DIPTEST=1 but `import diptest` fails: {probe:?}"
-    );
-    if !ok {
-        eprintln!("skipping the diptest cross-check: python3 cannot import numpy and diptest");
-    }
-    ok
+    common::python::module_available("diptest", "FLOWTANK_REQUIRE_PYTHON_DIPTEST")
 }
 
 fn normal(rng: &mut ChaCha8Rng, mean: f64, sd: f64) -> f64 {

@@ -5,6 +5,9 @@
 
 #![allow(clippy::unwrap_used)] // tests may panic on what they check
 
+mod common {
+    pub mod python;
+}
 use faer::c64 as C;
 use flowtank::analysis::dmd::{
     BopDmdOptions, DmdError, DmdOptions, Initialisation, OptimizedDmd, OptimizedDmdError,
@@ -454,22 +457,9 @@ fn bad_input_is_refused_with_its_cause() {
     );
 }
 
-/// Whether the PyDMD cross-check must run: CI installs pydmd and sets
-/// FLOWTANK_REQUIRE_PYTHON_PYDMD=1; elsewhere a missing package skips it.
+/// Whether the pydmd cross-check runs (CI installs it and sets FLOWTANK_REQUIRE_PYTHON_PYDMD=1).
 fn pydmd_available() -> bool {
-    let required = std::env::var("FLOWTANK_REQUIRE_PYTHON_PYDMD").is_ok_and(|v| v == "1");
-    let probe = Command::new("python3")
-        .args(["-c", "import numpy, pydmd"])
-        .output();
-    let ok = probe.as_ref().is_ok_and(|o| o.status.success());
-    assert!(
-        ok || !required,
-        "FLOWTANK_REQUIRE_PYTHON_PYDMD=1 but `import pydmd` fails: {probe:?}"
-    );
-    if !ok {
-        eprintln!("skipping the PyDMD cross-check: python3 cannot import numpy and pydmd");
-    }
-    ok
+    common::python::module_available("pydmd", "FLOWTANK_REQUIRE_PYTHON_PYDMD")
 }
 
 /// PyDMD's `BOPDMD` with `num_trials=0` is optimized DMD by the same variable projection
