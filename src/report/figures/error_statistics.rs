@@ -13,8 +13,8 @@ use super::axes::{
 use super::box_stats::BoxStats;
 use super::order::{order_controllers, order_speeds, speed_key};
 use super::style::{
-    AXIS_DESC_PX, Figure, GRID_BOLD, GRID_LIGHT, LEGEND_PX, TICK_PX, TITLE_PX, bold,
-    controller_color, de, font, lighten, line, write_both,
+    AXIS_DESC_PX, Figure, GRID_BOLD, GRID_LIGHT, TICK_PX, TITLE_PX, bold, controller_color, de,
+    font, house_legend, lighten, line, write_both,
 };
 use super::validate::{check_counts, check_unique, validate_statistic};
 use super::violin::{Violin, draw_violin};
@@ -223,17 +223,7 @@ impl ErrorPlan {
                     )
                 });
         }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .margin(14)
-            .legend_area_size(40)
-            .label_font(font(LEGEND_PX))
-            .background_style(WHITE.mix(0.9))
-            .border_style(line(RGBColor(150, 150, 150), 1))
-            .draw()
-            .map_err(de)?;
-        Ok(())
+        house_legend(&mut chart)
     }
 
     fn draw_boxes<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Result<(), String> {

@@ -14,7 +14,7 @@ use serde::Serialize;
 
 use super::order::{order_controllers, order_speeds, speed_key};
 use super::style::{
-    Figure, LEGEND_PX, TICK_PX, TITLE_PX, bold, controller_color, de, font, house_mesh, lighten,
+    Figure, TICK_PX, TITLE_PX, bold, controller_color, de, font, house_legend, house_mesh, lighten,
     line, write_both,
 };
 use super::validate::{check_counts, check_unique, validate_strouhal};
@@ -239,16 +239,6 @@ impl Figure for StrouhalPlan {
                 .draw_series(means.iter().map(|&p| Circle::new(p, 11, line(BLACK, 2))))
                 .map_err(de)?;
         }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .margin(14)
-            .legend_area_size(40)
-            .label_font(font(LEGEND_PX))
-            .background_style(WHITE.mix(0.9))
-            .border_style(line(RGBColor(150, 150, 150), 1))
-            .draw()
-            .map_err(de)?;
-        Ok(())
+        house_legend(&mut chart)
     }
 }

@@ -200,3 +200,22 @@ where
         .light_line_style(GRID_LIGHT)
         .axis_style(line(BLACK, 1))
 }
+
+/// The house style of a chart's series legend: upper right, legend font, on a translucent
+/// white box with a grey border.
+pub(super) fn house_legend<'a, DB, CT>(chart: &mut ChartContext<'a, DB, CT>) -> Result<(), String>
+where
+    DB: DrawingBackend + 'a,
+    CT: CoordTranslate,
+{
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperRight)
+        .margin(14)
+        .legend_area_size(40)
+        .label_font(font(LEGEND_PX))
+        .background_style(WHITE.mix(0.9))
+        .border_style(line(RGBColor(150, 150, 150), 1))
+        .draw()
+        .map_err(de)
+}
