@@ -572,6 +572,26 @@ impl<T: Real> LatticeSolver for Lbm<T> {
         };
         Ok(lattice_solver::Checkpoint(Box::new(saved)))
     }
+    fn save_into(&mut self, checkpoint: &mut lattice_solver::Checkpoint) -> Result<(), LbmError> {
+        let (nx, ny) = (self.f.nx(), self.f.ny());
+        let saved = checkpoint
+            .0
+            .downcast_mut::<Self>()
+            .filter(|s| s.f.nx() == nx && s.f.ny() == ny)
+            .ok_or(LbmError::InvalidParameter {
+                name: "checkpoint",
+                value: f64::NAN,
+                expected: "taken by this lattice (same precision and size)",
+            })?;
+        saved.f.clone_from(&self.f);
+        saved.operator = self.operator;
+        saved.boundaries = self.boundaries;
+        saved.force = self.force;
+        saved.steps = self.steps;
+        saved.domain.clone_from(&self.domain);
+        saved.local_force.clone_from(&self.local_force);
+        Ok(())
+    }
     fn restore(&mut self, checkpoint: &lattice_solver::Checkpoint) -> Result<(), LbmError> {
         let saved = checkpoint
             .0

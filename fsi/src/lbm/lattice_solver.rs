@@ -113,6 +113,15 @@ pub trait LatticeSolver: Send {
             self.describe()
         )))
     }
+    /// Overwrites `checkpoint` (taken earlier by [`Self::checkpoint`] of this lattice) with
+    /// the state now, in the memory it already holds: what a coupled run saves every step.
+    ///
+    /// # Errors
+    /// As [`Self::restore`].
+    fn save_into(&mut self, checkpoint: &mut Checkpoint) -> Result<(), LbmError> {
+        *checkpoint = self.checkpoint()?;
+        Ok(())
+    }
     /// Returns to `checkpoint` (taken by [`Self::checkpoint`] of this lattice).
     ///
     /// # Errors

@@ -8,7 +8,7 @@ use super::{FLUID_DENSITY_KG_M3, POINT_A_M};
 use flowtank_fsi::BodyView;
 use flowtank_fsi::coupling::CouplingReport;
 use flowtank_fsi::coupling::rod::{AddedMassCorrection, ImmersedRod, LatticeFrame};
-use flowtank_fsi::lbm::{LatticeSolver, Placement};
+use flowtank_fsi::lbm::{Checkpoint, LatticeSolver, Placement};
 use flowtank_sim::rod::{Rod, RodState};
 use std::time::Instant;
 
@@ -68,6 +68,8 @@ pub fn simulate(placement: &Placement, setup: &Setup) -> Result<History, String>
     };
     let mut previous: Option<Vec<[f64; 3]>> = None;
     let mut passes = (0_usize, 0_usize);
+    // the lattice's saved state, kept across steps so that saving reuses its memory
+    let mut checkpoint: Option<Checkpoint> = None;
     for step in 0..rod_steps {
         let t = rod.time_s();
         let start = rod.state().clone();
@@ -95,6 +97,7 @@ pub fn simulate(placement: &Placement, setup: &Setup) -> Result<History, String>
                     previous.as_deref(),
                     tolerance,
                     max_iterations,
+                    &mut checkpoint,
                 )?;
                 if !it.converged {
                     history.unconverged.0 += 1;
@@ -265,7 +268,7 @@ struct Iterated {
 /// The rod step repeated from `start` (lattice and rod) until the rod's end-of-step nodes
 /// agree with those the markers were moved to, within `tolerance` of the nodes' step: the
 /// guess starts where the nodes' velocities carry them and is relaxed by Aitken's factor
-/// (Küttler & Wall 2008 eqs. 43-44).
+/// (Küttler & Wall 2008 eqs. 43-44). `checkpoint` holds the lattice's state between steps.
 fn sub_iterate(
     pass: &mut Pass<'_>,
     rod: &mut Rod,
@@ -273,13 +276,18 @@ fn sub_iterate(
     previous: Option<&[[f64; 3]]>,
     tolerance: f64,
     max_iterations: usize,
+    checkpoint: &mut Option<Checkpoint>,
 ) -> Result<Iterated, String> {
     let dt_b = pass.dt_b;
     let t = rod.time_s();
-    let checkpoint = pass
-        .lattice
-        .checkpoint()
-        .map_err(|e| format!("lattice at t = {t:.4} s: {e}"))?;
+    let saving = match checkpoint.as_mut() {
+        Some(c) => pass.lattice.save_into(c),
+        None => pass.lattice.checkpoint().map(|c| *checkpoint = Some(c)),
+    };
+    saving.map_err(|e| format!("lattice at t = {t:.4} s: {e}"))?;
+    let Some(checkpoint) = checkpoint.as_ref() else {
+        return Err(format!("lattice at t = {t:.4} s: no checkpoint"));
+    };
     let saved = rod.clone();
     let x0 = &start.positions_m;
     let mut guess: Vec<[f64; 2]> = x0
@@ -294,7 +302,7 @@ fn sub_iterate(
     loop {
         if k > 0 {
             pass.lattice
-                .restore(&checkpoint)
+                .restore(checkpoint)
                 .map_err(|e| format!("lattice at t = {t:.4} s: {e}"))?;
             rod.clone_from(&saved);
         }
@@ -393,6 +401,17 @@ mod tests {
         assert!(
             passes[0] == passes[1],
             "the second pass differs from the first"
+        );
+        // saved into the same checkpoint later, it returns to the later state
+        let mut saved = saved;
+        lattice.save_into(&mut saved).unwrap();
+        let later = lattice.macroscopic().unwrap();
+        lattice.run(10).unwrap();
+        lattice.restore(&saved).unwrap();
+        assert_eq!(lattice.steps(), 65);
+        assert!(
+            lattice.macroscopic().unwrap() == later,
+            "save_into kept the earlier state"
         );
         let mut other = fsi2(12, 8, 1.0).channel().build(&CPU).unwrap();
         assert!(
