@@ -120,10 +120,14 @@ pub fn fsi3_grid_name(cells: usize) -> &'static str {
 /// coupling; all against the benchmark's 10 %).
 #[must_use]
 pub fn variants(quick: bool) -> Vec<Variant> {
-    let (fsi2_setup, fsi3_duration_s) = if quick {
-        (fsi2(20, 24, 8.0), 4.5)
+    // FSI3 over 4.5 s in both suites: the staggered run at 30 cells gives the same five values
+    // to four digits after 4.5 s as after 6 s (docs/validation/turek-hron.md §3), so the full
+    // suite spends its time on finer grids rather than on a longer run.
+    let fsi3_duration_s = 4.5;
+    let fsi2_setup = if quick {
+        fsi2(20, 24, 8.0)
     } else {
-        (fsi2(30, 30, 12.0), 6.0)
+        fsi2(30, 30, 12.0)
     };
     let mut out = vec![
         Variant {
