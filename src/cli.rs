@@ -62,6 +62,103 @@ pub enum Command {
     /// Analyses of recorded outputs: the wake's dynamic modes.
     #[command(subcommand)]
     Analyse(AnalyseCommand),
+    /// Studies built on many trials: the U continuation, the bumps.
+    #[command(subcommand)]
+    Study(StudyCommand),
+}
+
+#[derive(Debug, Subcommand)]
+pub enum StudyCommand {
+    /// A continuation in the flow speed U: a bifurcation-style diagram of the response.
+    ///
+    /// Steps the scenario's fish once through the speeds --from-cm-s to --to-cm-s and back
+    /// down, each speed started from the state the previous one left (only the flow's speed
+    /// changes), open loop at the scenario's `protocol.warmup.command` by default. After
+    /// --settle-s at each speed it records --dwell-s and reports the mean bending angle, the
+    /// mean envelope, the tail's peak-to-peak amplitude, the flapping frequency and the
+    /// envelope's dominant frequency in 0.1-0.6 Hz (the bump), each with its standard error
+    /// over blocks of whole cycles, and, at each speed of both sweeps, up minus down against
+    /// a threshold from those errors (a branch change: hysteresis). Writes continuation.csv,
+    /// continuation.json and the figure continuation.png / .svg into --out. Reduced-order
+    /// flow only (`flow.model = "rom"`, or "none" at U = 0). Ctrl-C keeps the finished
+    /// speeds (exit status 130).
+    Continuation(ContinuationArgs),
+    /// The bumps: control artefact or body-fluid mode?
+    ///
+    /// Runs the scenario's trials in open loop (the warm-up's command held), under each of its
+    /// controllers, at each of its speeds, in the reduced-order flow and, for a lattice
+    /// scenario, in the lattice tank too (--flows chooses). Per trial: the envelope's
+    /// residual after the reference's harmonics, its power and dominant frequency in
+    /// 0.1-0.6 Hz and the modes above its noise floor; per condition: the lobes and the dip
+    /// test of the errors. Splits each metric's variance between the drive, the speed and the
+    /// flow model and says what it follows. Writes trials.jsonl (as trials finish),
+    /// bumps.csv, bumps.json, report.md and bumps.png / .svg into --out. Ctrl-C keeps the
+    /// finished trials (exit status 130).
+    Bumps(BumpsArgs),
+}
+
+#[derive(Debug, Args)]
+pub struct BumpsArgs {
+    /// Scenario file (TOML); default: the embedded paper-flow-sweep.toml.
+    pub scenario: Option<PathBuf>,
+    /// Flow models, comma-separated (rom, lbm); default: the scenario's, with rom beside lbm.
+    #[arg(long, value_delimiter = ',')]
+    pub flows: Option<Vec<String>>,
+    /// Output folder (default out/<scenario name>-bumps).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Worker threads for the reduced-order trials (default: every core).
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Print the summary as JSON.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// `flowtank study continuation --drive`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum DriveArg {
+    /// A fixed command (the plant's own response to U).
+    OpenLoop,
+    /// The tracking law on the scenario's reference, after the warm-up at the first speed.
+    ClosedLoop,
+}
+
+#[derive(Debug, Args)]
+pub struct ContinuationArgs {
+    /// Scenario file (TOML); default: the embedded paper-flow-sweep.toml.
+    pub scenario: Option<PathBuf>,
+    /// Lowest speed [cm/s].
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    pub from_cm_s: f64,
+    /// Highest speed [cm/s].
+    #[arg(long, default_value_t = 40.0, allow_negative_numbers = true)]
+    pub to_cm_s: f64,
+    /// Speed step [cm/s].
+    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
+    pub step_cm_s: f64,
+    /// Unrecorded time after each speed change [s].
+    #[arg(long, default_value_t = 10.0, allow_negative_numbers = true)]
+    pub settle_s: f64,
+    /// Recorded time at each speed [s] (at least two flapping periods).
+    #[arg(long, default_value_t = 20.0, allow_negative_numbers = true)]
+    pub dwell_s: f64,
+    /// What drives the chambers.
+    #[arg(long, value_enum, default_value_t = DriveArg::OpenLoop)]
+    pub drive: DriveArg,
+    /// The open loop's command (default: the scenario's `protocol.warmup.command`).
+    #[arg(long, allow_negative_numbers = true)]
+    pub command: Option<f64>,
+    /// The scenario's controller (its envelope estimator, valve rhythm and, in closed loop,
+    /// its law; default: the first).
+    #[arg(long)]
+    pub controller: Option<String>,
+    /// Output folder (default: out/<scenario name>-continuation).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Print one JSON document on stdout instead of text.
+    #[arg(long)]
+    pub json: bool,
 }
 
 #[derive(Debug, Subcommand)]

@@ -65,6 +65,26 @@ fn a_short_lbm_campaign_runs_and_records_the_wake() {
     );
     let trials = std::fs::read_to_string(out.join("trials.csv")).unwrap();
     assert_eq!(trials.matches(",completed,").count(), 2, "{trials}");
+    // the wake probe's frames: 10 per second over the 1 s window, both ends included, taken
+    // beside the recording's 5 per second (which the count of the stack below checks)
+    let header: Vec<&str> = trials.lines().next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    for row in trials.lines().skip(1) {
+        // fields split at commas outside the quoted messages
+        let mut v: Vec<String> = vec![String::new()];
+        let mut quoted = false;
+        for ch in row.chars() {
+            match ch {
+                '"' => quoted = !quoted,
+                ',' if !quoted => v.push(String::new()),
+                c => v.last_mut().unwrap().push(c),
+            }
+        }
+        let frames: usize = v[col("wake_frames")].parse().unwrap();
+        assert!((10..=11).contains(&frames), "{row}");
+        let station: f64 = v[col("wake_station_x_m")].parse().unwrap();
+        assert!(station > 0.0 && station < 0.8, "{row}");
+    }
     // the wake beside the signals: 5 Hz over 1 s warm-up + 2 s closed loop, 200 x 100 cells
     let rec = out.join("recordings");
     let stem = "trial-000-pid-22.7cm_s-rep0";

@@ -31,14 +31,22 @@
 //! convergence, a body speed beyond any physical value, a flow field that cannot be read) ends
 //! the trial with [`TrialError`] naming the time and the cause; what the observers saw until
 //! then is theirs to keep.
+//!
+//! A continuation ([`continuation`]): the same blocks stepped once through a list of flow
+//! speeds, each started from the state the previous one left, for a bifurcation-style
+//! diagram in U.
 
 pub mod bench;
+pub mod continuation;
 pub mod error;
 pub mod observer;
 pub mod schedule;
 pub mod trial;
 pub mod warmup;
 
+pub use continuation::{
+    Continuation, ContinuationOutcome, ContinuationPlan, Drive, MAX_SPEED_STEPS, SpeedRecord,
+};
 pub use error::TrialError;
 pub use observer::{NoObserver, Observer, Stage, Tick};
 pub use schedule::{PlantSchedule, apply_flow_loads};

@@ -125,7 +125,7 @@ impl Trial {
                     stage: stage.name(),
                     cause,
                 })?;
-            self.check_blow_up(time_s + dt_c, stage)?;
+            check_blow_up(&self.plant, time_s + dt_c, stage.name())?;
             let plant_out = self.plant.outputs();
             let trial_time_s = time_s - closed_loop_start;
             observer.tick(&Tick {
@@ -137,22 +137,7 @@ impl Trial {
                 plant: &plant_out,
                 midline_m: &self.plant.body().rod().state().positions_m,
             });
-            if observer.wants_flow_field(time_s) {
-                match self.flow.flow_field() {
-                    Ok(Some(snapshot)) => observer.flow_field(time_s, &snapshot),
-                    Ok(None) => {}
-                    Err(e) => {
-                        return Err(TrialError::Diverged {
-                            time_s: time_s + dt_c,
-                            stage: stage.name(),
-                            cause: format!(
-                                "the {} flow field could not be read: {e}",
-                                self.flow.name()
-                            ),
-                        });
-                    }
-                }
-            }
+            hand_flow_field(self.flow.as_mut(), observer, time_s, dt_c, stage.name())?;
             match stage {
                 Stage::WarmUp => {
                     if monitor.update(time_s, out.envelope_rad) {
@@ -209,19 +194,51 @@ impl Trial {
             k += 1;
         }
     }
+}
 
-    fn check_blow_up(&self, time_s: f64, stage: Stage) -> Result<(), TrialError> {
-        let state = self.plant.body().rod().state();
-        for (i, v) in state.velocities_m_s.iter().enumerate() {
-            let speed = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
-            if speed.is_nan() || speed >= BLOW_UP_SPEED_M_S {
+/// The body has blown up when a node moves at [`BLOW_UP_SPEED_M_S`] or faster (or at NaN): the
+/// solver's failure at `time_s`, not a state to step on from (a trial's and a continuation's).
+pub(crate) fn check_blow_up(
+    plant: &FishPlant,
+    time_s: f64,
+    stage: &'static str,
+) -> Result<(), TrialError> {
+    let state = plant.body().rod().state();
+    for (i, v) in state.velocities_m_s.iter().enumerate() {
+        let speed = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+        if speed.is_nan() || speed >= BLOW_UP_SPEED_M_S {
+            return Err(TrialError::Diverged {
+                time_s,
+                stage,
+                cause: format!("node {i} moves at {speed:.3e} m/s: the body solution blew up"),
+            });
+        }
+    }
+    Ok(())
+}
+
+/// Hands the flow model's resolved field after the tick that started at `time_s` to the
+/// observer when it asks for one (step 5 of the crate's tick order); a field that cannot be
+/// read ends the run.
+pub(crate) fn hand_flow_field(
+    flow: &mut dyn FlowModel,
+    observer: &mut dyn Observer,
+    time_s: f64,
+    dt_s: f64,
+    stage: &'static str,
+) -> Result<(), TrialError> {
+    if observer.wants_flow_field(time_s) {
+        match flow.flow_field() {
+            Ok(Some(snapshot)) => observer.flow_field(time_s, &snapshot),
+            Ok(None) => {}
+            Err(e) => {
                 return Err(TrialError::Diverged {
-                    time_s,
-                    stage: stage.name(),
-                    cause: format!("node {i} moves at {speed:.3e} m/s: the body solution blew up"),
+                    time_s: time_s + dt_s,
+                    stage,
+                    cause: format!("the {} flow field could not be read: {e}", flow.name()),
                 });
             }
         }
-        Ok(())
     }
+    Ok(())
 }

@@ -20,6 +20,12 @@ pub enum FlowError {
     /// The model produced a non-finite load at `time_s`.
     #[error("the flow model diverged at t = {time_s} s: {cause}")]
     Diverged { time_s: f64, cause: String },
+    /// The model's free stream is fixed for its whole run ([`FlowModel::set_free_stream_m_s`]).
+    #[error("the {model} flow model cannot change its speed during a run: {why}")]
+    FixedSpeed {
+        model: &'static str,
+        why: &'static str,
+    },
 }
 
 /// A flow model: body midline in, loads (force per node, couple per element) out.
@@ -38,6 +44,19 @@ pub trait FlowModel {
     fn compute_loads(&mut self, body: &BodyView<'_>, loads: &mut Loads) -> Result<(), FlowError>;
     /// Forgets the history (start of a new trial).
     fn reset(&mut self);
+    /// Changes the free-stream speed U [m/s] between two flow steps and keeps every other
+    /// state, so that a continuation in U starts each speed from the previous one's flow.
+    /// The default refuses: a model whose set-up depends on one speed must not pretend.
+    ///
+    /// # Errors
+    /// [`FlowError::FixedSpeed`] (the default); a speed the model cannot take.
+    fn set_free_stream_m_s(&mut self, u_m_s: f64) -> Result<(), FlowError> {
+        let _ = u_m_s;
+        Err(FlowError::FixedSpeed {
+            model: self.name(),
+            why: "its state is set up for the speed it was built with",
+        })
+    }
     /// The resolved flow field now (velocity, vorticity, pressure in physical units, as named
     /// channels), for models that have one (the lattice-Boltzmann tank); `None` for the others.
     ///
@@ -92,4 +111,17 @@ impl FlowModel for NoFlow {
     }
 
     fn reset(&mut self) {}
+
+    /// Only U = 0: there is no fluid to move.
+    fn set_free_stream_m_s(&mut self, u_m_s: f64) -> Result<(), FlowError> {
+        if u_m_s == 0.0 {
+            Ok(())
+        } else {
+            Err(FlowError::InvalidParameter {
+                name: "flow.speed",
+                value: u_m_s,
+                expected: "0 m/s (flow.model = \"none\" has no fluid)",
+            })
+        }
+    }
 }

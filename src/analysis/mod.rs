@@ -15,6 +15,7 @@
 
 pub mod bumps;
 pub mod comparison;
+pub mod continuation;
 pub mod decomposition;
 pub mod descriptive;
 pub mod disturbance;
@@ -22,6 +23,7 @@ pub mod dmd;
 pub mod forces;
 pub mod rmse;
 pub mod strouhal;
+pub mod wake;
 pub mod wilcoxon;
 
 /// Why an analysis could not be computed.

@@ -10,7 +10,9 @@
 
 use super::results::FigureSeries;
 use super::{TrialResult, TrialSpec};
+use crate::analysis::bumps::BumpMetrics;
 use crate::analysis::strouhal::SwimMetrics;
+use crate::analysis::wake::WakeMetrics;
 use serde::{Deserialize, Serialize};
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
@@ -50,6 +52,11 @@ struct Entry {
     /// Absent from the journals of earlier versions, which then read back without it.
     #[serde(default)]
     swim: SwimMetrics,
+    /// Absent from the journals of earlier versions, which then read back without it.
+    #[serde(default)]
+    bumps: BumpMetrics,
+    #[serde(default)]
+    wake: WakeMetrics,
     #[serde(default)]
     recording_error: Option<String>,
     window_errors_rad: Vec<f64>,
@@ -69,6 +76,8 @@ impl Entry {
             warmup_steady: r.warmup_steady,
             rmse_rad: r.rmse_rad,
             swim: r.swim.clone(),
+            bumps: r.bumps.clone(),
+            wake: r.wake.clone(),
             recording_error: r.recording_error.clone(),
             window_errors_rad: r.window_errors_rad.clone(),
             series_time_s: r.series.time_s.clone(),
@@ -93,6 +102,8 @@ impl Entry {
             warmup_steady: self.warmup_steady,
             rmse_rad: self.rmse_rad,
             swim: self.swim,
+            bumps: self.bumps,
+            wake: self.wake,
             recording_error: self.recording_error,
             window_errors_rad: self.window_errors_rad,
             series: FigureSeries {
@@ -284,6 +295,19 @@ mod tests {
                 yaw_torque_amplitude_n_m: Some(5e-324),
                 ..SwimMetrics::default()
             },
+            bumps: BumpMetrics {
+                bump_harmonics: Some(3),
+                bump_band_power_rad2: Some(1.0 / 7.0),
+                bump_strongest_hz: Some(0.35 + 1e-16),
+                bump_note: Some("the fit leaves".into()),
+                ..BumpMetrics::default()
+            },
+            wake: WakeMetrics {
+                wake_frames: Some(200),
+                wake_frequencies_hz: Some(vec![1.2 + 1e-15, 2.4]),
+                wake_width_m: Some(0.1 / 3.0),
+                ..WakeMetrics::default()
+            },
             recording_error: Some("cannot write the recording x.mcap: disk full".into()),
             window_errors_rad: vec![1.0 / 3.0, -2e-300, 5e-324],
             series: FigureSeries {
@@ -301,6 +325,8 @@ mod tests {
             warmup_steady: false,
             rmse_rad: None,
             swim: SwimMetrics::default(),
+            bumps: BumpMetrics::default(),
+            wake: WakeMetrics::default(),
             recording_error: None,
             window_errors_rad: Vec::new(),
             series: FigureSeries::default(),
@@ -324,6 +350,8 @@ mod tests {
         assert_eq!(b.series.reference_rad, done.series.reference_rad);
         assert_eq!(b.recording_error, done.recording_error);
         assert_eq!(b.swim, done.swim);
+        assert_eq!(b.bumps, done.bumps);
+        assert_eq!(b.wake, done.wake);
         assert_eq!(j.scenario_text().unwrap(), "name = \"x\"\n");
         // resuming keeps them; a new run in the same folder starts empty
         j.start("name = \"x\"\n", true).unwrap();
@@ -334,8 +362,8 @@ mod tests {
     }
 
     #[test]
-    fn a_journal_entry_without_the_swimming_metrics_still_reads() {
-        // what an earlier version wrote: no `swim`
+    fn a_journal_entry_without_the_swimming_or_bump_metrics_still_reads() {
+        // what earlier versions wrote: no `swim`, no `bumps`
         let mut v = serde_json::to_value(Entry::of(&TrialResult {
             spec: spec(3),
             status: "completed",
@@ -344,18 +372,24 @@ mod tests {
             warmup_steady: true,
             rmse_rad: Some(0.02),
             swim: SwimMetrics::default(),
+            bumps: BumpMetrics::default(),
+            wake: WakeMetrics::default(),
             recording_error: None,
             window_errors_rad: vec![0.01],
             series: FigureSeries::default(),
         }))
         .unwrap();
         v.as_object_mut().unwrap().remove("swim");
+        v.as_object_mut().unwrap().remove("bumps");
+        v.as_object_mut().unwrap().remove("wake");
         let r = serde_json::from_value::<Entry>(v)
             .unwrap()
             .into_result()
             .unwrap();
         assert_eq!(r.rmse_rad, Some(0.02));
         assert_eq!(r.swim, SwimMetrics::default());
+        assert_eq!(r.bumps, BumpMetrics::default());
+        assert_eq!(r.wake, WakeMetrics::default());
     }
 
     #[test]

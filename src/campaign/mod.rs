@@ -4,24 +4,27 @@
 //! Trials are independent, so they may run on several threads; every trial's numbers depend
 //! only on the scenario and its seeds (same seed, same bits).
 
+pub mod bumps_study;
 pub mod journal;
 pub mod results;
 pub mod seeds;
 
+use crate::analysis::wake::WakeProbe;
 use crate::scenario::{
     CheckedScenario, FlowModelKind, LoadedScenario, ScenarioError, Study, TrialOrder, speed_m_s,
 };
 use flowtank_controller::block::EnvelopeController;
 use flowtank_controller::build::build_tracking;
 use flowtank_controller::valves::ValveRhythm;
-use flowtank_cosim::{Observer, Trial, TrialError};
+use flowtank_cosim::{Observer, Stage, Tick, Trial, TrialError};
+use flowtank_fsi::flow::FieldFrame;
 use flowtank_fsi::flow::{FlowModel, NoFlow};
 use flowtank_fsi::lbm::BackendChoice;
 use flowtank_fsi::rom::ReducedOrderFlow;
 use flowtank_sim::plant::FishPlant;
 use serde::{Deserialize, Serialize};
 
-pub use results::{ConditionSummary, TrialResult};
+pub use results::{ConditionSummary, TrialAnalysis, TrialResult};
 
 /// One trial of the campaign: everything that sets it apart from the others (a recording's
 /// metadata and `summary.json` carry it, so that a trial can be rebuilt and run again).
@@ -219,11 +222,66 @@ impl Campaign {
 
     /// Runs one trial and analyses it.
     pub fn run_trial(&self, spec: &TrialSpec, observer: &mut dyn Observer) -> TrialResult {
-        let outcome = self.build_trial(spec).and_then(|mut t| t.run(observer));
-        TrialResult::from_outcome(
-            spec.clone(),
-            outcome,
-            self.scenario.scenario().protocol.rmse_window_s,
-        )
+        if self.scenario.lattice.is_none() {
+            let outcome = self.build_trial(spec).and_then(|mut t| t.run(observer));
+            return TrialResult::from_outcome(spec.clone(), outcome, &self.trial_analysis(spec));
+        }
+        // a resolved flow: the wake's frames are taken beside whatever the observer records
+        let mut wake = WakeObserver {
+            inner: observer,
+            probe: WakeProbe::new(self.scenario.scenario().protocol.rmse_window_s),
+        };
+        let outcome = self.build_trial(spec).and_then(|mut t| t.run(&mut wake));
+        let mut result =
+            TrialResult::from_outcome(spec.clone(), outcome, &self.trial_analysis(spec));
+        if result.status == "completed" {
+            result.wake = wake.probe.metrics(spec.flow_speed_m_s());
+        }
+        result
+    }
+
+    /// What the analysis of `spec`'s trial takes from the scenario: the RMSE window, its
+    /// controller's reference and flapping frequencies.
+    #[must_use]
+    pub fn trial_analysis(&self, spec: &TrialSpec) -> TrialAnalysis {
+        let window_s = self.scenario.scenario().protocol.rmse_window_s;
+        let resolved = self.scenario.controllers.get(spec.controller);
+        TrialAnalysis {
+            window_s,
+            reference_frequency_hz: resolved.map_or(f64::NAN, |c| 1.0 / c.reference.period_s),
+            flapping_frequency_hz: resolved.map_or(f64::NAN, |c| 1.0 / c.rhythm.period_s()),
+        }
+    }
+}
+
+/// Passes every call to the trial's observer and feeds the wake probe; the observer sees
+/// only the flow fields it asked for, so its recording does not change.
+struct WakeObserver<'a> {
+    inner: &'a mut dyn Observer,
+    probe: WakeProbe,
+}
+
+impl Observer for WakeObserver<'_> {
+    fn tick(&mut self, tick: &Tick<'_>) {
+        let closed = (tick.stage == Stage::ClosedLoop).then_some(tick.trial_time_s);
+        self.probe.tick(closed, tick.midline_m);
+        self.inner.tick(tick);
+    }
+
+    fn wants_flow_field(&self, time_s: f64) -> bool {
+        self.inner.wants_flow_field(time_s) || self.probe.wants()
+    }
+
+    fn flow_field(&mut self, time_s: f64, field: &FieldFrame) {
+        if self.probe.wants() {
+            self.probe.frame(field);
+        }
+        if self.inner.wants_flow_field(time_s) {
+            self.inner.flow_field(time_s, field);
+        }
+    }
+
+    fn cancelled(&self) -> bool {
+        self.inner.cancelled()
     }
 }

@@ -1,12 +1,16 @@
 //! What a campaign produces: per-trial RMSE (eq. 10) and errors, the per-trial swimming
-//! metrics (flapping frequency, tail excursion, Strouhal number, thrust, mast torques),
-//! per-condition statistics, the paired Wilcoxon test, and the paper's values beside the
-//! simulated ones.
+//! metrics (flapping frequency, tail excursion, Strouhal number, thrust, mast torques) and
+//! bump metrics (the envelope's residual and its modes), per-condition statistics and error
+//! lobes, the paired Wilcoxon test, and the paper's values beside the simulated ones.
 
 use super::TrialSpec;
+use crate::analysis::bumps::{
+    BumpMetrics, ConditionLobes, TrialWindow, condition_metrics, trial_metrics,
+};
 use crate::analysis::descriptive::{Summary, summarize};
 use crate::analysis::rmse::rmse_over_window;
 use crate::analysis::strouhal::{SwimMetrics, SwimSignals, swim_metrics};
+use crate::analysis::wake::WakeMetrics;
 use crate::analysis::wilcoxon::{WilcoxonResult, wilcoxon_signed_rank};
 use flowtank_cosim::{ClosedLoopRecord, TrialError, TrialOutcome};
 use serde::Serialize;
@@ -39,6 +43,13 @@ pub struct TrialResult {
     /// (completed trials; all `None` otherwise).
     #[serde(flatten)]
     pub swim: SwimMetrics,
+    /// The envelope's residual after the reference's harmonics, its band powers and modes
+    /// over the same window (completed trials).
+    #[serde(flatten)]
+    pub bumps: BumpMetrics,
+    /// The wake's DMD frequencies and width (lattice trials; set by `Campaign::run_trial`).
+    #[serde(flatten)]
+    pub wake: WakeMetrics,
     /// Why the trial's recording could not be written (a full disk): the simulated result
     /// stands, the recording is lost, and the run is not complete (`run --resume` reruns it).
     pub recording_error: Option<String>,
@@ -49,13 +60,25 @@ pub struct TrialResult {
     pub series: FigureSeries,
 }
 
+/// What the analysis of a trial takes from its scenario.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TrialAnalysis {
+    /// The RMSE's window (eq. 10), which every per-trial metric shares [s].
+    pub window_s: [f64; 2],
+    /// f_ref = 1 / `reference.period_s` [Hz].
+    pub reference_frequency_hz: f64,
+    /// The valve rhythm's flapping frequency [Hz].
+    pub flapping_frequency_hz: f64,
+}
+
 impl TrialResult {
     /// Analyses a trial's outcome.
     pub fn from_outcome(
         spec: TrialSpec,
         outcome: Result<TrialOutcome, TrialError>,
-        window_s: [f64; 2],
+        analysis: &TrialAnalysis,
     ) -> Self {
+        let window_s = analysis.window_s;
         match outcome {
             Ok(o) => {
                 let status = if o.completed {
@@ -90,14 +113,27 @@ impl TrialResult {
                 } else {
                     SwimMetrics::default()
                 };
-                let window_errors_rad = o
-                    .record
-                    .time_s
-                    .iter()
-                    .zip(&o.record.error_rad)
-                    .filter(|(t, _)| **t >= window_s[0] && **t <= window_s[1])
-                    .map(|(_, e)| *e)
+                let inside: Vec<usize> = (0..o.record.time_s.len())
+                    .filter(|&i| {
+                        let t = o.record.time_s[i];
+                        t >= window_s[0] && t <= window_s[1]
+                    })
                     .collect();
+                let pick = |v: &[f64]| inside.iter().map(|&i| v[i]).collect::<Vec<f64>>();
+                let window_errors_rad = pick(&o.record.error_rad);
+                let bumps = if o.completed {
+                    trial_metrics(
+                        &TrialWindow {
+                            time_s: &pick(&o.record.time_s),
+                            envelope_rad: &pick(&o.record.envelope_rad),
+                            reference_rad: &pick(&o.record.reference_rad),
+                        },
+                        analysis.reference_frequency_hz,
+                        analysis.flapping_frequency_hz,
+                    )
+                } else {
+                    BumpMetrics::default()
+                };
                 Self {
                     spec,
                     status,
@@ -106,6 +142,8 @@ impl TrialResult {
                     warmup_steady: o.warmup_steady,
                     rmse_rad: rmse,
                     swim,
+                    bumps,
+                    wake: WakeMetrics::default(),
                     recording_error: None,
                     window_errors_rad,
                     series: decimate(&o.record),
@@ -119,6 +157,8 @@ impl TrialResult {
                 warmup_steady: false,
                 rmse_rad: None,
                 swim: SwimMetrics::default(),
+                bumps: BumpMetrics::default(),
+                wake: WakeMetrics::default(),
                 recording_error: None,
                 window_errors_rad: Vec::new(),
                 series: FigureSeries::default(),
@@ -181,6 +221,19 @@ pub struct ConditionSummary {
     /// None at U = 0 (no free stream).
     pub strouhal: Option<Summary>,
     pub mean_thrust_n: Option<Summary>,
+    /// The bump metrics of its trials: slow-band power [rad^2], its dominant frequency [Hz],
+    /// the number of modes detected per trial.
+    pub bump_band_power_rad2: Option<Summary>,
+    pub bump_band_dominant_hz: Option<Summary>,
+    pub bump_modes: Option<Summary>,
+    /// KDE lobes and Hartigan's dip of the trials' window errors, each trial thinned to one
+    /// sample per correlation length and pooled (None: too few samples, `lobes_note`).
+    pub lobes: Option<ConditionLobes>,
+    pub lobes_note: Option<String>,
+    /// The wake's dominant DMD frequency [Hz], width [m] and Strouhal number (lattice trials).
+    pub wake_dominant_hz: Option<Summary>,
+    pub wake_width_m: Option<Summary>,
+    pub wake_strouhal: Option<Summary>,
 }
 
 /// A paired comparison of two controllers over all speeds.
@@ -211,6 +264,12 @@ pub fn condition_summaries(
                 summarize(&cell.iter().filter_map(|r| pick(r)).collect::<Vec<f64>>()).ok()
             };
             let rmse: Vec<f64> = cell.iter().filter_map(|r| r.rmse_rad).collect();
+            let errors: Vec<&[f64]> = cell
+                .iter()
+                .filter(|r| r.status == "completed")
+                .map(|r| r.window_errors_rad.as_slice())
+                .collect();
+            let lobes = condition_metrics(&errors);
             out.push(ConditionSummary {
                 flow_speed_cm_s: speed,
                 controller: name.clone(),
@@ -221,6 +280,14 @@ pub fn condition_summaries(
                 tail_excursion_m: of(|r| r.swim.tail_excursion_m),
                 strouhal: of(|r| r.swim.strouhal),
                 mean_thrust_n: of(|r| r.swim.mean_thrust_n),
+                bump_band_power_rad2: of(|r| r.bumps.bump_band_power_rad2),
+                bump_band_dominant_hz: of(|r| r.bumps.bump_band_dominant_hz),
+                bump_modes: of(|r| r.bumps.bump_modes.map(|m| m as f64)),
+                lobes_note: lobes.as_ref().err().map(ToString::to_string),
+                lobes: lobes.ok(),
+                wake_dominant_hz: of(|r| r.wake.wake_dominant_hz),
+                wake_width_m: of(|r| r.wake.wake_width_m),
+                wake_strouhal: of(|r| r.wake.wake_strouhal),
             });
         }
     }

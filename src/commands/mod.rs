@@ -7,9 +7,10 @@ mod compare;
 mod controller;
 mod plumbing;
 mod run;
+mod study;
 mod validate;
 
-use crate::cli::{AnalyseCommand, Cli, Command, ControllerCommand};
+use crate::cli::{AnalyseCommand, Cli, Command, ControllerCommand, StudyCommand};
 use std::process::ExitCode;
 
 /// Dispatches a parsed command line.
@@ -23,6 +24,8 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Validate(args) => validate::run(&args),
         Command::Bench(args) => bench::run(&args),
         Command::Analyse(AnalyseCommand::Dmd(args)) => analyse::dmd_command(&args),
+        Command::Study(StudyCommand::Continuation(args)) => study::continuation::run(&args),
+        Command::Study(StudyCommand::Bumps(args)) => study::bumps::run(&args),
     }
 }
 

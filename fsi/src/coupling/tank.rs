@@ -96,6 +96,11 @@ pub const MIN_LATTICE_STEPS_PER_BODY_STEP: u64 = 2;
 pub const MAX_BODY_STEP_S: f64 = 1e-3;
 
 /// The lattice-Boltzmann tank as a flow model.
+///
+/// It keeps [`FlowModel::set_free_stream_m_s`]'s refusal: its inlet velocity and turbulence,
+/// start field and outlet sponge are set up for one speed, and a step in the inlet speed would
+/// send a pressure wave through the weakly compressible lattice: a speed change mid-run needs
+/// a ramp of the inflow that the lattice case does not have yet.
 pub struct LbmTank {
     placement: Placement,
     channel: ChannelFlowParams,

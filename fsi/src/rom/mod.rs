@@ -87,12 +87,26 @@ pub(crate) fn add_to(a: &mut Vec3, b: Vec3) {
     a[2] += b[2];
 }
 
+fn check_speed(free_stream_m_s: f64) -> Result<(), FlowError> {
+    if free_stream_m_s.is_finite() && free_stream_m_s >= 0.0 {
+        Ok(())
+    } else {
+        Err(FlowError::InvalidParameter {
+            name: "flow.speed",
+            value: free_stream_m_s,
+            expected: ">= 0 m/s",
+        })
+    }
+}
+
 /// The reduced-order flow model.
 #[derive(Debug, Clone)]
 pub struct ReducedOrderFlow {
     params: RomParams,
     water: Water,
     free_stream_m_s: f64,
+    /// The turbulence's seed, kept so that a speed change draws the same inflow.
+    seed: u64,
     turbulence: Option<InflowTurbulence>,
     reactive: reactive::ReactiveState,
     frames: Vec<NodeFrame>,
@@ -107,13 +121,7 @@ impl ReducedOrderFlow {
         free_stream_m_s: f64,
         seed: u64,
     ) -> Result<Self, FlowError> {
-        if !(free_stream_m_s.is_finite() && free_stream_m_s >= 0.0) {
-            return Err(FlowError::InvalidParameter {
-                name: "flow.speed",
-                value: free_stream_m_s,
-                expected: ">= 0 m/s",
-            });
-        }
+        check_speed(free_stream_m_s)?;
         if !(water.density_kg_m3 > 0.0 && water.density_kg_m3.is_finite()) {
             return Err(FlowError::InvalidParameter {
                 name: "flow.water.density_kg_m3",
@@ -137,6 +145,7 @@ impl ReducedOrderFlow {
             params,
             water,
             free_stream_m_s,
+            seed,
             turbulence,
             reactive: reactive::ReactiveState::default(),
             frames: Vec::new(),
@@ -243,4 +252,22 @@ impl FlowModel for ReducedOrderFlow {
             t.reset();
         }
     }
+
+    /// The resistive forces have no memory; the reactive history is kept, so the first flow
+    /// step after the change sees the jump of the sections' normal inflow as a rate of
+    /// momentum over one step: the added-mass impulse of a stream changed at once. The
+    /// turbulence is drawn again for the new speed from the same seed (its intensity and
+    /// integral time scale with U), so the inflow is the one a model built at the new speed
+    /// would see at the same time.
+    fn set_free_stream_m_s(&mut self, u_m_s: f64) -> Result<(), FlowError> {
+        check_speed(u_m_s)?;
+        if let Some(t) = &self.params.turbulence {
+            self.turbulence = Some(InflowTurbulence::new(*t, u_m_s, self.seed)?);
+        }
+        self.free_stream_m_s = u_m_s;
+        Ok(())
+    }
 }
+
+#[cfg(test)]
+mod tests;

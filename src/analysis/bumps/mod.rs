@@ -23,10 +23,12 @@
 //! Estimation, §3.4.2; Hartigan & Hartigan (1985), Ann. Statist. 13:70; Hartigan (1985),
 //! Appl. Statist. 34:320 (AS 217).
 
+pub mod attribution;
 pub mod detect;
 pub mod dip;
 pub mod input;
 pub mod lobes;
+pub mod metrics;
 pub mod null;
 pub mod residual;
 pub mod spectrum;
@@ -37,6 +39,7 @@ use serde::Serialize;
 pub use detect::{DEFAULT_ALPHA, DetectedMode, Detection, detect_modes};
 pub use dip::{DEFAULT_SEED, DEFAULT_SIMULATIONS, DipTest, dip_statistic, dip_test};
 pub use lobes::{KdeLobes, KdeOptions, Lobe, kde_lobes};
+pub use metrics::{BumpMetrics, TrialWindow, condition_metrics, trial_metrics};
 pub use null::NullModel;
 pub use residual::{DEFAULT_HARMONICS, HarmonicResidual, harmonic_residual};
 pub use spectrum::{BandSummary, Psd, WelchOptions, band_summary, welch_psd};
@@ -77,7 +80,7 @@ pub enum BumpsError {
         need: usize,
     },
     #[error(
-        "the record ({duration_s} s) is shorter than one reference period ({period_s} s): the harmonic fit is undetermined"
+        "the record ({duration_s} s) is shorter than half a reference period ({period_s} s): the harmonic fit is undetermined"
     )]
     ShorterThanReferencePeriod { duration_s: f64, period_s: f64 },
     #[error("{what} must be {expected}, got {value}")]

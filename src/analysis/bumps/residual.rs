@@ -195,7 +195,7 @@ pub fn harmonics_below_nyquist(requested: usize, f_ref_hz: f64, dt_s: f64) -> us
 
 /// The envelope's residual after removing the reference's first `harmonics` harmonics (and a
 /// constant). `time_s` uniformly sampled, the three records of one length, the record at least
-/// one reference period long (shorter, cos(2 pi f_ref t) is nearly the constant).
+/// half a reference period long (shorter, cos(2 pi f_ref t) is nearly the constant).
 pub fn harmonic_residual(
     time_s: &[f64],
     envelope_rad: &[f64],
@@ -211,7 +211,10 @@ pub fn harmonic_residual(
     check_finite("reference", reference_rad)?;
     let n = time_s.len();
     let duration_s = n as f64 * dt_s;
-    if duration_s * f_ref_hz < 1.0 {
+    // Half a period at least: over less, cos and sin of the fundamental are nearly a line and
+    // a constant. Between half a period and one (the paper's 20 s window of a 30 s reference)
+    // the few harmonics a caller fits below its band stay well conditioned (the pivot check).
+    if duration_s * f_ref_hz < 0.5 {
         return Err(BumpsError::ShorterThanReferencePeriod {
             duration_s,
             period_s: 1.0 / f_ref_hz,
@@ -316,7 +319,7 @@ mod tests {
     #[test]
     fn bad_records_are_refused_naming_the_cause() {
         let (t, env) = record(30.0, 100.0, |t| tracked(t, 0.1));
-        let short = harmonic_residual(&t, &env, &env, 0.02, 10);
+        let short = harmonic_residual(&t, &env, &env, 0.016, 10);
         assert!(
             matches!(short, Err(BumpsError::ShorterThanReferencePeriod { .. })),
             "{short:?}"

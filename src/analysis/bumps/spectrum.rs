@@ -187,7 +187,8 @@ pub struct BandSummary {
     pub power: f64,
     /// Frequency of the highest bin in the band [Hz].
     pub peak_bin_hz: f64,
-    /// The power-weighted mean frequency of that bin's main lobe (+-2 bins) [Hz]: for a line
+    /// The power-weighted mean frequency of that bin's main lobe (+-2 bins, those in the band)
+    /// [Hz], so always in [lo, hi]: for a line
     /// well above the noise, its frequency to a small fraction of a bin (the sampled Hann
     /// lobe's centroid lies within 1e-3 bins of the line).
     pub dominant_hz: f64,
@@ -200,13 +201,22 @@ pub fn band_summary(psd: &Psd, lo_hz: f64, hi_hz: f64) -> Result<BandSummary, Bu
         .clone()
         .max_by(|&a, &b| psd.density[a].total_cmp(&psd.density[b]))
         .unwrap_or(*bins.start());
-    let power = psd.density[bins].iter().sum::<f64>() * psd.df_hz;
+    let power = psd.density[bins.clone()].iter().sum::<f64>() * psd.df_hz;
+    // the lobe's bins inside the band only: a peak at the band's edge is the band's, and its
+    // centroid must not wander out of it
+    let inside = |k: usize| {
+        if bins.contains(&k) {
+            psd.density[k]
+        } else {
+            0.0
+        }
+    };
     Ok(BandSummary {
         lo_hz,
         hi_hz,
         power,
         peak_bin_hz: psd.frequency_hz(peak),
-        dominant_hz: lobe_centroid(psd, peak, |k| psd.density[k]),
+        dominant_hz: lobe_centroid(psd, peak, inside),
     })
 }
 
@@ -331,6 +341,32 @@ mod tests {
             let expected = 2.0 * n / (1.0 + 2.0 * (1.0 - 1.0 / n) / 36.0);
             assert!((welch_dof(&w, 1000, nb) - expected).abs() < 1e-6, "{nb}");
         }
+    }
+
+    #[test]
+    fn a_peak_at_the_band_edge_keeps_the_dominant_frequency_in_the_band() {
+        // a spectrum falling from a line at 0.05 Hz, below the band: the band's highest bin is
+        // its lower edge, and the lobe around it reaches down to the line
+        let psd = Psd {
+            sample_rate_hz: 100.0,
+            df_hz: 0.05,
+            segment_len: 2000,
+            hop: 1000,
+            segments: 1,
+            dof_white: 2.0,
+            density: (0..=1000)
+                .map(|k| {
+                    if k == 1 {
+                        1.0
+                    } else {
+                        1.0 / (k as f64 + 1.0).powi(4)
+                    }
+                })
+                .collect(),
+        };
+        let b = band_summary(&psd, 0.1, 0.6).unwrap();
+        assert!((b.peak_bin_hz - 0.1).abs() < 1e-12, "{b:?}");
+        assert!(b.dominant_hz >= 0.1 && b.dominant_hz <= 0.6, "{b:?}");
     }
 
     #[test]

@@ -13,12 +13,16 @@
 //! - `tracking` (with `decimate`): Figure "dynamic_flow_tracking";
 //! - `error_statistics` (with `violin`, `box_stats`): Figure "error_statistics";
 //! - `strouhal`: Figure "strouhal", St of every trial against U over the efficient band;
+//! - `bumps`: the bump study's slow-band power and frequency against U per drive and flow;
 //! - `comparison`: a simulated trial beside a recorded one (`flowtank compare`);
+//! - `continuation`: the U continuation's diagram (`flowtank study continuation`);
 //! - `dmd`: a field stack's dynamic modes (`flowtank analyse dmd`).
 
 mod axes;
 mod box_stats;
+mod bumps;
 mod comparison;
+mod continuation;
 mod decimate;
 mod dmd;
 mod error;
@@ -35,7 +39,9 @@ mod violin;
 mod tests;
 
 pub use axes::format_flow_speed_cm_s;
+pub use bumps::{BUMPS_FIGURE_SIZE_PX, BumpPoint, bumps_figure};
 pub use comparison::comparison_figure;
+pub use continuation::{CONTINUATION_FIGURE_SIZE_PX, continuation_figure};
 pub use dmd::{ModeShape, dmd_figure};
 pub use error::{FigureError, InputError};
 pub use error_statistics::{

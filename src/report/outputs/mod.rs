@@ -2,6 +2,7 @@
 //! (when the scenario asks for them), report.md (with the results table also printed on the
 //! terminal, and the Strouhal table) and summary.json; each stage is one file here.
 
+mod bumps_table;
 mod figures;
 mod report_md;
 mod strouhal_table;
@@ -99,10 +100,22 @@ pub fn write_outputs(
 ) -> Result<Outputs, OutputError> {
     let mut run = Run::new(campaign, results, cancelled, false, write_errors);
     // Every file is attempted even if one fails (a full disk), and summary.json, written
-    // last, says which did not make it.
+    // last, says which did not make it. The results come first: trials.csv and a summary
+    // of every trial before the figures, so that a disk the figures fill keeps them (the
+    // last summary, when it cannot replace this one, only lacks the list of figures).
     let mut failed: Vec<OutputError> = Vec::new();
     if let Err(e) = write_trials_csv(results, out_dir) {
         failed.push(e);
+    }
+    {
+        let warnings: Vec<&String> = write_errors.iter().collect();
+        let first = summary_json::summary_json(&run, &[], &warnings);
+        if let Err(e) = write(
+            out_dir.join("summary.json"),
+            &serde_json::to_string_pretty(&first).unwrap_or_default(),
+        ) {
+            failed.push(e);
+        }
     }
     let figure_files = if campaign.scenario.scenario().outputs.figures {
         figures::write_figures(results, out_dir)

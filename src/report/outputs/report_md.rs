@@ -1,5 +1,6 @@
 //! report.md: the heading, a notice when the run is incomplete, the protocol, the results
-//! table, the Strouhal table, then the failed trials, the figures and the warnings.
+//! table, the Strouhal table, the bumps table, then the failed trials, the figures and the
+//! warnings.
 
 use super::Run;
 use std::fmt::Write as _;
@@ -40,6 +41,7 @@ pub(super) fn report_md(
     );
     md.push_str(table);
     md.push_str(&super::strouhal_table::strouhal_table(run, figure_files));
+    md.push_str(&super::bumps_table::bumps_table(run));
     let failures: Vec<_> = results.iter().filter(|r| r.status == "failed").collect();
     if !failures.is_empty() {
         let _ = writeln!(md, "\n## Failed trials\n");

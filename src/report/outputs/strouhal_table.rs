@@ -70,6 +70,28 @@ pub(super) fn strouhal_table(run: &Run, figure_files: &[PathBuf]) -> String {
             100.0 * clipped
         );
     }
+    if run.conditions.iter().any(|c| c.wake_dominant_hz.is_some()) {
+        let _ = writeln!(
+            md,
+            "\nThe wake (lattice trials): the vorticity from the tail to 1.5 body lengths behind it at 10 frames per second over the window; f_wake, the strongest positive frequency of its exact DMD (the mean kept); A_wake, twice the standard deviation of the cross-stream position weighted by the vorticity's time-RMS fluctuation one body length behind the tail; St_wake = f_wake A_wake / U.\n"
+        );
+        let _ = writeln!(
+            md,
+            "| U [cm/s] | controller | f_wake [Hz] | A_wake [mm] | St_wake |"
+        );
+        let _ = writeln!(md, "|---|---|---|---|---|");
+        for c in &run.conditions {
+            let _ = writeln!(
+                md,
+                "| {} | {} | {} | {} | {} |",
+                c.flow_speed_cm_s,
+                c.controller,
+                mean_std(c.wake_dominant_hz.as_ref(), 1.0, 3),
+                mean_std(c.wake_width_m.as_ref(), 1e3, 1),
+                mean_std(c.wake_strouhal.as_ref(), 1.0, 3),
+            );
+        }
+    }
     let png = format!("{STROUHAL_STEM}.png");
     if figure_files
         .iter()
