@@ -110,6 +110,10 @@ pub struct BumpsArgs {
     /// Worker threads for the reduced-order trials (default: every core).
     #[arg(long)]
     pub threads: Option<usize>,
+    /// Lattice-Boltzmann backend of the lattice trials: `auto`, `cpu`, `gpu` (default: the
+    /// scenario's `flow.lbm.backend`).
+    #[arg(long)]
+    pub backend: Option<BackendChoice>,
     /// Print the summary as JSON.
     #[arg(long)]
     pub json: bool,

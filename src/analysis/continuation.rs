@@ -41,8 +41,6 @@ pub const MIN_CYCLES_PER_BLOCK: usize = 2;
 pub const MIN_CYCLES: usize = 2;
 /// Family-wise false-alarm rate of the branch-change flags, per quantity.
 pub const FAMILY_ALPHA: f64 = 0.05;
-/// Hysteresis of the crossing detector, as a fraction of the half range.
-const HYSTERESIS_OF_HALF_RANGE: f64 = 0.1;
 /// |rho_m|^2 of two bins m apart in a periodic-Hann periodogram of white noise: the window's
 /// squared transform, (1, 2/3, 1/6) at m = 0, 1, 2 and zero beyond.
 const HANN_BIN_CORRELATION: [f64; 3] = [1.0, 4.0 / 9.0, 1.0 / 36.0];
@@ -239,31 +237,13 @@ struct Cycle {
     end: Crossing,
 }
 
-/// Upward crossings of the tail's mean, each armed by a dip below it by the hysteresis, and
-/// the cycles between them.
+/// Upward crossings of the tail's mean, each armed by a dip below it by the hysteresis (the
+/// Strouhal metrics' detector), and the cycles between them.
 fn cycles(t: &[f64], y: &[f64]) -> Vec<Cycle> {
-    let mean = y.iter().sum::<f64>() / y.len() as f64;
-    let (lo, hi) = y
-        .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| {
-            (lo.min(v), hi.max(v))
-        });
-    let hysteresis = HYSTERESIS_OF_HALF_RANGE * 0.5 * (hi - lo);
-    let mut armed = false;
-    let mut crossings = Vec::new();
-    for k in 0..y.len().saturating_sub(1) {
-        let (a, b) = (y[k] - mean, y[k + 1] - mean);
-        if a < -hysteresis {
-            armed = true;
-        }
-        if armed && a < 0.0 && b >= 0.0 {
-            crossings.push(Crossing {
-                k,
-                t: t[k] + (t[k + 1] - t[k]) * a / (a - b),
-            });
-            armed = false;
-        }
-    }
+    let crossings: Vec<Crossing> = super::strouhal::upward_crossings_between(t, y)
+        .into_iter()
+        .map(|(k, t)| Crossing { k, t })
+        .collect();
     crossings
         .windows(2)
         .map(|w| Cycle {

@@ -208,7 +208,16 @@ pub fn swim_metrics(
 /// Upward crossings of the mean of `y`, interpolated, each armed by a dip below the mean by
 /// the hysteresis.
 fn upward_crossings(t: &[f64], y: &[f64]) -> Vec<f64> {
-    let mean = y.iter().sum::<f64>() / y.len() as f64;
+    upward_crossings_between(t, y)
+        .into_iter()
+        .map(|(_, at)| at)
+        .collect()
+}
+
+/// The same crossings as (k, t): between samples `k` and `k + 1`, at time `t` (the U
+/// continuation's cycles use this detector too).
+pub(crate) fn upward_crossings_between(t: &[f64], y: &[f64]) -> Vec<(usize, f64)> {
+    let mean = y.iter().sum::<f64>() / y.len().max(1) as f64;
     let (lo, hi) = y
         .iter()
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| {
@@ -223,7 +232,7 @@ fn upward_crossings(t: &[f64], y: &[f64]) -> Vec<f64> {
             armed = true;
         }
         if armed && a < 0.0 && b >= 0.0 {
-            out.push(t[k] + (t[k + 1] - t[k]) * a / (a - b));
+            out.push((k, t[k] + (t[k + 1] - t[k]) * a / (a - b)));
             armed = false;
         }
     }

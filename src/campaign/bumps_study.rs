@@ -18,6 +18,7 @@ use crate::analysis::bumps::{ConditionLobes, condition_metrics};
 use crate::analysis::descriptive::{Summary, summarize};
 use crate::scenario::{FlowModelKind, LoadedScenario, ScenarioError};
 use flowtank_cosim::Observer;
+use flowtank_fsi::lbm::BackendChoice;
 
 /// The drive's label of the open-loop trials.
 pub const OPEN_LOOP: &str = "open loop";
@@ -73,17 +74,22 @@ pub struct StudyTrial {
 }
 
 impl BumpStudy {
-    /// Checks the scenario once per flow model (`flow.model` replaced) and plans the trials.
+    /// Checks the scenario once per flow model (`flow.model` replaced; the lattice on
+    /// `backend`, default the scenario's) and plans the trials.
     ///
     /// # Errors
     /// The scenario does not check for one of the flow models.
-    pub fn plan(loaded: &LoadedScenario, flows: &[FlowModelKind]) -> Result<Self, ScenarioError> {
+    pub fn plan(
+        loaded: &LoadedScenario,
+        flows: &[FlowModelKind],
+        backend: Option<BackendChoice>,
+    ) -> Result<Self, ScenarioError> {
         let mut planned = Vec::new();
         let mut jobs = Vec::new();
         for (f, &kind) in flows.iter().enumerate() {
             let mut variant = loaded.clone();
             variant.scenario.flow.model = kind;
-            let campaign = Campaign::new(variant)?;
+            let campaign = Campaign::with_backend(variant, backend)?;
             for spec in &campaign.trials {
                 if spec.controller == 0 {
                     jobs.push(StudyJob {

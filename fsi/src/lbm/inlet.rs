@@ -95,6 +95,14 @@ struct Mode {
     phase: f64,
 }
 
+/// The modes' parts that depend on the height only, at a fixed set of heights.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FluctuationBasis {
+    ys: Vec<f64>,
+    /// `[point * modes + mode]`: (sin, cos) of `k_y y + phase`.
+    sin_cos: Vec<(f64, f64)>,
+}
+
 /// The inlet with its drawn modes, ready to evaluate.
 #[derive(Debug, Clone, PartialEq)]
 pub struct InletState {
@@ -173,6 +181,41 @@ impl InletState {
             uy += dv;
         }
         (ramp * ux, ramp * uy)
+    }
+
+    /// sin and cos of `k_y y + phase` of every mode at each of `ys`, for [`Self::velocities`].
+    #[must_use]
+    pub fn fluctuation_basis(&self, ys: &[f64]) -> FluctuationBasis {
+        let mut sin_cos = Vec::with_capacity(ys.len() * self.modes.len());
+        for &y in ys {
+            sin_cos.extend(self.modes.iter().map(|m| (m.ky * y + m.phase).sin_cos()));
+        }
+        FluctuationBasis {
+            ys: ys.to_vec(),
+            sin_cos,
+        }
+    }
+
+    /// [`Self::velocity`] at every point of `basis` at step `step`, into `out`: the same
+    /// field with one sine and cosine per mode per step (sin(a + b) = sin a cos b + cos a sin
+    /// b, a = k_y y + phase from the basis, b = k_x x), where the point-by-point evaluation
+    /// takes one sine per mode per point (two thirds of a coupled lattice step's serial time
+    /// on the paper's 300-row tank before, docs/lbm.md). Equal to it to round-off.
+    pub fn velocities(&self, basis: &FluctuationBasis, step: u64, out: &mut [(f64, f64)]) {
+        let ramp = self.ramp(step);
+        let x = -self.inlet.profile.mean() * step as f64;
+        let along: Vec<(f64, f64)> = self.modes.iter().map(|m| (m.kx * x).sin_cos()).collect();
+        let n = self.modes.len();
+        for (p, (o, &y)) in out.iter_mut().zip(&basis.ys).enumerate() {
+            let (mut u, mut v) = (self.inlet.profile.at(y, self.height), 0.0);
+            let row = &basis.sin_cos[p * n..(p + 1) * n];
+            for ((m, &(sa, ca)), &(sb, cb)) in self.modes.iter().zip(row).zip(&along) {
+                let s = sa * cb + ca * sb;
+                u -= m.amplitude * m.ky * s;
+                v += m.amplitude * m.kx * s;
+            }
+            *o = (ramp * u, ramp * v);
+        }
     }
 
     /// The fluctuation `(u', v') = (d psi / dy, -d psi / dx)` at `(x, y)`.
@@ -278,6 +321,31 @@ mod tests {
             / (2.0 * h);
         let scale = s.fluctuation(x, y).0.abs() + s.fluctuation(x, y).1.abs();
         assert!(div.abs() < 1e-6 * scale.max(1e-6), "div {div}");
+    }
+
+    #[test]
+    fn the_basis_gives_the_pointwise_inflow_to_round_off() {
+        let s = turbulent(0.04);
+        let ys: Vec<f64> = (0..=400).map(|i| 0.5 * f64::from(i)).collect();
+        let basis = s.fluctuation_basis(&ys);
+        let mut out = vec![(0.0, 0.0); ys.len()];
+        for step in [0_u64, 1, 977, 40_000, 2_000_000] {
+            s.velocities(&basis, step, &mut out);
+            for (&y, &(u, v)) in ys.iter().zip(&out) {
+                let (u0, v0) = s.velocity(y, step);
+                // 64 modes, each summand's angle-addition error a few ulps of the phase
+                // k_x x (up to 1e5 rad at the last step): 1e-16 x 1e5 x 64 of the 2e-3 rms
+                let tolerance = 64.0 * 1e5 * f64::EPSILON * 2e-3;
+                assert!(
+                    (u - u0).abs() <= tolerance,
+                    "step {step}, y {y}: {u} vs {u0}"
+                );
+                assert!(
+                    (v - v0).abs() <= tolerance,
+                    "step {step}, y {y}: {v} vs {v0}"
+                );
+            }
+        }
     }
 
     #[test]

@@ -12,6 +12,7 @@ use crate::cli::BumpsArgs;
 use anyhow::{Context, bail};
 use flowtank::campaign::bumps_study::{BumpStudy, StudySummary, StudyTrial, summarise};
 use flowtank::campaign::journal::write_atomically;
+use flowtank::report::outputs::mean_std;
 use flowtank::report::{BumpPoint, bumps_figure};
 use flowtank::scenario::{FlowModelKind, LoadedScenario};
 use flowtank_cosim::Observer;
@@ -76,7 +77,7 @@ pub fn run(args: &BumpsArgs) -> anyhow::Result<ExitCode> {
         None => LoadedScenario::paper_campaign()?,
     };
     let kinds = flows(args, &loaded)?;
-    let study = BumpStudy::plan(&loaded, &kinds)?;
+    let study = BumpStudy::plan(&loaded, &kinds, args.backend)?;
     let name = loaded
         .scenario
         .name
@@ -181,6 +182,11 @@ pub fn run(args: &BumpsArgs) -> anyhow::Result<ExitCode> {
             files: files.iter().map(|f| f.display().to_string()).collect(),
         })?;
     } else {
+        for (flow, campaign) in &study.flows {
+            if let Some(backend) = campaign.backend() {
+                println!("{flow}: lattice-Boltzmann backend {backend}");
+            }
+        }
         println!(
             "bump study of {}: {} of {} trials ({})",
             loaded.origin,
@@ -278,11 +284,6 @@ fn report(options: &Options<'_>, summary: &StudySummary, figure: Option<&str>) -
     );
     let _ = writeln!(md, "|---|---|---|---|---|---|---|---|---|");
     for c in &summary.conditions {
-        let ms = |s: Option<&flowtank::analysis::descriptive::Summary>, k: f64, d: usize| {
-            s.map_or("-".to_owned(), |s| {
-                format!("{:.d$} ± {:.d$}", s.mean * k, s.std * k)
-            })
-        };
         let _ = writeln!(
             md,
             "| {} | {} | {} | {} | {} | {} | {} | {} | {} |",
@@ -290,8 +291,8 @@ fn report(options: &Options<'_>, summary: &StudySummary, figure: Option<&str>) -
             c.drive,
             c.flow_speed_cm_s,
             c.trials,
-            ms(c.band_power_rad2.as_ref(), 1e6, 2),
-            ms(c.band_dominant_hz.as_ref(), 1.0, 3),
+            mean_std(c.band_power_rad2.as_ref(), 1e6, 2),
+            mean_std(c.band_dominant_hz.as_ref(), 1.0, 3),
             c.trials_with_modes,
             c.lobes
                 .as_ref()

@@ -6,7 +6,8 @@
 
 use std::path::{Path, PathBuf};
 
-use plotters::coord::Shift;
+use plotters::chart::SeriesAnno;
+use plotters::coord::{CoordTranslate, Shift};
 use plotters::prelude::*;
 use serde::Serialize;
 
@@ -182,18 +183,7 @@ impl Figure for BumpsPlan {
         for s in &self.series {
             let (color, dashed, label) = style_of(s);
             let pts: Vec<(f64, f64)> = s.points.iter().map(|p| (p.0, p.1)).collect();
-            if dashed {
-                chart
-                    .draw_series(DashedLineSeries::new(pts.clone(), 12, 8, line(color, 3)))
-                    .map_err(de)?;
-            } else {
-                chart
-                    .draw_series(LineSeries::new(pts.clone(), line(color, 3)))
-                    .map_err(de)?;
-            }
-            chart
-                .draw_series(pts.iter().map(|&p| Circle::new(p, 8, color.filled())))
-                .map_err(de)?
+            draw_line(&mut chart, &pts, color, dashed)?
                 .label(label)
                 .legend(move |(x, y)| Circle::new((x + 12, y), 8, color.filled()));
         }
@@ -219,19 +209,34 @@ impl Figure for BumpsPlan {
         for s in &self.series {
             let (color, dashed, _) = style_of(s);
             let pts: Vec<(f64, f64)> = s.points.iter().map(|p| (p.0, p.2)).collect();
-            if dashed {
-                chart
-                    .draw_series(DashedLineSeries::new(pts.clone(), 12, 8, line(color, 3)))
-                    .map_err(de)?;
-            } else {
-                chart
-                    .draw_series(LineSeries::new(pts.clone(), line(color, 3)))
-                    .map_err(de)?;
-            }
-            chart
-                .draw_series(pts.iter().map(|&p| Circle::new(p, 8, color.filled())))
-                .map_err(de)?;
+            draw_line(&mut chart, &pts, color, dashed)?;
         }
         Ok(())
     }
+}
+
+/// One series: its line (dashed or solid) and its markers; the markers' annotation is
+/// returned for a legend entry.
+fn draw_line<'a, 'b, DB, CT>(
+    chart: &'b mut ChartContext<'a, DB, CT>,
+    pts: &[(f64, f64)],
+    color: RGBColor,
+    dashed: bool,
+) -> Result<&'b mut SeriesAnno<'a, DB>, String>
+where
+    DB: DrawingBackend + 'a,
+    CT: CoordTranslate<From = (f64, f64)>,
+{
+    if dashed {
+        chart
+            .draw_series(DashedLineSeries::new(pts.to_vec(), 12, 8, line(color, 3)))
+            .map_err(de)?;
+    } else {
+        chart
+            .draw_series(LineSeries::new(pts.to_vec(), line(color, 3)))
+            .map_err(de)?;
+    }
+    chart
+        .draw_series(pts.iter().map(|&p| Circle::new(p, 8, color.filled())))
+        .map_err(de)
 }

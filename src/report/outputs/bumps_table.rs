@@ -2,21 +2,9 @@
 //! power and dominant frequency, the modes detected per trial, and the lobes and dip test of
 //! the condition's error distribution.
 
-use super::Run;
+use super::{Run, mean_std};
 use crate::analysis::bumps::{DEFAULT_ALPHA, DEFAULT_BAND_HZ, metrics::MIN_CONDITION_SAMPLES};
-use crate::analysis::descriptive::Summary;
 use std::fmt::Write as _;
-
-/// "mean ± std" of `s` scaled by `scale` in `decimals`, `-` where no trial has the value.
-fn mean_std(s: Option<&Summary>, scale: f64, decimals: usize) -> String {
-    s.map_or("-".to_owned(), |s| {
-        format!(
-            "{:.decimals$} ± {:.decimals$}",
-            s.mean * scale,
-            s.std * scale
-        )
-    })
-}
 
 /// The section: heading, definitions and table.
 pub(super) fn bumps_table(run: &Run) -> String {

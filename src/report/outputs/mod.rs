@@ -10,6 +10,7 @@ mod summary_json;
 mod table;
 mod trials_csv;
 
+use crate::analysis::descriptive::Summary;
 use crate::campaign::journal::write_atomically;
 use crate::campaign::results::{Comparison, ConditionSummary, comparisons, condition_summaries};
 use crate::campaign::{Campaign, TrialResult};
@@ -184,4 +185,17 @@ pub fn write_progress(
 /// Every output file is written through a temporary name, synced and renamed.
 fn write(path: PathBuf, text: &str) -> Result<(), OutputError> {
     write_atomically(&path, text.as_bytes()).map_err(|source| OutputError { path, source })
+}
+
+/// "mean ± std" of `s` scaled by `scale` in `decimals`, `-` where no trial has the value
+/// (the report's tables).
+#[must_use]
+pub fn mean_std(s: Option<&Summary>, scale: f64, decimals: usize) -> String {
+    s.map_or("-".to_owned(), |s| {
+        format!(
+            "{:.decimals$} ± {:.decimals$}",
+            s.mean * scale,
+            s.std * scale
+        )
+    })
 }

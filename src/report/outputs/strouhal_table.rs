@@ -1,22 +1,10 @@
 //! The Strouhal table of report.md: per speed and controller, mean ± std over the trials of
 //! the flapping frequency, the tail excursion, St and the mean thrust.
 
-use super::Run;
 use super::figures::STROUHAL_STEM;
-use crate::analysis::descriptive::Summary;
+use super::{Run, mean_std};
 use std::fmt::Write as _;
 use std::path::PathBuf;
-
-/// "mean ± std" of `s` scaled by `scale`, `-` where no trial has the value.
-fn mean_std(s: Option<&Summary>, scale: f64, decimals: usize) -> String {
-    s.map_or("-".to_owned(), |s| {
-        format!(
-            "{:.decimals$} ± {:.decimals$}",
-            s.mean * scale,
-            s.std * scale
-        )
-    })
-}
 
 /// The section: heading, definitions, table, the U = 0 footnote and the figure's name.
 pub(super) fn strouhal_table(run: &Run, figure_files: &[PathBuf]) -> String {

@@ -39,7 +39,7 @@ pub use sponge::Sponge;
 
 use super::LbmError;
 use super::boundaries::Boundaries;
-use super::inlet::{Inlet, InletState};
+use super::inlet::{FluctuationBasis, Inlet, InletState};
 use super::lattice::Q;
 use super::obstacle::Shape;
 
@@ -109,13 +109,15 @@ pub struct Domain {
     index: Vec<u32>,
     /// Momentum is `rho_0 u` (incompressible equilibrium) rather than `rho u`.
     incompressible: bool,
-    /// The inflow velocity of every row at step `inflow_step` (the turbulent modes cost 64
-    /// sines per row: evaluated once per step for the inlet cells and the absorbing layers).
+    /// The inflow velocity of every row at step `inflow_step` (evaluated once per step for the
+    /// inlet cells and the absorbing layers, through `inflow_basis`).
     inflow_rows: Vec<(f64, f64)>,
     /// The inflow velocity at the row edges `y = 0, 1, ..., ny` at step `inflow_step`, where
     /// the diagonal links cross the inlet plane.
     inflow_edges: Vec<(f64, f64)>,
     inflow_step: Option<u64>,
+    /// The inlet's height-only parts at the rows' centres then the edges.
+    inflow_basis: Option<FluctuationBasis>,
     /// Absorbing-layer columns and their relaxation rates.
     sponge_columns: Vec<(usize, f64)>,
 }
@@ -147,6 +149,11 @@ impl Domain {
             inflow_rows: vec![(0.0, 0.0); ny],
             inflow_edges: vec![(0.0, 0.0); ny + 1],
             inflow_step: None,
+            inflow_basis: inlet.as_ref().map(|s| {
+                let rows = (0..ny).map(|y| y as f64 + 0.5);
+                let edges = (0..=ny).map(|e| e as f64);
+                s.fluctuation_basis(&rows.chain(edges).collect::<Vec<f64>>())
+            }),
             sponge_columns,
             index,
             channel,

@@ -51,12 +51,13 @@ impl Domain {
             return;
         }
         self.inflow_step = None;
-        let rows: Vec<(f64, f64)> = (0..self.ny).map(|y| self.inflow(y, step)).collect();
-        let edges: Vec<(f64, f64)> = (0..=self.ny)
-            .map(|e| self.inflow_at_edge(e, step))
-            .collect();
-        self.inflow_rows = rows;
-        self.inflow_edges = edges;
+        let (Some(inlet), Some(basis)) = (self.inlet.as_ref(), self.inflow_basis.as_ref()) else {
+            return;
+        };
+        let mut all = vec![(0.0, 0.0); 2 * self.ny + 1];
+        inlet.velocities(basis, step, &mut all);
+        self.inflow_edges = all.split_off(self.ny);
+        self.inflow_rows = all;
         self.inflow_step = Some(step);
     }
 
