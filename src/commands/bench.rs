@@ -278,16 +278,36 @@ fn fsi(args: &BenchArgs) -> anyhow::Result<ExitCode> {
         until_s: simulated_s,
         reached_s: 0.0,
     };
+    let cpu_before = process_cpu_seconds();
     let start = Instant::now();
     let result = campaign.run_trial(spec, &mut span);
     let wall = start.elapsed().as_secs_f64();
+    let cpu_seconds = process_cpu_seconds().zip(cpu_before).map(|(a, b)| a - b);
     if let Some(f) = &result.failure {
         bail!("the benchmark trial failed: {f}");
     }
+    let threads = rayon::current_num_threads();
+    // the bare kernel on the same grid, operator and threads, in the same call (CPU only: the
+    // GPU's kernel is `bench lbm --backend gpu`)
+    let bare_kernel_mlups = if campaign.backend().is_some_and(|b| b.starts_with("cpu")) {
+        use flowtank_fsi::lbm::storage::Precision;
+        let b = flowtank_fsi::lbm::bench::bench_lbm(
+            units.nx,
+            units.ny,
+            threads,
+            units.operator,
+            Precision::F32,
+            200,
+        )?;
+        Some(b.mlups)
+    } else {
+        None
+    };
     let reached = span.reached_s + 1.0 / s.control.rate_hz;
     let realtime = reached / wall;
     let cells = (units.nx * units.ny) as f64;
     let lattice_steps = reached / units.dt_s;
+    let coupled_mlups = cells * lattice_steps / wall / 1e6;
     let out = serde_json::json!({
         "bench": "fsi",
         "metric": "realtime_factor",
@@ -303,8 +323,13 @@ fn fsi(args: &BenchArgs) -> anyhow::Result<ExitCode> {
         "lattice": { "nx": units.nx, "ny": units.ny, "dx_m": units.dx_m, "dt_s": units.dt_s },
         "lattice_steps_per_body_step": per_body_step,
         "body_time_step_s": s.body.time_step_s,
-        "coupled_mlups": cells * lattice_steps / wall / 1e6,
-        "threads": rayon::current_num_threads(),
+        "coupled_mlups": coupled_mlups,
+        "bare_kernel_mlups": bare_kernel_mlups,
+        "coupled_to_bare_kernel": bare_kernel_mlups.map(|b| coupled_mlups / b),
+        "threads": threads,
+        "cpu_seconds": cpu_seconds,
+        // busy share of the threads' wall time: 1 when every thread worked all along
+        "cpu_utilisation": cpu_seconds.map(|c| c / (wall * threads as f64)),
         "load_average": load_average(),
     });
     if args.json {
@@ -596,6 +621,14 @@ fn lbm_cpu(args: &BenchArgs) -> anyhow::Result<ExitCode> {
 
 /// The 1, 5 and 15 minute load averages from `/proc/loadavg` (None where it cannot be read):
 /// the benchmark's figures are only meaningful on an otherwise idle machine.
+/// User plus system CPU time of this process so far [s].
+fn process_cpu_seconds() -> Option<f64> {
+    use nix::sys::resource::{UsageWho, getrusage};
+    let u = getrusage(UsageWho::RUSAGE_SELF).ok()?;
+    let secs = |t: nix::sys::time::TimeVal| t.tv_sec() as f64 + t.tv_usec() as f64 * 1e-6;
+    Some(secs(u.user_time()) + secs(u.system_time()))
+}
+
 fn load_average() -> Option<[f64; 3]> {
     let text = std::fs::read_to_string("/proc/loadavg").ok()?;
     let mut it = text.split_whitespace().map(str::parse::<f64>);
