@@ -243,6 +243,9 @@ impl WakeProbe {
 /// without fluctuation.
 #[must_use]
 pub fn wake_width(frames: &[Vec<f32>], nx: usize, ny: usize, station: usize) -> Option<f64> {
+    if frames.is_empty() || ny == 0 || station >= nx {
+        return None;
+    }
     let m = frames.len() as f64;
     let mut w = vec![0.0; ny];
     for (j, wj) in w.iter_mut().enumerate() {
@@ -341,6 +344,13 @@ mod tests {
         let st = m.wake_strouhal.unwrap_or(f64::NAN);
         assert!((st - f * a / 0.2).abs() < 1e-12);
         assert!(p.metrics(0.0).wake_strouhal.is_none());
+    }
+
+    #[test]
+    fn an_empty_section_has_no_width() {
+        assert_eq!(wake_width(&[], 4, 3, 1), None);
+        assert_eq!(wake_width(&[vec![]], 4, 0, 1), None);
+        assert_eq!(wake_width(&[vec![0.0; 12]], 4, 3, 4), None);
     }
 
     #[test]
