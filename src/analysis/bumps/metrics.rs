@@ -174,6 +174,16 @@ mod tests {
     use super::*;
     use std::f64::consts::TAU;
 
+    /// A trial's metrics at a flapping frequency of 1.2 Hz.
+    fn metrics_of(t: &[f64], envelope: &[f64], reference: &[f64], f_ref: f64) -> BumpMetrics {
+        let window = TrialWindow {
+            time_s: t,
+            envelope_rad: envelope,
+            reference_rad: reference,
+        };
+        trial_metrics(&window, f_ref, 1.2)
+    }
+
     #[test]
     fn the_harmonics_fitted_reach_the_band_edge_and_not_into_it() {
         // the paper: f_ref = 1/30 Hz, band from 0.1 Hz: the 3rd harmonic is the edge
@@ -233,15 +243,7 @@ mod tests {
                 0.95 * r + 0.01 * (TAU * 0.35 * t + 0.3).sin() + 1e-3 * u
             })
             .collect();
-        let m = trial_metrics(
-            &TrialWindow {
-                time_s: &t,
-                envelope_rad: &envelope,
-                reference_rad: &reference,
-            },
-            f_ref,
-            1.2,
-        );
+        let m = metrics_of(&t, &envelope, &reference, f_ref);
         assert_eq!(m.bump_harmonics, Some(3), "{m:?}");
         assert!(m.bump_note.is_none(), "{m:?}");
         let f = m.bump_strongest_hz.expect("a mode");
@@ -269,15 +271,7 @@ mod tests {
             .zip(&reference)
             .map(|(t, r)| r + 0.01 * (TAU * 0.3 * t).sin() + 1e-4 * (TAU * 7.7 * t).sin())
             .collect();
-        let m = trial_metrics(
-            &TrialWindow {
-                time_s: &t,
-                envelope_rad: &envelope,
-                reference_rad: &reference,
-            },
-            f_ref,
-            1.2,
-        );
+        let m = metrics_of(&t, &envelope, &reference, f_ref);
         let f = m.bump_band_dominant_hz.unwrap_or_else(|| panic!("{m:?}"));
         // the lobe's centroid: within a fraction of a bin of the line
         assert!((f - 0.3).abs() < 0.25 / 15.5, "{f}");
