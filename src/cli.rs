@@ -482,4 +482,10 @@ pub struct BenchArgs {
     /// `bench fsi`: the quick scenario's coarse lattice.
     #[arg(long)]
     pub quick: bool,
+    /// `bench fsi`: wall and CPU time per part of the coupled step (the lattice sweep, its
+    /// boundary parts, the immersed boundary's parts, the rod, the controller, the
+    /// observers), per body step and as shares of the trial's wall time, with the cores busy
+    /// in each part and, on the GPU path, the host-device transfers per body step.
+    #[arg(long)]
+    pub profile: bool,
 }

@@ -365,3 +365,66 @@ fn snapshots_larger_than_the_disk_are_refused_by_key_before_anything_runs() {
     );
     assert!(!out_dir.exists());
 }
+
+/// `bench fsi --profile` on the quick tank: every lattice step of a body step goes through
+/// the sweep, the immersed boundary's forcing and the boundary pass once, the rod steps once
+/// per body step, and the parts never overlap (their shares add up to at most the whole).
+#[test]
+fn fsi_bench_profile_counts_each_part_once_per_step_and_the_parts_do_not_overlap() {
+    let out = flowtank(&[
+        "bench",
+        "fsi",
+        "--quick",
+        "--steps",
+        "40",
+        "--profile",
+        "--json",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v = json(&out);
+    assert_eq!(v["bench"], "fsi");
+    let per_body = v["lattice_steps_per_body_step"].as_f64().unwrap();
+    let p = &v["profile"];
+    let parts = p["parts"].as_array().unwrap();
+    let part = |name: &str| {
+        parts
+            .iter()
+            .find(|q| q["part"] == name)
+            .unwrap_or_else(|| panic!("no part {name} in {p}"))
+    };
+    let body_steps = p["body_steps"].as_f64().unwrap();
+    // 40 ms of 1 ms body steps from the trial's start (one more tick is taken before the
+    // observer stops the trial)
+    assert!((40.0..=42.0).contains(&body_steps), "{body_steps}");
+    assert_eq!(part("rod_step")["calls_per_body_step"].as_f64(), Some(1.0));
+    for name in [
+        "lattice_stream_collide",
+        "lattice_boundary_cells",
+        "ib_interpolation",
+        "ib_forcing",
+        "ib_spreading",
+    ] {
+        assert_eq!(
+            part(name)["calls_per_body_step"].as_f64(),
+            Some(per_body),
+            "{name}"
+        );
+    }
+    let shares: f64 = parts
+        .iter()
+        .map(|q| q["share_of_wall"].as_f64().unwrap())
+        .sum();
+    assert!(shares > 0.0 && shares <= 1.0 + 1e-9, "{shares}");
+    assert!(p["untimed_ms_per_body_step"].as_f64().unwrap() >= 0.0);
+    // the CPU path moves nothing between host and device
+    assert_eq!(p["host_to_device_per_body_step"].as_f64(), Some(0.0));
+    assert_eq!(p["device_to_host_per_body_step"].as_f64(), Some(0.0));
+    let busy = part("lattice_stream_collide")["cores_busy"]
+        .as_f64()
+        .unwrap();
+    assert!(busy > 0.0 && busy.is_finite(), "{busy}");
+}

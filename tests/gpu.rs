@@ -289,3 +289,45 @@ fn a_coupled_trial_runs_on_the_gpu_path() {
     assert_eq!(trials.matches(",completed,").count(), 1, "{trials}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The coupled step on the GPU path reads back from the device once per lattice step (the
+/// fluid's moments under the markers, which the immersed boundary's forcing needs before that
+/// step) and never the whole lattice.
+#[test]
+fn the_coupled_gpu_step_reads_back_once_per_lattice_step_and_only_the_markers_cells() {
+    if !have_adapter() {
+        return;
+    }
+    let v = summary(&flowtank(
+        &[
+            "bench",
+            "fsi",
+            "--quick",
+            "--backend",
+            "gpu",
+            "--steps",
+            "20",
+            "--profile",
+            "--json",
+        ],
+        false,
+    ));
+    assert!(v["backend"].as_str().unwrap().starts_with("gpu"), "{v}");
+    let per_body = v["lattice_steps_per_body_step"].as_f64().unwrap();
+    let p = &v["profile"];
+    assert_eq!(
+        p["device_to_host_per_body_step"].as_f64(),
+        Some(per_body),
+        "{p}"
+    );
+    // a whole f32 lattice would be nx * ny * 9 * 4 bytes; each read-back is a few hundred
+    // cells' three moments
+    let lattice = &v["lattice"];
+    let whole = lattice["nx"].as_f64().unwrap() * lattice["ny"].as_f64().unwrap() * 36.0;
+    let per_read = p["device_to_host_bytes_per_body_step"].as_f64().unwrap() / per_body;
+    assert!(
+        per_read > 0.0 && per_read < 0.05 * whole,
+        "{per_read} B of {whole}"
+    );
+    assert!(p["host_to_device_per_body_step"].as_f64().unwrap() > 0.0);
+}

@@ -9,6 +9,7 @@
 use crate::error::TrialError;
 use flowtank_controller::valves::ValvePattern;
 use flowtank_fsi::FlowModel;
+use flowtank_fsi::profile::{self, Part};
 use flowtank_seam::{BodyView, Loads};
 use flowtank_sim::plant::FishPlant;
 
@@ -64,15 +65,19 @@ impl PlantSchedule {
     ) -> Result<(), (f64, String)> {
         for _ in 0..self.pneumatic_steps_per_tick {
             let t = plant.pneumatics().time_s();
-            plant
-                .step_pneumatics(self.pneumatic_dt_s, command, valves)
-                .map_err(|e| (t, e.to_string()))?;
+            {
+                let _t = profile::span(Part::Pneumatics);
+                plant
+                    .step_pneumatics(self.pneumatic_dt_s, command, valves)
+                    .map_err(|e| (t, e.to_string()))?;
+            }
             self.since_body_step += 1;
             if self.since_body_step == self.pneumatic_steps_per_body_step {
                 self.since_body_step = 0;
                 let t_body = plant.body().rod().time_s();
                 apply_flow_loads(plant, flow, t_body, &mut self.loads)
                     .map_err(|e| (t_body, e.to_string()))?;
+                let _t = profile::span(Part::RodStep);
                 plant.step_body().map_err(|e| (t_body, e.to_string()))?;
             }
         }

@@ -3,6 +3,7 @@
 
 use flowtank_controller::block::EnvelopeController;
 use flowtank_fsi::FlowModel;
+use flowtank_fsi::profile::{self, Part};
 use flowtank_sim::plant::FishPlant;
 
 use crate::error::TrialError;
@@ -97,6 +98,7 @@ impl Trial {
                 self.controller.reset_envelope();
                 estimator_restart_s = None;
             }
+            let controller_span = profile::span(Part::Controller);
             let out = match stage {
                 Stage::WarmUp => {
                     self.controller
@@ -118,6 +120,7 @@ impl Trial {
                     }
                 },
             };
+            drop(controller_span);
             schedule
                 .advance_tick(&mut self.plant, self.flow.as_mut(), out.drive, out.valves)
                 .map_err(|(time_s, cause)| TrialError::Diverged {
@@ -126,6 +129,7 @@ impl Trial {
                     cause,
                 })?;
             check_blow_up(&self.plant, time_s + dt_c, stage.name())?;
+            let observers_span = profile::span(Part::Observers);
             let plant_out = self.plant.outputs();
             let trial_time_s = time_s - closed_loop_start;
             observer.tick(&Tick {
@@ -138,6 +142,7 @@ impl Trial {
                 midline_m: &self.plant.body().rod().state().positions_m,
             });
             hand_flow_field(self.flow.as_mut(), observer, time_s, dt_c, stage.name())?;
+            drop(observers_span);
             match stage {
                 Stage::WarmUp => {
                     if monitor.update(time_s, out.envelope_rad) {

@@ -13,13 +13,15 @@
 //!   multi-direct forcing);
 //! - [`coupling`]: bodies in the lattice (an immersed body per lattice step, a rod's midline
 //!   or contour as markers with sub-cycling, and the fish tank as a flow model, `LbmTank`);
-//! - [`fluid`]: the water's properties.
+//! - [`fluid`]: the water's properties;
+//! - [`profile`]: wall and CPU time per part of a coupled step (off unless enabled).
 
 pub mod coupling;
 pub mod flow;
 pub mod fluid;
 pub mod ibm;
 pub mod lbm;
+pub mod profile;
 pub mod rom;
 
 pub use flow::{BodyView, FieldFrame, FlowError, FlowModel, Loads, NoFlow, Vec3};

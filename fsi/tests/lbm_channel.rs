@@ -214,3 +214,76 @@ fn inlet_and_pressure_outlet_give_the_developed_channel_flow() {
         "dp/dx {measured} vs {expected}"
     );
 }
+
+#[test]
+fn the_tank_channel_with_local_forces_is_bit_identical_for_any_thread_count() {
+    // every part of a coupled step that runs in parallel (the bulk sweep, the cells with a
+    // local force, the boundary cells, the absorbing layers) over the tank's kind of channel:
+    // turbulent inlet, convective outlet, an obstacle, sponges, and local forces on fluid,
+    // boundary and sponge cells
+    use flowtank_fsi::lbm::Turbulence;
+    use flowtank_fsi::lbm::domain::Sponge;
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            let channel = Channel {
+                walls: Boundaries::FreeSlipWalls,
+                inlet: Some(Inlet {
+                    profile: Profile::Uniform { velocity: 0.05 },
+                    ramp_steps: 50,
+                    turbulence: Some(Turbulence {
+                        intensity: 0.02,
+                        length_scale: 8.0,
+                        seed: 7,
+                    }),
+                }),
+                outlet: Outlet::Convective,
+                obstacles: vec![Shape::Plate {
+                    center: [50.0, 30.0],
+                    length: 24.0,
+                    thickness: 3.0,
+                    angle_rad: 0.2,
+                }],
+                sponge: Some(Sponge {
+                    inlet_cells: 6,
+                    outlet_cells: 12,
+                    strength: 0.2,
+                }),
+                wall_rule: WallRule::Bouzidi,
+            };
+            let op = Operator::SmagorinskyBgk {
+                tau: 0.502,
+                smagorinsky_constant: 0.1,
+            };
+            let mut lbm = Lbm::<f32>::channel(160, 60, op, channel, [0.0; 2]).unwrap();
+            // a body's spread forces: a column of cells behind the plate, one at the inlet,
+            // two in the outlet's sponge and the whole first fluid row
+            let mut forces: Vec<((usize, usize), [f64; 2])> = (10..50)
+                .map(|y| ((90, y), [1e-5, -2e-6 * y as f64 / 50.0]))
+                .collect();
+            forces.push(((0, 20), [1e-5, 0.0]));
+            forces.extend([((155, 10), [0.0, 1e-5]), ((150, 40), [-1e-5, 0.0])]);
+            forces.extend((0..160).map(|x| ((x, 0), [2e-6, 0.0])));
+            lbm.set_local_forces(&forces).unwrap();
+            lbm.run(300);
+            let f = lbm.macroscopic();
+            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            (
+                bits(&f.rho),
+                bits(&f.ux),
+                bits(&f.uy),
+                lbm.obstacle_forces().to_vec(),
+                lbm.domain().unwrap().outlet_memory().to_vec(),
+                lbm.total_mass().to_bits(),
+            )
+        })
+    };
+    let one = run(1);
+    assert_eq!(one, run(2), "1 against 2 threads");
+    assert_eq!(one, run(3), "1 against 3 threads");
+    // and the run did something: the plate feels the flow
+    assert!(one.3[0][0].abs() > 0.0);
+}

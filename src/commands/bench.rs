@@ -278,11 +278,16 @@ fn fsi(args: &BenchArgs) -> anyhow::Result<ExitCode> {
         until_s: simulated_s,
         reached_s: 0.0,
     };
+    if args.profile {
+        flowtank_fsi::profile::enable(Some(process_cpu_time));
+    }
     let cpu_before = process_cpu_seconds();
     let start = Instant::now();
     let result = campaign.run_trial(spec, &mut span);
     let wall = start.elapsed().as_secs_f64();
     let cpu_seconds = process_cpu_seconds().zip(cpu_before).map(|(a, b)| a - b);
+    flowtank_fsi::profile::disable();
+    let totals = args.profile.then(flowtank_fsi::profile::totals);
     if let Some(f) = &result.failure {
         bail!("the benchmark trial failed: {f}");
     }
@@ -308,7 +313,7 @@ fn fsi(args: &BenchArgs) -> anyhow::Result<ExitCode> {
     let cells = (units.nx * units.ny) as f64;
     let lattice_steps = reached / units.dt_s;
     let coupled_mlups = cells * lattice_steps / wall / 1e6;
-    let out = serde_json::json!({
+    let mut out = serde_json::json!({
         "bench": "fsi",
         "metric": "realtime_factor",
         "value": realtime,
@@ -332,6 +337,11 @@ fn fsi(args: &BenchArgs) -> anyhow::Result<ExitCode> {
         "cpu_utilisation": cpu_seconds.map(|c| c / (wall * threads as f64)),
         "load_average": load_average(),
     });
+    let body_steps = (reached / s.body.time_step_s).round().max(1.0);
+    let profile = totals.map(|t| profile_breakdown(&t, wall, body_steps));
+    if let Some(p) = &profile {
+        out["profile"] = p.to_json();
+    }
     if args.json {
         print_json(&out)?;
     } else {
@@ -344,8 +354,127 @@ fn fsi(args: &BenchArgs) -> anyhow::Result<ExitCode> {
             units.dx_m * 1e3,
             campaign.backend().unwrap_or("?"),
         );
+        if let Some(p) = &profile {
+            print!("{}", p.table());
+        }
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// The profile of one coupled trial, per body step.
+struct Breakdown {
+    /// (part, ms per body step, share of the trial's wall time, cores busy, calls per body
+    /// step)
+    rows: Vec<(&'static str, f64, f64, Option<f64>, f64)>,
+    rest_ms: f64,
+    body_steps: f64,
+    wall_ms_per_body_step: f64,
+    uploads_per_body_step: f64,
+    upload_bytes_per_body_step: f64,
+    downloads_per_body_step: f64,
+    download_bytes_per_body_step: f64,
+}
+
+fn profile_breakdown(t: &flowtank_fsi::profile::Totals, wall_s: f64, body_steps: f64) -> Breakdown {
+    // the rod's steps counted by the profile are the body steps (the estimate from the time
+    // reached is the fallback)
+    let body_steps = t
+        .parts
+        .iter()
+        .find(|p| p.part == flowtank_fsi::profile::Part::RodStep && p.calls > 0)
+        .map_or(body_steps, |p| p.calls as f64);
+    let per = |x: f64| x / body_steps;
+    let rows: Vec<_> = t
+        .parts
+        .iter()
+        .filter(|p| p.calls > 0)
+        .map(|p| {
+            let busy = (p.cpu_s > 0.0 && p.wall_s > 0.0).then(|| p.cpu_s / p.wall_s);
+            (
+                p.part.name(),
+                per(p.wall_s) * 1e3,
+                p.wall_s / wall_s,
+                busy,
+                per(p.calls as f64),
+            )
+        })
+        .collect();
+    let timed: f64 = t.parts.iter().map(|p| p.wall_s).sum();
+    Breakdown {
+        rows,
+        rest_ms: per((wall_s - timed).max(0.0)) * 1e3,
+        body_steps,
+        wall_ms_per_body_step: per(wall_s) * 1e3,
+        uploads_per_body_step: per(t.uploads.0 as f64),
+        upload_bytes_per_body_step: per(t.uploads.1 as f64),
+        downloads_per_body_step: per(t.downloads.0 as f64),
+        download_bytes_per_body_step: per(t.downloads.1 as f64),
+    }
+}
+
+impl Breakdown {
+    fn to_json(&self) -> serde_json::Value {
+        let parts: Vec<_> = self
+            .rows
+            .iter()
+            .map(|&(name, ms, share, busy, calls)| {
+                serde_json::json!({
+                    "part": name,
+                    "ms_per_body_step": ms,
+                    "share_of_wall": share,
+                    "cores_busy": busy,
+                    "calls_per_body_step": calls,
+                })
+            })
+            .collect();
+        serde_json::json!({
+            "body_steps": self.body_steps,
+            "parts": parts,
+            "untimed_ms_per_body_step": self.rest_ms,
+            "wall_ms_per_body_step": self.wall_ms_per_body_step,
+            "host_to_device_per_body_step": self.uploads_per_body_step,
+            "host_to_device_bytes_per_body_step": self.upload_bytes_per_body_step,
+            "device_to_host_per_body_step": self.downloads_per_body_step,
+            "device_to_host_bytes_per_body_step": self.download_bytes_per_body_step,
+        })
+    }
+
+    fn table(&self) -> String {
+        use std::fmt::Write as _;
+        let mut t = format!(
+            "{:<28} {:>12} {:>8} {:>11} {:>10}\n",
+            "part", "ms/body step", "share", "cores busy", "calls/step"
+        );
+        for &(name, ms, share, busy, calls) in &self.rows {
+            let busy = busy.map_or_else(|| "-".to_owned(), |b| format!("{b:.2}"));
+            let _ = writeln!(
+                t,
+                "{name:<28} {ms:>12.3} {:>7.1}% {busy:>11} {calls:>10.1}",
+                share * 100.0
+            );
+        }
+        let _ = writeln!(
+            t,
+            "{:<28} {:>12.3} {:>7.1}%",
+            "untimed",
+            self.rest_ms,
+            100.0 * self.rest_ms / self.wall_ms_per_body_step.max(f64::MIN_POSITIVE)
+        );
+        let _ = writeln!(
+            t,
+            "{:<28} {:>12.3}",
+            "body step (wall)", self.wall_ms_per_body_step
+        );
+        let _ = writeln!(
+            t,
+            "host-device transfers per body step: {:.1} uploads ({:.0} B), {:.1} read-backs ({:.0} B)",
+            self.uploads_per_body_step,
+            self.upload_bytes_per_body_step,
+            self.downloads_per_body_step,
+            self.download_bytes_per_body_step
+        );
+        t
+    }
 }
 
 /// Roofline fraction the high-Re operators must reach (f32, 2048 x 1024, 2 threads).
@@ -627,6 +756,16 @@ fn process_cpu_seconds() -> Option<f64> {
     let u = getrusage(UsageWho::RUSAGE_SELF).ok()?;
     let secs = |t: nix::sys::time::TimeVal| t.tv_sec() as f64 + t.tv_usec() as f64 * 1e-6;
     Some(secs(u.user_time()) + secs(u.system_time()))
+}
+
+/// The process's CPU time, all threads (`CLOCK_PROCESS_CPUTIME_ID`): the profile's clock.
+fn process_cpu_time() -> Option<std::time::Duration> {
+    use nix::time::{ClockId, clock_gettime};
+    let t = clock_gettime(ClockId::CLOCK_PROCESS_CPUTIME_ID).ok()?;
+    Some(std::time::Duration::new(
+        u64::try_from(t.tv_sec()).ok()?,
+        u32::try_from(t.tv_nsec()).ok()?,
+    ))
 }
 
 fn load_average() -> Option<[f64; 3]> {

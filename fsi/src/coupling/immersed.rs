@@ -17,6 +17,7 @@ use crate::ibm::{
     DeltaKernel, ForcingScheme, Grid, IbmError, Markers, Transfer, multi_direct_forcing,
 };
 use crate::lbm::{LatticeSolver, LbmError};
+use crate::profile::{self, Part};
 
 /// Why a coupled step failed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -96,11 +97,14 @@ pub fn step_with_body_in(
     scratch: &mut ImmersedScratch,
 ) -> Result<ImmersedStep, CouplingError> {
     let (nx, ny) = (lattice.nx(), lattice.ny());
+    let placement = profile::span(Part::MarkerPlacement);
     let walls = lattice
         .domain()
         .map_or(crate::lbm::Boundaries::Periodic, |d| d.channel().walls);
     let grid = Grid::for_boundaries(nx, ny, walls)?;
     let transfer = Transfer::new(body.kernel, grid, &body.markers)?;
+    drop(placement);
+    let interpolation = profile::span(Part::Interpolation);
     // the velocity before this step's forcing: without the previous step's local forces
     lattice.set_local_forces(&[])?;
     let touched = transfer.cells();
@@ -119,6 +123,8 @@ pub fn step_with_body_in(
     // F / 2 for He & Luo's incompressible model (its velocity is j, not j / rho): dividing by
     // the density field there over-forces wherever rho > 1 (a bar started at rho = 1.05
     // diverged in 400 steps; docs/validation/turek-hron.md §9)
+    drop(interpolation);
+    let forcing_span = profile::span(Part::Forcing);
     let density = if lattice.operator().is_incompressible() {
         crate::ibm::Density::Uniform(1.0)
     } else {
@@ -133,10 +139,11 @@ pub fn step_with_body_in(
         body.iterations,
         body.scheme,
     )?;
+    drop(forcing_span);
+    let spreading = profile::span(Part::Spreading);
     let mut absorbed = [0.0; 2];
     let mut cells: Vec<((usize, usize), [f64; 2])> = Vec::with_capacity(touched.len());
-    for &c in touched {
-        let f = forcing.fluid_force_density[c];
+    for (&c, &f) in touched.iter().zip(&forcing.fluid_force_density) {
         if f[0] == 0.0 && f[1] == 0.0 {
             continue;
         }
@@ -154,6 +161,7 @@ pub fn step_with_body_in(
         total[1] += f[1];
     }
     lattice.set_local_forces(&cells)?;
+    drop(spreading);
     lattice.step()?;
     Ok(ImmersedStep {
         force_on_body: [-total[0], -total[1]],

@@ -30,6 +30,7 @@ use super::immersed::{CouplingError, ImmersedBody, ImmersedScratch, step_with_bo
 use crate::flow::{BodyView, Loads, Vec3};
 use crate::ibm::{DeltaKernel, ForcingScheme, IbmError, Markers};
 use crate::lbm::LatticeSolver;
+use crate::profile::{self, Part};
 
 /// How the body's cross-section appears in the lattice plane.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -434,6 +435,7 @@ impl ImmersedRod {
         let mut absorbed = [0.0; 2];
         let mut forced = 0;
         for k in 0..steps {
+            let placement = profile::span(Part::MarkerPlacement);
             let (points, point_velocities) =
                 self.polyline(body, &normals, k as f64 * self.frame.dt_s);
             // the body must lie in the lattice (a periodic edge would wrap it to the far
@@ -489,7 +491,9 @@ impl ImmersedRod {
                 iterations: self.params.iterations,
                 scheme: self.params.scheme.into(),
             };
+            drop(placement);
             let step = step_with_body_in(lattice, &immersed, &velocities, &mut self.scratch)?;
+            let _loads = profile::span(Part::LoadsToNodes);
             let fastest = velocities
                 .iter()
                 .map(|v| v[0].hypot(v[1]))

@@ -30,6 +30,7 @@ use crate::flow::{BodyView, FieldFrame, FlowError, FlowModel, Loads, check_body}
 use crate::fluid::Water;
 use crate::ibm::IbmError;
 use crate::lbm::{ChannelFlow, ChannelFlowParams, FlowSnapshot, LatticeUnits, LbmError, Placement};
+use crate::profile::{self, Part};
 
 /// `[flow.immersed]`: the body in the lattice.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -392,6 +393,7 @@ impl FlowModel for LbmTank {
             self.since_check += steps;
             if self.since_check >= self.tank.check_every_steps {
                 self.since_check = 0;
+                let _t = profile::span(Part::FiniteCheck);
                 self.flow
                     .check_finite()
                     .map_err(|e| lattice_error(body.time_s, e))?;

@@ -59,8 +59,10 @@ impl Default for ForcingScheme {
 /// What the forcing found.
 #[derive(Debug, Clone, PartialEq)]
 pub struct DirectForcing {
-    /// Force density on the fluid (`nx * ny`, row-major, lattice units): what Guo's forcing
-    /// adds to the step.
+    /// Force density on the fluid at each cell the markers touch, in the order of
+    /// [`Transfer::cells`] (lattice units; zero elsewhere): what Guo's forcing adds to the
+    /// step. Sparse, because a full-grid field would be written and zeroed every lattice step
+    /// for the few hundred cells under the body.
     pub fluid_force_density: Vec<[f64; 2]>,
     /// Hydrodynamic force per unit length on the body at each marker (lattice units): minus
     /// the marker force spread onto the fluid, so that the fluid's total force
@@ -165,12 +167,8 @@ pub fn multi_direct_forcing(
             state.conjugate_residual(iterations, &mut max_errors, &mut rms_errors);
         }
     }
-    let mut fluid_force_density = vec![[0.0; 2]; transfer.grid().cells()];
-    for (&c, f) in cells.iter().zip(&state.force_density) {
-        fluid_force_density[c] = *f;
-    }
     Ok(DirectForcing {
-        fluid_force_density,
+        fluid_force_density: state.force_density,
         body_force_per_length: state.marker_force.iter().map(|f| [-f[0], -f[1]]).collect(),
         initial_no_slip_error,
         no_slip_error: max_errors,

@@ -1,9 +1,11 @@
 //! [`Lbm`]: the D2Q9 lattice-Boltzmann flow on the CPU, the oracle of the GPU path.
 //!
-//! Per step, in this order: the fused bulk stream-collide ([`kernel::stream_collide`], rayon over
-//! row blocks), the cells with a local force recomputed from the same pulled populations under
-//! their total force, then the channel's boundary pass ([`Domain::apply`]: boundary cells,
-//! obstacle forces, absorbing layers, solid reset). The state after `n` steps holds the
+//! Per step, in this order: the inflow of the step (a channel with an inlet), the fused bulk
+//! stream-collide ([`kernel::stream_collide_rows`], rayon over row blocks) with the absorbing
+//! layers relaxing each row as it is written, the cells with a local force recomputed from the
+//! same pulled populations under their total force (and relaxed where they lie in a layer),
+//! then the channel's boundary pass ([`Domain::apply`]: boundary cells, relaxed in the layers,
+//! obstacle forces, solid reset). The state after `n` steps holds the
 //! post-collision populations of step `n - 1`; [`Lbm::macroscopic`] streams them (without
 //! colliding) to report the fields at time `n`.
 
@@ -16,10 +18,15 @@ use super::lattice::{self, CX, CY, Q};
 use super::lattice_solver::{self, LatticeSolver};
 use super::moments::{Fields, MomentRule, add_half_force, fields_of, moments_at};
 use super::storage::{Populations, Precision, Real};
+use crate::profile::{self, Part};
 use rayon::prelude::*;
 
 /// Cells per chunk of the deterministic mass reduction.
 pub const REDUCTION_CHUNK: usize = 4096;
+
+/// Fewest local-force cells per parallel work item (a cell's collision is a few hundred
+/// nanoseconds: smaller items cost more in scheduling than they save).
+const LOCAL_FORCE_CHUNK: usize = 32;
 
 /// A D2Q9 lattice-Boltzmann simulation on the CPU.
 #[derive(Debug, Clone)]
@@ -245,20 +252,41 @@ impl<T: Real> Lbm<T> {
             src: &'a Populations<T>,
             dst: &'a mut Populations<T>,
             boundaries: Boundaries,
+            domain: Option<&'a Domain>,
         }
         impl<T: Real> WithCollider<T> for Sweep<'_, T> {
             type Output = ();
             fn apply<C: Collide<T>>(self, c: &C) {
-                kernel::stream_collide(self.src, self.dst, c, self.boundaries);
+                match self.domain.filter(|d| d.has_sponge()) {
+                    // the absorbing layers relax each row inside the sweep
+                    Some(d) => kernel::stream_collide_rows(
+                        self.src,
+                        self.dst,
+                        c,
+                        self.boundaries,
+                        &|y, row: &mut [&mut [T]; Q]| d.relax_sponge_row(y, row),
+                    ),
+                    None => kernel::stream_collide(self.src, self.dst, c, self.boundaries),
+                }
             }
+        }
+        if let Some(d) = self.domain.as_mut() {
+            d.refresh_inflow(self.steps);
         }
         let sweep = Sweep {
             src: &self.f,
             dst: &mut self.scratch,
             boundaries: self.boundaries,
+            domain: self.domain.as_deref(),
         };
-        with_collider(self.operator, self.force, sweep);
-        self.apply_local_forces();
+        {
+            let _t = profile::span(Part::StreamCollide);
+            with_collider(self.operator, self.force, sweep);
+        }
+        {
+            let _t = profile::span(Part::LocalForceCells);
+            self.apply_local_forces();
+        }
         if let Some(d) = self.domain.as_mut() {
             d.apply(
                 &self.f,
@@ -368,33 +396,44 @@ impl<T: Real> Lbm<T> {
         }
         let (nx, ny) = (self.nx(), self.ny());
         let planes = self.f.planes();
-        let mut results = Vec::with_capacity(self.local_force.len());
-        for &(c, lf) in &self.local_force {
-            if self
-                .domain
-                .as_deref()
-                .is_some_and(|d| d.is_boundary_cell(c % nx, c / nx))
-            {
-                // the boundary pass recomputes it with its own rules and this force
-                continue;
-            }
-            let mut out = [T::ZERO; Q];
-            let total = [self.force[0] + lf[0], self.force[1] + lf[1]];
-            with_collider(
-                self.operator,
-                total,
-                Cell {
-                    src: &planes,
-                    out: &mut out,
-                    nx,
-                    ny,
-                    x: c % nx,
-                    y: c / nx,
-                    boundaries: self.boundaries,
-                },
-            );
-            results.push((c, out));
-        }
+        let (domain, force, operator, boundaries) = (
+            self.domain.as_deref(),
+            self.force,
+            self.operator,
+            self.boundaries,
+        );
+        // each cell on its own (in parallel), written back in order: the same cells, the
+        // same values for any thread count
+        let results: Vec<(usize, [T; Q])> = self
+            .local_force
+            .par_iter()
+            .with_min_len(LOCAL_FORCE_CHUNK)
+            .filter_map(|&(c, lf)| {
+                if domain.is_some_and(|d| d.is_boundary_cell(c % nx, c / nx)) {
+                    // the boundary pass recomputes it with its own rules and this force
+                    return None;
+                }
+                let mut out = [T::ZERO; Q];
+                let total = [force[0] + lf[0], force[1] + lf[1]];
+                with_collider(
+                    operator,
+                    total,
+                    Cell {
+                        src: &planes,
+                        out: &mut out,
+                        nx,
+                        ny,
+                        x: c % nx,
+                        y: c / nx,
+                        boundaries,
+                    },
+                );
+                if let Some(d) = domain {
+                    d.relax_sponge_cell(c % nx, c / nx, &mut out);
+                }
+                Some((c, out))
+            })
+            .collect();
         for (c, out) in results {
             for (i, v) in out.iter().enumerate() {
                 self.scratch.set(i, c % nx, c / nx, *v);

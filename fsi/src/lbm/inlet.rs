@@ -99,9 +99,15 @@ struct Mode {
 #[derive(Debug, Clone, PartialEq)]
 pub struct FluctuationBasis {
     ys: Vec<f64>,
-    /// `[point * modes + mode]`: (sin, cos) of `k_y y + phase`.
-    sin_cos: Vec<(f64, f64)>,
+    /// `[mode * points + point]`: sin and cos of `k_y y + phase`, mode by mode and in two
+    /// arrays so that a step's loop over the points of one mode is contiguous (and
+    /// vectorises).
+    sin: Vec<f64>,
+    cos: Vec<f64>,
 }
+
+/// Fewest inflow points per parallel work item of [`InletState::velocities`].
+const INFLOW_CHUNK: usize = 128;
 
 /// The inlet with its drawn modes, ready to evaluate.
 #[derive(Debug, Clone, PartialEq)]
@@ -186,13 +192,19 @@ impl InletState {
     /// sin and cos of `k_y y + phase` of every mode at each of `ys`, for [`Self::velocities`].
     #[must_use]
     pub fn fluctuation_basis(&self, ys: &[f64]) -> FluctuationBasis {
-        let mut sin_cos = Vec::with_capacity(ys.len() * self.modes.len());
-        for &y in ys {
-            sin_cos.extend(self.modes.iter().map(|m| (m.ky * y + m.phase).sin_cos()));
+        let n = ys.len() * self.modes.len();
+        let (mut sin, mut cos) = (Vec::with_capacity(n), Vec::with_capacity(n));
+        for m in &self.modes {
+            for &y in ys {
+                let (s, c) = (m.ky * y + m.phase).sin_cos();
+                sin.push(s);
+                cos.push(c);
+            }
         }
         FluctuationBasis {
             ys: ys.to_vec(),
-            sin_cos,
+            sin,
+            cos,
         }
     }
 
@@ -202,20 +214,45 @@ impl InletState {
     /// takes one sine per mode per point (two thirds of a coupled lattice step's serial time
     /// on the paper's 300-row tank before, docs/lbm.md). Equal to it to round-off.
     pub fn velocities(&self, basis: &FluctuationBasis, step: u64, out: &mut [(f64, f64)]) {
+        use rayon::prelude::*;
         let ramp = self.ramp(step);
         let x = -self.inlet.profile.mean() * step as f64;
-        let along: Vec<(f64, f64)> = self.modes.iter().map(|m| (m.kx * x).sin_cos()).collect();
-        let n = self.modes.len();
-        for (p, (o, &y)) in out.iter_mut().zip(&basis.ys).enumerate() {
-            let (mut u, mut v) = (self.inlet.profile.at(y, self.height), 0.0);
-            let row = &basis.sin_cos[p * n..(p + 1) * n];
-            for ((m, &(sa, ca)), &(sb, cb)) in self.modes.iter().zip(row).zip(&along) {
-                let s = sa * cb + ca * sb;
-                u -= m.amplitude * m.ky * s;
-                v += m.amplitude * m.kx * s;
-            }
-            *o = (ramp * u, ramp * v);
-        }
+        // per mode: sin and cos of k_x x, and the amplitudes of u' and v'
+        let along: Vec<(f64, f64, f64, f64)> = self
+            .modes
+            .iter()
+            .map(|m| {
+                let (sb, cb) = (m.kx * x).sin_cos();
+                (sb, cb, m.amplitude * m.ky, m.amplitude * m.kx)
+            })
+            .collect();
+        let points = basis.ys.len();
+        // chunks of points in parallel; within a chunk the modes in order, each point's sum
+        // taken in the same order as a point-by-point loop would (the same bits)
+        out.par_chunks_mut(INFLOW_CHUNK)
+            .zip(basis.ys.par_chunks(INFLOW_CHUNK))
+            .enumerate()
+            .for_each(|(k, (out, ys))| {
+                let (p0, len) = (k * INFLOW_CHUNK, out.len());
+                let mut u = [0.0; INFLOW_CHUNK];
+                let mut v = [0.0; INFLOW_CHUNK];
+                let (u, v) = (&mut u[..len], &mut v[..len]);
+                for (u, &y) in u.iter_mut().zip(ys) {
+                    *u = self.inlet.profile.at(y, self.height);
+                }
+                for (m, &(sb, cb, au, av)) in along.iter().enumerate() {
+                    let at = m * points + p0..m * points + p0 + len;
+                    let (sa, ca) = (&basis.sin[at.clone()], &basis.cos[at]);
+                    for p in 0..len {
+                        let s = sa[p] * cb + ca[p] * sb;
+                        u[p] -= au * s;
+                        v[p] += av * s;
+                    }
+                }
+                for (o, (u, v)) in out.iter_mut().zip(u.iter().zip(v.iter())) {
+                    *o = (ramp * u, ramp * v);
+                }
+            });
     }
 
     /// The fluctuation `(u', v') = (d psi / dy, -d psi / dx)` at `(x, y)`.

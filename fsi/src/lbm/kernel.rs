@@ -49,6 +49,24 @@ pub fn stream_collide<T: Real, C: Collide<T>>(
     op: &C,
     boundaries: Boundaries,
 ) {
+    stream_collide_rows(src, dst, op, boundaries, &|_, _: &mut [&mut [T]; Q]| {});
+}
+
+/// [`stream_collide`], then `after_row(y, row)` on each destination row as soon as it is
+/// written, while it is still in cache (`row[i]`: plane `i`'s row): how the absorbing layers
+/// relax their columns inside the sweep rather than in a second pass over the lattice.
+///
+/// # Panics
+/// As [`stream_collide`].
+pub fn stream_collide_rows<T: Real, C: Collide<T>, A>(
+    src: &Populations<T>,
+    dst: &mut Populations<T>,
+    op: &C,
+    boundaries: Boundaries,
+    after_row: &A,
+) where
+    A: Fn(usize, &mut [&mut [T]; Q]) + Sync,
+{
     let (nx, ny) = (src.nx(), src.ny());
     assert!(nx == dst.nx() && ny == dst.ny() && nx >= 3, "lattice size");
     let src_planes = src.planes();
@@ -61,9 +79,10 @@ pub fn stream_collide<T: Real, C: Collide<T>>(
         let mut rest = block;
         for r in 0..rows {
             let y = b * ROW_BLOCK + r;
-            let (row, tail) = split_rows(rest, nx);
+            let (mut row, tail) = split_rows(rest, nx);
             rest = tail;
-            process_row(op, &src_planes, row, y, nx, ny, boundaries);
+            process_row(op, &src_planes, &mut row, y, nx, ny, boundaries);
+            after_row(y, &mut row);
         }
     });
 }
@@ -83,7 +102,7 @@ fn split_rows<T>(block: [&mut [T]; Q], nx: usize) -> ([&mut [T]; Q], [&mut [T]; 
 fn process_row<T: Real, C: Collide<T>>(
     op: &C,
     src: &[&[T]; Q],
-    dst: [&mut [T]; Q],
+    dst: &mut [&mut [T]; Q],
     y: usize,
     nx: usize,
     ny: usize,

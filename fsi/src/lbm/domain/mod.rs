@@ -42,6 +42,7 @@ use super::boundaries::Boundaries;
 use super::inlet::{FluctuationBasis, Inlet, InletState};
 use super::lattice::Q;
 use super::obstacle::Shape;
+use super::storage::Real;
 
 /// Fewest cells across an obstacle's thinnest dimension.
 pub const MIN_OBSTACLE_CELLS: f64 = 2.0;
@@ -120,6 +121,9 @@ pub struct Domain {
     inflow_basis: Option<FluctuationBasis>,
     /// Absorbing-layer columns and their relaxation rates.
     sponge_columns: Vec<(usize, f64)>,
+    /// The same layers laid out for the sweep (empty without an inlet: they relax towards
+    /// the inflow).
+    sponge: sponge::SpongeLayers,
 }
 
 /// The directions that enter through the inlet (`c_x = +1`) and the outlet (`c_x = -1`).
@@ -154,6 +158,11 @@ impl Domain {
                 let edges = (0..=ny).map(|e| e as f64);
                 s.fluctuation_basis(&rows.chain(edges).collect::<Vec<f64>>())
             }),
+            sponge: if inlet.is_some() {
+                sponge::SpongeLayers::new(&sponge_columns, nx, ny, &solid)
+            } else {
+                sponge::SpongeLayers::default()
+            },
             sponge_columns,
             index,
             channel,
@@ -269,6 +278,43 @@ impl Domain {
     #[cfg(feature = "gpu")]
     pub(crate) const fn inlet_state(&self) -> Option<&InletState> {
         self.inlet.as_ref()
+    }
+
+    /// Whether the channel has absorbing layers for the sweep to relax.
+    #[must_use]
+    pub(crate) fn has_sponge(&self) -> bool {
+        !self.sponge.is_empty()
+    }
+
+    /// Relaxes row `y` of the post-collision populations (`row[i]`: plane `i`'s row) in the
+    /// absorbing layers towards the inflow of the step being taken, which
+    /// [`Self::refresh_inflow`] must have evaluated: the bulk sweep calls it on each row it
+    /// has just written.
+    pub(crate) fn relax_sponge_row<T: Real>(&self, y: usize, row: &mut [&mut [T]; Q]) {
+        if !self.sponge.is_empty() {
+            self.sponge
+                .relax_row(y, row, self.inflow_rows[y], &self.solid);
+        }
+    }
+
+    /// The same for cell (`x`, `y`) recomputed after the sweep (no-op outside the layers).
+    pub(crate) fn relax_sponge_cell<T: Real>(&self, x: usize, y: usize, f: &mut [T; Q]) {
+        if !self.sponge.is_empty() {
+            self.sponge.relax_cell(x, f, self.inflow_rows[y]);
+        }
+    }
+
+    /// The inflow of every row centre then every row edge at `step` (`2 ny + 1` values; empty
+    /// without an inlet), through the tabulated basis as the CPU's boundary pass takes it:
+    /// the GPU's per-step inflow upload.
+    #[cfg(feature = "gpu")]
+    pub(crate) fn inflow_block(&self, step: u64) -> Vec<(f64, f64)> {
+        let (Some(inlet), Some(basis)) = (self.inlet.as_ref(), self.inflow_basis.as_ref()) else {
+            return Vec::new();
+        };
+        let mut all = vec![(0.0, 0.0); 2 * self.ny + 1];
+        inlet.velocities(basis, step, &mut all);
+        all
     }
 
     /// The convective outlet's memory (incoming populations 3, 6, 7 of the last column, per

@@ -1,16 +1,20 @@
 //! The boundary pass of one step ([`Domain::apply`]): the boundary cells recomputed from the
 //! bulk sweep's source populations through their rules and collided (under their total force
-//! where they carry a local one), the obstacle forces by momentum exchange, the convective
-//! outlet's memory, the absorbing layers, the solid reset; and the read-out of one cell through
+//! where they carry a local one) and relaxed in the absorbing layers, the obstacle forces by
+//! momentum exchange, the convective outlet's memory, the solid reset; and the read-out of one cell through
 //! the same rules ([`Domain::gather_cell`]). The inflow is evaluated once per step for every row
 //! and row edge.
 
-use super::sponge;
 use super::{BoundaryCell, Domain, INCOMING_OUTLET, Outlet, Rule};
 use crate::lbm::boundaries::wrap_x;
 use crate::lbm::collision::{Collide, Operator, WithCollider, with_collider};
 use crate::lbm::lattice::{CX, CY, OPP, Q, W};
 use crate::lbm::storage::{Populations, Real};
+use crate::profile::{self, Part};
+use rayon::prelude::*;
+
+/// Fewest boundary cells per parallel work item.
+const BOUNDARY_CHUNK: usize = 64;
 
 impl Domain {
     /// The inflow velocity of row `y` at step `step` (zero without an inlet).
@@ -45,11 +49,14 @@ impl Domain {
         }
     }
 
-    /// Evaluates the inflow of every row and row edge at `step` once.
-    fn refresh_inflow(&mut self, step: u64) {
+    /// Evaluates the inflow of every row and row edge at `step` once (the step's first
+    /// call does the work; the lattice calls it before the bulk sweep, whose rows the
+    /// absorbing layers relax towards it).
+    pub(crate) fn refresh_inflow(&mut self, step: u64) {
         if self.inlet.is_none() || self.inflow_step == Some(step) {
             return;
         }
+        let _t = profile::span(Part::InflowRefresh);
         self.inflow_step = None;
         let (Some(inlet), Some(basis)) = (self.inlet.as_ref(), self.inflow_basis.as_ref()) else {
             return;
@@ -158,14 +165,38 @@ impl Domain {
                 let d = self.domain;
                 let planes = self.src.planes();
                 d.refresh_inflow(self.step);
+                let cells_span = profile::span(Part::BoundaryCells);
+                // gather and collide every boundary cell in parallel (each on its own), then
+                // accumulate the obstacle forces, the outlet's memory and the writes in cell
+                // order: the same sums in the same order as one thread would make them
+                let shared: &Domain = d;
+                let (step, force, operator, local_force) =
+                    (self.step, self.force, self.operator, self.local_force);
+                let done: Vec<([f64; Q], [T; Q])> = shared
+                    .cells
+                    .par_iter()
+                    .with_min_len(BOUNDARY_CHUNK)
+                    .map(|c| {
+                        let f = shared.gather(&planes, c, step);
+                        let here = c.y as usize * shared.nx + c.x as usize;
+                        let mut g: [T; Q] = core::array::from_fn(|i| T::from_f64(f[i]));
+                        match local_force.binary_search_by_key(&here, |e| e.0) {
+                            Ok(k) => {
+                                let lf = local_force[k].1;
+                                let total = [force[0] + lf[0], force[1] + lf[1]];
+                                with_collider(operator, total, Forced { f: &mut g });
+                            }
+                            Err(_) => op.collide(&mut g),
+                        }
+                        shared.relax_sponge_cell(c.x as usize, c.y as usize, &mut g);
+                        (f, g)
+                    })
+                    .collect();
                 d.previous_forces.clone_from(&d.forces);
                 for f in &mut d.forces {
                     *f = [0.0; 2];
                 }
-                let mut forces = core::mem::take(&mut d.forces);
-                let mut memory = d.outlet_memory.clone();
-                for c in &d.cells {
-                    let f = d.gather(&planes, c, self.step);
+                for (c, (f, g)) in d.cells.iter().zip(&done) {
                     let here = c.y as usize * d.nx + c.x as usize;
                     for i in 0..Q {
                         match c.rules[i] {
@@ -173,35 +204,23 @@ impl Domain {
                                 let out = planes[OPP[i]][here].to_f64();
                                 let m = out + f[i];
                                 // the fluid gains c_i (f_i + f*_opp): the obstacle the opposite
-                                forces[obstacle as usize][0] -= f64::from(CX[i]) * m;
-                                forces[obstacle as usize][1] -= f64::from(CY[i]) * m;
+                                d.forces[obstacle as usize][0] -= f64::from(CX[i]) * m;
+                                d.forces[obstacle as usize][1] -= f64::from(CY[i]) * m;
                             }
                             Rule::Outlet => {
                                 if let Some(k) = INCOMING_OUTLET.iter().position(|&d| d == i) {
-                                    memory[c.y as usize][k] = f[i];
+                                    d.outlet_memory[c.y as usize][k] = f[i];
                                 }
                             }
                             _ => {}
                         }
                     }
-                    let mut g: [T; Q] = core::array::from_fn(|i| T::from_f64(f[i]));
-                    match self.local_force.binary_search_by_key(&here, |e| e.0) {
-                        Ok(k) => {
-                            let lf = self.local_force[k].1;
-                            let total = [self.force[0] + lf[0], self.force[1] + lf[1]];
-                            with_collider(self.operator, total, Forced { f: &mut g });
-                        }
-                        Err(_) => op.collide(&mut g),
-                    }
                     for (i, v) in g.iter().enumerate() {
                         self.dst.set(i, c.x as usize, c.y as usize, *v);
                     }
                 }
-                d.forces = forces;
-                d.outlet_memory = memory;
-                if d.inlet.is_some() && !d.sponge_columns.is_empty() {
-                    sponge::relax(self.dst, &d.sponge_columns, &d.inflow_rows, &d.solid);
-                }
+                drop(cells_span);
+                let _t = profile::span(Part::SolidReset);
                 let nx = d.nx;
                 for &s in &d.solid_cells {
                     let (x, y) = (s as usize % nx, s as usize / nx);

@@ -3,7 +3,7 @@
 
 use crate::lbm::LbmError;
 use crate::lbm::lattice::{Q, equilibrium};
-use crate::lbm::storage::{Populations, Real};
+use crate::lbm::storage::Real;
 
 /// Absorbing ("sponge") layers: in the first `inlet_cells` and last `outlet_cells` columns the
 /// post-collision populations relax towards the equilibrium of the inflow state (density 1,
@@ -63,31 +63,87 @@ impl Sponge {
     }
 }
 
-/// Relaxes the populations of the sponge columns towards the inflow equilibrium of their
-/// row (rows in parallel).
-pub(super) fn relax<T: Real>(
-    dst: &mut Populations<T>,
-    columns: &[(usize, f64)],
-    inflow: &[(f64, f64)],
-    solid: &[bool],
-) {
-    use rayon::prelude::*;
-    let (nx, ny) = (dst.nx(), dst.ny());
-    let mut rows = dst.planes_mut().map(|p| p.chunks_mut(nx));
-    let rows: Vec<[&mut [T]; Q]> = (0..ny)
-        .map(|_| core::array::from_fn(|i| rows[i].next().unwrap_or_default()))
-        .collect();
-    rows.into_par_iter().enumerate().for_each(|(y, row)| {
-        let (ux, uy) = inflow[y];
-        let feq = equilibrium(1.0, ux, uy);
+/// The layers' columns laid out for the sweep: contiguous runs with their rates (so that a
+/// row's relaxation is a vectorisable loop per population, inside the bulk sweep while the
+/// row is in cache), each column's rate for a single cell, and the rows where a solid cell
+/// lies inside a layer (relaxed cell by cell, skipping it).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub(super) struct SpongeLayers {
+    runs: Vec<(usize, Vec<f64>)>,
+    rate_at: Vec<f64>,
+    solid_rows: Vec<bool>,
+}
+
+impl SpongeLayers {
+    /// From [`Sponge::columns`] over an `nx` x `ny` channel with its solid mask.
+    pub(super) fn new(columns: &[(usize, f64)], nx: usize, ny: usize, solid: &[bool]) -> Self {
+        let mut runs: Vec<(usize, Vec<f64>)> = Vec::new();
+        let mut rate_at = vec![0.0; nx];
         for &(x, sigma) in columns {
-            if solid[y * nx + x] {
-                continue;
-            }
-            for i in 0..Q {
-                let f = row[i][x].to_f64();
-                row[i][x] = T::from_f64(f + sigma * (feq[i] - f));
+            rate_at[x] = sigma;
+            match runs.last_mut() {
+                Some((x0, rates)) if *x0 + rates.len() == x => rates.push(sigma),
+                _ => runs.push((x, vec![sigma])),
             }
         }
-    });
+        let solid_rows = (0..ny)
+            .map(|y| columns.iter().any(|&(x, _)| solid[y * nx + x]))
+            .collect();
+        Self {
+            runs,
+            rate_at,
+            solid_rows,
+        }
+    }
+
+    pub(super) fn is_empty(&self) -> bool {
+        self.runs.is_empty()
+    }
+
+    /// Relaxes row `y` of the post-collision populations (`row[i]` the row of plane `i`)
+    /// towards the equilibrium of the row's inflow, `f <- f + sigma (f^eq - f)` in f64.
+    pub(super) fn relax_row<T: Real>(
+        &self,
+        y: usize,
+        row: &mut [&mut [T]; Q],
+        inflow: (f64, f64),
+        solid: &[bool],
+    ) {
+        let feq = equilibrium(1.0, inflow.0, inflow.1);
+        let nx = row[0].len();
+        for (x0, rates) in &self.runs {
+            let x1 = x0 + rates.len();
+            if self.solid_rows[y] {
+                for (x, &sigma) in (*x0..x1).zip(rates) {
+                    if !solid[y * nx + x] {
+                        for (plane, e) in row.iter_mut().zip(feq) {
+                            let f = plane[x].to_f64();
+                            plane[x] = T::from_f64(f + sigma * (e - f));
+                        }
+                    }
+                }
+                continue;
+            }
+            for (plane, e) in row.iter_mut().zip(feq) {
+                for (v, &sigma) in plane[*x0..x1].iter_mut().zip(rates) {
+                    let f = v.to_f64();
+                    *v = T::from_f64(f + sigma * (e - f));
+                }
+            }
+        }
+    }
+
+    /// The same relaxation for one (fluid) cell `x` of row `y`: a cell recomputed after the
+    /// sweep (a boundary cell, a cell with a local force). No-op outside the layers.
+    pub(super) fn relax_cell<T: Real>(&self, x: usize, f: &mut [T; Q], inflow: (f64, f64)) {
+        let sigma = self.rate_at[x];
+        if sigma == 0.0 {
+            return;
+        }
+        let feq = equilibrium(1.0, inflow.0, inflow.1);
+        for (v, e) in f.iter_mut().zip(feq) {
+            let g = v.to_f64();
+            *v = T::from_f64(g + sigma * (e - g));
+        }
+    }
 }

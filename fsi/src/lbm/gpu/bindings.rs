@@ -4,7 +4,7 @@
 //! inflow, forces and flags (`@group(2)`, [`Aux`]), and the step's pipelines built from the
 //! composed shaders ([`Pipelines`]).
 
-use super::context::GpuContext;
+use super::context::{GpuContext, upload};
 use super::shaders::{DeviceStorage, KERNELS, Specialization, compose};
 use super::tables::DeviceTables;
 use crate::lbm::lattice::Q;
@@ -137,7 +137,7 @@ impl Aux {
         let upload = |label: &str, bytes: &[u8], usage| {
             let b = buffer(device, label, bytes.len() as u64, usage);
             if !bytes.is_empty() {
-                ctx.queue.write_buffer(&b, 0, bytes);
+                upload(&ctx.queue, &b, 0, bytes);
             }
             b
         };

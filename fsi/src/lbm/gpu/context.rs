@@ -6,6 +6,7 @@
 //! binding size on large lattices. Device errors are captured (never wgpu's default panic) and
 //! reported as [`GpuError::Device`].
 
+use crate::profile;
 use std::sync::{Arc, Mutex};
 
 /// Why the GPU path could not run.
@@ -208,7 +209,8 @@ impl GpuContext {
         self.take_error()
     }
 
-    /// Copies `size` bytes of `buffer` from `offset` to the host (blocking).
+    /// Copies `size` bytes of `buffer` from `offset` to the host (blocking; one read-back in
+    /// the profile).
     ///
     /// # Errors
     /// [`GpuError::Device`].
@@ -218,6 +220,7 @@ impl GpuContext {
         offset: u64,
         size: u64,
     ) -> Result<Vec<u8>, GpuError> {
+        profile::count_transfer(profile::Transfer::DeviceToHost, size);
         let staging = self.device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("read-back"),
             size,
@@ -244,6 +247,13 @@ impl GpuContext {
         staging.unmap();
         Ok(bytes)
     }
+}
+
+/// Writes `data` into `buffer` at `offset` with the next submission (one upload in the
+/// profile): every host-to-device write of the GPU path goes through here.
+pub(crate) fn upload(queue: &wgpu::Queue, buffer: &wgpu::Buffer, offset: u64, data: &[u8]) {
+    profile::count_transfer(profile::Transfer::HostToDevice, data.len() as u64);
+    queue.write_buffer(buffer, offset, data);
 }
 
 /// Which path runs a lattice-Boltzmann flow (`--backend`, `[flow.lbm] backend`).

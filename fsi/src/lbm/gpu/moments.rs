@@ -5,7 +5,7 @@
 
 use super::bindings::linear_groups;
 use super::bindings::{AUX_FLAGS, AUX_INFLOW, AUX_OUTLET_MEMORY, storage_entry};
-use super::context::GpuError;
+use super::context::{GpuError, upload};
 use super::planes::{decode_planes, decode_planes_f64};
 use super::shaders::{GATHER, KERNELS, compose};
 use super::solver::GpuLbm;
@@ -44,8 +44,8 @@ impl GpuLbm {
     pub fn is_finite(&mut self) -> Result<bool, GpuError> {
         self.flush()?;
         let q = &self.ctx.queue;
-        q.write_buffer(self.aux.buffer(AUX_FLAGS), 0, &[0_u8; 16]);
-        q.write_buffer(&self.params, 0, bytemuck::bytes_of(&self.base));
+        upload(q, self.aux.buffer(AUX_FLAGS), 0, &[0_u8; 16]);
+        upload(q, &self.params, 0, bytemuck::bytes_of(&self.base));
         let mut enc = self
             .ctx
             .device
@@ -211,13 +211,18 @@ impl GpuLbm {
         if needs_inflow {
             // the inlet rules read the inflow of the step about to be taken, slot 0
             let block = self.inflow_block(self.steps);
-            q.write_buffer(self.aux.buffer(AUX_INFLOW), 0, bytemuck::cast_slice(&block));
+            upload(
+                q,
+                self.aux.buffer(AUX_INFLOW),
+                0,
+                bytemuck::cast_slice(&block),
+            );
         }
-        q.write_buffer(&self.params, 0, bytemuck::bytes_of(&self.base));
+        upload(q, &self.params, 0, bytemuck::bytes_of(&self.base));
         let Some(g) = self.gather.as_ref() else {
             return Err(GpuError::Device("the read-out was not built".into()));
         };
-        q.write_buffer(&g.list, 0, bytemuck::cast_slice(&words));
+        upload(q, &g.list, 0, bytemuck::cast_slice(&words));
         let bytes = n as u64 * GATHER_OUT_BYTES;
         let mut enc = self
             .ctx
@@ -241,6 +246,7 @@ impl GpuLbm {
         }
         enc.copy_buffer_to_buffer(&g.out, 0, &g.staging, 0, bytes);
         q.submit([enc.finish()]);
+        crate::profile::count_transfer(crate::profile::Transfer::DeviceToHost, bytes);
         let (tx, rx) = std::sync::mpsc::channel();
         g.staging
             .map_async(wgpu::MapMode::Read, 0..bytes, move |r| {

@@ -9,7 +9,7 @@ use super::bindings::{
     AUX_FORCES, AUX_OUTLET_MEMORY, Aux, Params, Pipelines, params_binding, pipeline_layout,
     population_buffers,
 };
-use super::context::{GpuContext, GpuError};
+use super::context::{GpuContext, GpuError, upload};
 use super::planes::encode_planes;
 use super::shaders::{DeviceStorage, Specialization};
 use super::solver::{FORCE_RING, GpuLbm};
@@ -149,7 +149,7 @@ impl GpuLbm {
         let n = self.nx() * self.ny();
         let words = encode_planes(self.storage, &planes, n);
         for (buf, w) in self.lattices[self.current].iter().zip(&words) {
-            self.ctx.queue.write_buffer(buf, 0, bytemuck::cast_slice(w));
+            upload(&self.ctx.queue, buf, 0, bytemuck::cast_slice(w));
         }
         if let Some(d) = self.host.domain() {
             let mem: Vec<f32> = d
@@ -164,19 +164,21 @@ impl GpuLbm {
                     ]
                 })
                 .collect();
-            self.ctx.queue.write_buffer(
+            upload(
+                &self.ctx.queue,
                 self.aux.buffer(AUX_OUTLET_MEMORY),
                 0,
                 bytemuck::cast_slice(&mem),
             );
         }
         let zero = vec![0_u8; FORCE_RING * self.rest_momentum.len().max(1) * 8];
-        self.ctx
-            .queue
-            .write_buffer(self.aux.buffer(AUX_FORCES), 0, &zero);
-        self.ctx
-            .queue
-            .write_buffer(&self.params, 0, bytemuck::bytes_of(&self.base));
+        upload(&self.ctx.queue, self.aux.buffer(AUX_FORCES), 0, &zero);
+        upload(
+            &self.ctx.queue,
+            &self.params,
+            0,
+            bytemuck::bytes_of(&self.base),
+        );
         self.host_synced = Some(self.steps);
         self.ctx.wait()
     }

@@ -7,8 +7,9 @@ use super::bindings::{
     AUX_FORCES, AUX_INFLOW, AUX_LOCAL_FORCES, Aux, PARAM_SLOT, Params, Pipelines,
 };
 use super::bindings::{BATCH, FORCE_RING, linear_groups};
-use super::context::GpuError;
+use super::context::{GpuError, upload};
 use super::solver::GpuLbm;
+use crate::profile::{self, Part};
 
 impl GpuLbm {
     /// Changes the uniform body-force density from the next step (see
@@ -75,7 +76,8 @@ impl GpuLbm {
             self.aux.bind = Aux::bind_group(&self.ctx.device, &self.aux.layout, &self.aux.buffers);
         }
         if !list.is_empty() {
-            self.ctx.queue.write_buffer(
+            upload(
+                &self.ctx.queue,
                 self.aux.buffer(AUX_LOCAL_FORCES),
                 dense,
                 bytemuck::cast_slice(&list),
@@ -98,29 +100,27 @@ impl GpuLbm {
         self.pending.push((p, inflow));
         self.steps += 1;
         if self.pending.len() == BATCH {
+            let _t = profile::span(Part::StreamCollide);
             self.flush()?;
         }
         Ok(())
     }
 
     /// The inflow of step `s` at every row centre (as `Domain::inflow`) and row edge (where
-    /// diagonal links cross the inlet plane), from the same inlet state as the CPU: one block
-    /// of `inflow` (empty without an inlet).
+    /// diagonal links cross the inlet plane), from the host's channel, the CPU's own basis
+    /// and rule ([`Domain::inflow_block`](crate::lbm::Domain)): one block of `inflow` (empty
+    /// without an inlet).
     pub(super) fn inflow_block(&self, s: u64) -> Vec<[f32; 2]> {
-        match &self.inlet {
-            Some(state) => {
-                let ny = self.ny();
-                let at = |y: f64| {
-                    let (ux, uy) = state.velocity(y, s);
-                    [ux as f32, uy as f32]
-                };
-                (0..ny)
-                    .map(|y| at(y as f64 + 0.5))
-                    .chain((0..=ny).map(|e| at(e as f64)))
-                    .collect()
-            }
-            None => Vec::new(),
+        if self.inlet.is_none() {
+            return Vec::new();
         }
+        let _t = profile::span(Part::InflowRefresh);
+        self.host.domain().map_or_else(Vec::new, |d| {
+            d.inflow_block(s)
+                .iter()
+                .map(|&(ux, uy)| [ux as f32, uy as f32])
+                .collect()
+        })
     }
 
     /// `n` steps.
@@ -148,14 +148,19 @@ impl GpuLbm {
             let o = k * PARAM_SLOT as usize;
             slots[o..o + size_of::<Params>()].copy_from_slice(bytemuck::bytes_of(p));
         }
-        q.write_buffer(&self.params, 0, &slots);
+        upload(q, &self.params, 0, &slots);
         if self.inlet.is_some() {
             let rows: Vec<[f32; 2]> = self
                 .pending
                 .iter()
                 .flat_map(|(_, r)| r.iter().copied())
                 .collect();
-            q.write_buffer(self.aux.buffer(AUX_INFLOW), 0, bytemuck::cast_slice(&rows));
+            upload(
+                q,
+                self.aux.buffer(AUX_INFLOW),
+                0,
+                bytemuck::cast_slice(&rows),
+            );
         }
         let mut enc = self
             .ctx
