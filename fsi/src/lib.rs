@@ -9,6 +9,8 @@
 //!   sweeps, gain checks and CI;
 //! - [`lbm`]: the lattice-Boltzmann flow (D2Q9, CPU and wgpu GPU lattices behind one
 //!   `LatticeSolver`, the tank's mid-plane channel with its inlet, outlet, walls and obstacles);
+//! - [`lbm3d`]: the three-dimensional lattice (D3Q19 on the CPU, walls per axis, `.vti`
+//!   output): the first step of the 3D tank;
 //! - [`ibm`]: the immersed-boundary core (delta kernels, markers, interpolation and spreading,
 //!   multi-direct forcing);
 //! - [`coupling`]: bodies in the lattice (an immersed body per lattice step, a rod's midline
@@ -21,6 +23,7 @@ pub mod flow;
 pub mod fluid;
 pub mod ibm;
 pub mod lbm;
+pub mod lbm3d;
 pub mod profile;
 pub mod rom;
 

@@ -1,0 +1,309 @@
+//! [`Lbm3`]: the D3Q19 lattice-Boltzmann flow on the CPU.
+//!
+//! Per step, the fused stream-collide sweep ([`kernel::stream_collide`], rayon over z-slabs)
+//! under the box's walls ([`Walls3`]) and a uniform Guo body force. As in the 2D lattice, the
+//! state after `n` steps holds the post-collision populations of step `n - 1`;
+//! [`Lbm3::macroscopic`] streams them (without colliding) to report the fields at time `n`.
+
+use super::Lbm3Error;
+use super::boundaries::Walls3;
+use super::collision::{Collide3, Operator3, WithCollider3, with_collider};
+use super::kernel;
+use super::lattice::{self, Q};
+use super::moments::{Fields3, fields_of};
+use super::storage::{Populations3, populations_bytes};
+use crate::lbm::storage::Real;
+use rayon::prelude::*;
+
+/// Cells per chunk of the deterministic mass reduction (the 2D lattice's).
+pub const REDUCTION_CHUNK: usize = crate::lbm::REDUCTION_CHUNK;
+
+/// The memory [`Lbm3::new`] allows for its two lattices (16 GiB); larger lattices go through
+/// [`Lbm3::with_memory_limit`].
+pub const DEFAULT_MEMORY_LIMIT_BYTES: u64 = 16 << 30;
+
+/// Fewest cells per direction.
+pub const MIN_CELLS: usize = 3;
+
+/// Bytes the two population lattices of an `nx` x `ny` x `nz` [`Lbm3`] of `T` need, or `None`
+/// when the size overflows.
+#[must_use]
+pub fn lattice_bytes<T>(nx: usize, ny: usize, nz: usize) -> Option<u128> {
+    populations_bytes::<T>(nx, ny, nz).map(|b| 2 * b)
+}
+
+/// A D3Q19 lattice-Boltzmann simulation on the CPU.
+#[derive(Debug, Clone)]
+pub struct Lbm3<T: Real> {
+    f: Populations3<T>,
+    scratch: Populations3<T>,
+    operator: Operator3,
+    walls: Walls3,
+    force: [f64; 3],
+    steps: u64,
+}
+
+fn check_force(force: [f64; 3]) -> Result<(), Lbm3Error> {
+    for (name, v) in [
+        ("force_x", force[0]),
+        ("force_y", force[1]),
+        ("force_z", force[2]),
+    ] {
+        if !v.is_finite() {
+            return Err(Lbm3Error::InvalidParameter {
+                name,
+                value: v,
+                expected: "a finite force density (lattice units)",
+            });
+        }
+    }
+    Ok(())
+}
+
+impl<T: Real> Lbm3<T> {
+    /// A lattice at rest with unit density, within [`DEFAULT_MEMORY_LIMIT_BYTES`].
+    ///
+    /// # Errors
+    /// As [`Self::with_memory_limit`].
+    pub fn new(
+        nx: usize,
+        ny: usize,
+        nz: usize,
+        operator: Operator3,
+        walls: Walls3,
+        force: [f64; 3],
+    ) -> Result<Self, Lbm3Error> {
+        Self::with_memory_limit(
+            nx,
+            ny,
+            nz,
+            operator,
+            walls,
+            force,
+            DEFAULT_MEMORY_LIMIT_BYTES,
+        )
+    }
+
+    /// A lattice at rest with unit density whose two population lattices take at most
+    /// `limit_bytes`.
+    ///
+    /// # Errors
+    /// [`Lbm3Error::Resolution`] for fewer than [`MIN_CELLS`] cells along an axis; the
+    /// operator's checks ([`Operator3::validate`]); [`Lbm3Error::InvalidParameter`] for a
+    /// non-finite force component; [`Lbm3Error::SizeOverflow`] when `nx * ny * nz * 19`
+    /// overflows; [`Lbm3Error::TooLarge`] (naming the bytes needed) above `limit_bytes`;
+    /// [`Lbm3Error::Allocation`] when the allocator refuses the memory.
+    pub fn with_memory_limit(
+        nx: usize,
+        ny: usize,
+        nz: usize,
+        operator: Operator3,
+        walls: Walls3,
+        force: [f64; 3],
+        limit_bytes: u64,
+    ) -> Result<Self, Lbm3Error> {
+        for (name, cells) in [("nx", nx), ("ny", ny), ("nz", nz)] {
+            if cells < MIN_CELLS {
+                return Err(Lbm3Error::Resolution {
+                    name,
+                    cells,
+                    min: MIN_CELLS,
+                });
+            }
+        }
+        operator.validate()?;
+        check_force(force)?;
+        let bytes = lattice_bytes::<T>(nx, ny, nz).ok_or(Lbm3Error::SizeOverflow { nx, ny, nz })?;
+        if bytes > u128::from(limit_bytes) {
+            return Err(Lbm3Error::TooLarge {
+                nx,
+                ny,
+                nz,
+                bytes,
+                limit: limit_bytes,
+            });
+        }
+        let mut lbm = Self {
+            f: Populations3::new(nx, ny, nz)?,
+            scratch: Populations3::new(nx, ny, nz)?,
+            operator,
+            walls,
+            force,
+            steps: 0,
+        };
+        lbm.init_equilibrium(|_| (1.0, [0.0; 3]));
+        Ok(lbm)
+    }
+
+    /// Cells along x.
+    #[must_use]
+    pub const fn nx(&self) -> usize {
+        self.f.nx()
+    }
+
+    /// Cells along y.
+    #[must_use]
+    pub const fn ny(&self) -> usize {
+        self.f.ny()
+    }
+
+    /// Cells along z.
+    #[must_use]
+    pub const fn nz(&self) -> usize {
+        self.f.nz()
+    }
+
+    /// `[nx, ny, nz]`.
+    #[must_use]
+    pub const fn dims(&self) -> [usize; 3] {
+        self.f.dims()
+    }
+
+    /// Number of cells.
+    #[must_use]
+    pub const fn cells(&self) -> usize {
+        self.f.cells()
+    }
+
+    /// Steps taken since the last initialisation.
+    #[must_use]
+    pub const fn steps(&self) -> u64 {
+        self.steps
+    }
+
+    /// The collision operator.
+    #[must_use]
+    pub const fn operator(&self) -> Operator3 {
+        self.operator
+    }
+
+    /// The walls of the box.
+    #[must_use]
+    pub const fn walls(&self) -> Walls3 {
+        self.walls
+    }
+
+    /// The uniform body-force density (lattice units).
+    #[must_use]
+    pub const fn force(&self) -> [f64; 3] {
+        self.force
+    }
+
+    /// Changes the uniform body-force density; takes effect from the next step.
+    ///
+    /// # Errors
+    /// [`Lbm3Error::InvalidParameter`] for a non-finite component (the force is unchanged).
+    pub fn set_force(&mut self, force: [f64; 3]) -> Result<(), Lbm3Error> {
+        check_force(force)?;
+        self.force = force;
+        Ok(())
+    }
+
+    /// The populations (post-collision of the last step).
+    #[must_use]
+    pub const fn populations(&self) -> &Populations3<T> {
+        &self.f
+    }
+
+    /// Bytes allocated per cell for the two population lattices (pads included): the real
+    /// memory footprint of the solver's state.
+    #[must_use]
+    pub fn bytes_per_cell(&self) -> f64 {
+        (self.f.allocated_bytes() + self.scratch.allocated_bytes()) as f64 / self.cells() as f64
+    }
+
+    /// Sets the pre-collision populations at time 0 from `init([x, y, z])`. They are stored
+    /// where the sweep pulls them from (the inverse of the pull map, walls included), so that
+    /// [`Self::macroscopic`] returns exactly their moments.
+    pub fn init_populations(&mut self, init: impl Fn([usize; 3]) -> [f64; Q]) {
+        let dims = self.dims();
+        let [nx, ny, nz] = dims;
+        for z in 0..nz {
+            for y in 0..ny {
+                for x in 0..nx {
+                    let g = init([x, y, z]);
+                    for (i, gi) in g.iter().enumerate() {
+                        let s = self.walls.source(i, [x, y, z], dims);
+                        let c = self.f.index(s.cell[0], s.cell[1], s.cell[2]);
+                        self.f.set(s.plane, c, T::from_f64(*gi));
+                    }
+                }
+            }
+        }
+        self.steps = 0;
+    }
+
+    /// Equilibrium initial state from `init([x, y, z]) = (rho, u)`. The equilibrium is taken
+    /// at `u - F / (2 rho)`, so that the Guo velocity [`Self::macroscopic`] reports at time 0
+    /// is exactly `u`.
+    pub fn init_equilibrium(&mut self, init: impl Fn([usize; 3]) -> (f64, [f64; 3])) {
+        let force = self.force;
+        self.init_populations(|r| {
+            let (rho, u) = init(r);
+            lattice::equilibrium(rho, core::array::from_fn(|a| u[a] - 0.5 * force[a] / rho))
+        });
+    }
+
+    /// One time step.
+    pub fn step(&mut self) {
+        struct Sweep<'a, T> {
+            src: &'a Populations3<T>,
+            dst: &'a mut Populations3<T>,
+            walls: Walls3,
+        }
+        impl<T: Real> WithCollider3<T> for Sweep<'_, T> {
+            type Output = ();
+            fn apply<C: Collide3<T>>(self, c: &C) {
+                kernel::stream_collide(self.src, self.dst, c, self.walls);
+            }
+        }
+        let sweep = Sweep {
+            src: &self.f,
+            dst: &mut self.scratch,
+            walls: self.walls,
+        };
+        with_collider(self.operator, self.force, sweep);
+        core::mem::swap(&mut self.f, &mut self.scratch);
+        self.steps += 1;
+    }
+
+    /// `n` time steps.
+    pub fn run(&mut self, n: u64) {
+        for _ in 0..n {
+            self.step();
+        }
+    }
+
+    /// Density and velocity at the current time (the Guo velocity, `u = (j + F/2) / rho`).
+    #[must_use]
+    pub fn macroscopic(&self) -> Fields3 {
+        fields_of(&self.f, self.walls, self.force)
+    }
+
+    /// Total mass `sum_cells sum_i f_i`, in f64, reduced deterministically: fixed chunks of
+    /// [`REDUCTION_CHUNK`] cells per plane, summed in parallel, combined in a fixed order (the
+    /// result is bit-identical for any thread count; a rayon float `sum()` is not, its
+    /// splitting depends on the threads).
+    #[must_use]
+    pub fn total_mass(&self) -> f64 {
+        let partial: Vec<f64> = self
+            .f
+            .planes()
+            .iter()
+            .flat_map(|p| p.chunks(REDUCTION_CHUNK))
+            .collect::<Vec<_>>()
+            .par_iter()
+            .map(|c| c.iter().map(|v| v.to_f64()).sum::<f64>())
+            .collect();
+        partial.iter().sum()
+    }
+
+    /// Whether every population is finite (a cheap divergence check between steps).
+    #[must_use]
+    pub fn is_finite(&self) -> bool {
+        self.f
+            .planes()
+            .par_iter()
+            .all(|p| p.iter().all(|v| v.to_f64().is_finite()))
+    }
+}

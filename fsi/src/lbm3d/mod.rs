@@ -1,0 +1,115 @@
+//! The three-dimensional lattice-Boltzmann core (D3Q19, issue 19): the lattice, padded
+//! structure-of-arrays storage, BGK/TRT/recursive-regularised collisions with Guo forcing,
+//! per-axis periodic/no-slip/free-slip walls, the fused two-lattice pull kernel, the CPU
+//! solver, analytic references, derived fields and a VTK ImageData writer. It mirrors the 2D
+//! core ([`crate::lbm`]) file for file and shares its [`Real`](crate::lbm::Real) precision
+//! trait; docs/lbm3d.md gives the design, the measured footprint and what is validated.
+//!
+//! - [`lattice`]: D3Q19 constants; [`storage`]: [`Populations3`], nineteen padded planes;
+//! - [`collision`]: [`Operator3`] and the [`Collide3`](collision::Collide3) kernels behind
+//!   [`with_collider`](collision::with_collider);
+//! - [`boundaries`]: [`Walls3`], the pull rules at the faces of the box;
+//! - [`kernel`]: the stream-collide sweep (rayon over z-slabs, bit-identical for any thread
+//!   count); [`cpu`]: [`Lbm3`], the solver; [`moments`]: [`Fields3`], its read-out;
+//! - [`reference`](mod@reference): Taylor-Green, shear wave, Poiseuille; [`fields`]:
+//!   vorticity and Q-criterion; [`vti`]: `.vti` and `.pvd` writers.
+//!
+//! [`Lbm3`]'s state after `n` steps holds the post-collision populations of step `n - 1`;
+//! [`Lbm3::macroscopic`] streams them (without colliding) to report the fields at time `n`.
+
+pub mod boundaries;
+pub mod collision;
+pub mod cpu;
+pub mod fields;
+pub mod kernel;
+pub mod lattice;
+pub mod moments;
+pub mod reference;
+pub mod storage;
+pub mod vti;
+
+pub use boundaries::{AxisBoundary, Wall, Walls3};
+pub use collision::Operator3;
+pub use cpu::{DEFAULT_MEMORY_LIMIT_BYTES, Lbm3, lattice_bytes};
+pub use moments::Fields3;
+pub use storage::Populations3;
+
+/// Bytes per GiB, for the messages.
+const GIB: f64 = (1u64 << 30) as f64;
+
+/// Why a 3D lattice-Boltzmann set-up, run or output was refused.
+#[derive(Debug, thiserror::Error)]
+pub enum Lbm3Error {
+    /// A parameter outside its range.
+    #[error(
+        "lattice-Boltzmann parameter `{name}` = {value} is out of range: it must be {expected}"
+    )]
+    InvalidParameter {
+        name: &'static str,
+        value: f64,
+        expected: &'static str,
+    },
+    /// The relaxation time is outside the operator's accepted range.
+    #[error(
+        "{operator} relaxation time tau = {tau} is outside ({min}, {max}]: tau - 1/2 = 3 nu \
+         must stay positive (raise the resolution or lower the lattice velocity when tau is too \
+         small)"
+    )]
+    Tau {
+        operator: &'static str,
+        tau: f64,
+        min: f64,
+        max: f64,
+    },
+    /// Too few cells along an axis.
+    #[error("resolution `{name}` = {cells} cells is too coarse: at least {min} are needed")]
+    Resolution {
+        name: &'static str,
+        cells: usize,
+        min: usize,
+    },
+    /// `nx * ny * nz * 19` overflows the address space.
+    #[error(
+        "a {nx} x {ny} x {nz} D3Q19 lattice cannot be addressed: nx * ny * nz * 19 populations \
+         overflow the machine's address space"
+    )]
+    SizeOverflow { nx: usize, ny: usize, nz: usize },
+    /// The lattice needs more memory than the caller allows.
+    #[error(
+        "a {nx} x {ny} x {nz} D3Q19 lattice needs {bytes} bytes ({gib:.2} GiB) for its two \
+         population lattices, above the limit of {limit} bytes ({limit_gib:.2} GiB): coarsen the \
+         grid or raise the limit",
+        gib = *bytes as f64 / GIB,
+        limit_gib = *limit as f64 / GIB
+    )]
+    TooLarge {
+        nx: usize,
+        ny: usize,
+        nz: usize,
+        bytes: u128,
+        limit: u64,
+    },
+    /// The allocator refused the population buffer.
+    #[error(
+        "could not allocate {bytes} bytes ({gib:.2} GiB) for a {nx} x {ny} x {nz} D3Q19 \
+         lattice: {cause}",
+        gib = *bytes as f64 / GIB
+    )]
+    Allocation {
+        nx: usize,
+        ny: usize,
+        nz: usize,
+        bytes: u128,
+        cause: String,
+    },
+    /// A field handed to the VTK writer has the wrong length.
+    #[error("field `{field}` has {len} values per component where the image has {expected}")]
+    FieldLength {
+        field: String,
+        len: usize,
+        expected: usize,
+    },
+    /// Writing an output failed.
+    #[error("writing the VTK output failed: {0}")]
+    Io(#[from] std::io::Error),
+}
