@@ -18,7 +18,8 @@ run() {
 for suite in controller body lbm fsi; do
     run validate --suite "$suite"
 done
-# the GPU path on the quick grid (lavapipe: about 30 minutes on 2 cores); skipped only where
+# the GPU path on the quick grid (lavapipe: 36 minutes on 2 cores, the whole script 70, README
+# "Set-up"); skipped only where
 # no device is required and none is found
 if [ "${FLOWTANK_REQUIRE_GPU:-0}" = 1 ]; then
     run validate --suite lbm --quick --backend gpu
