@@ -17,7 +17,7 @@ use super::kernel;
 use super::lattice::{self, CX, CY, Q};
 use super::lattice_solver::{self, LatticeSolver};
 use super::moments::{Fields, MomentRule, add_half_force, fields_of, moments_at};
-use super::storage::{Populations, Precision, Real};
+use super::storage::{Populations, Precision, Real, deterministic_sum};
 use crate::profile::{self, Part};
 use rayon::prelude::*;
 
@@ -510,16 +510,7 @@ impl<T: Real> Lbm<T> {
     /// result is bit-identical for any thread count).
     #[must_use]
     pub fn total_mass(&self) -> f64 {
-        let partial: Vec<f64> = self
-            .f
-            .planes()
-            .iter()
-            .flat_map(|p| p.chunks(REDUCTION_CHUNK))
-            .collect::<Vec<_>>()
-            .par_iter()
-            .map(|c| c.iter().map(|v| v.to_f64()).sum::<f64>())
-            .collect();
-        partial.iter().sum()
+        deterministic_sum(&self.f.planes(), REDUCTION_CHUNK)
     }
 
     /// Whether every population is finite (a cheap divergence check between steps).

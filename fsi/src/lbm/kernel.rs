@@ -17,7 +17,7 @@
 use super::boundaries::{Boundaries, wrap_x};
 use super::collision::Collide;
 use super::lattice::Q;
-use super::storage::{Populations, Real};
+use super::storage::{Populations, Real, split_planes};
 use rayon::prelude::*;
 
 /// Rows per parallel work item.
@@ -79,24 +79,12 @@ pub fn stream_collide_rows<T: Real, C: Collide<T>, A>(
         let mut rest = block;
         for r in 0..rows {
             let y = b * ROW_BLOCK + r;
-            let (mut row, tail) = split_rows(rest, nx);
+            let (mut row, tail) = split_planes(rest, nx);
             rest = tail;
             process_row(op, &src_planes, &mut row, y, nx, ny, boundaries);
             after_row(y, &mut row);
         }
     });
-}
-
-/// Splits the first row off each of the nine block slices.
-fn split_rows<T>(block: [&mut [T]; Q], nx: usize) -> ([&mut [T]; Q], [&mut [T]; Q]) {
-    let mut heads: [&mut [T]; Q] = Default::default();
-    let mut tails: [&mut [T]; Q] = Default::default();
-    for (i, s) in block.into_iter().enumerate() {
-        let (h, t) = s.split_at_mut(nx);
-        heads[i] = h;
-        tails[i] = t;
-    }
-    (heads, tails)
 }
 
 fn process_row<T: Real, C: Collide<T>>(

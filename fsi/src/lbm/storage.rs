@@ -102,6 +102,38 @@ pub struct Populations<T> {
     data: Vec<T>,
 }
 
+/// Splits the first `n` elements off each of `N` plane slices: the next row (2D) or layer (3D)
+/// of every population plane in a sweep's block, and the rest.
+#[must_use]
+pub fn split_planes<T, const N: usize>(
+    planes: [&mut [T]; N],
+    n: usize,
+) -> ([&mut [T]; N], [&mut [T]; N]) {
+    let mut pairs = planes.map(|p| {
+        let (head, tail) = p.split_at_mut(n);
+        (Some(head), Some(tail))
+    });
+    let heads = core::array::from_fn(|i| pairs[i].0.take().unwrap_or_default());
+    let tails = core::array::from_fn(|i| pairs[i].1.take().unwrap_or_default());
+    (heads, tails)
+}
+
+/// The sum of every value of `planes` in f64, reduced deterministically: fixed chunks of
+/// `chunk` values per plane summed in parallel and combined in a fixed order (bit-identical
+/// for any thread count; a rayon float `sum()` is not, its splitting depends on the threads).
+#[must_use]
+pub fn deterministic_sum<T: Real>(planes: &[&[T]], chunk: usize) -> f64 {
+    use rayon::prelude::*;
+    let partial: Vec<f64> = planes
+        .iter()
+        .flat_map(|p| p.chunks(chunk.max(1)))
+        .collect::<Vec<_>>()
+        .par_iter()
+        .map(|c| c.iter().map(|v| v.to_f64()).sum::<f64>())
+        .collect();
+    partial.iter().sum()
+}
+
 impl<T: Clone> Clone for Populations<T> {
     fn clone(&self) -> Self {
         Self {

@@ -12,7 +12,7 @@ use super::kernel;
 use super::lattice::{self, Q};
 use super::moments::{Fields3, fields_of};
 use super::storage::{Populations3, populations_bytes};
-use crate::lbm::storage::Real;
+use crate::lbm::storage::{Real, deterministic_sum};
 use rayon::prelude::*;
 
 /// Cells per chunk of the deterministic mass reduction (the 2D lattice's).
@@ -286,16 +286,7 @@ impl<T: Real> Lbm3<T> {
     /// splitting depends on the threads).
     #[must_use]
     pub fn total_mass(&self) -> f64 {
-        let partial: Vec<f64> = self
-            .f
-            .planes()
-            .iter()
-            .flat_map(|p| p.chunks(REDUCTION_CHUNK))
-            .collect::<Vec<_>>()
-            .par_iter()
-            .map(|c| c.iter().map(|v| v.to_f64()).sum::<f64>())
-            .collect();
-        partial.iter().sum()
+        deterministic_sum(&self.f.planes(), REDUCTION_CHUNK)
     }
 
     /// Whether every population is finite (a cheap divergence check between steps).

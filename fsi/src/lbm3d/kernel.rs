@@ -29,7 +29,7 @@ use super::boundaries::{RowSource, Walls3};
 use super::collision::Collide3;
 use super::lattice::Q;
 use super::storage::Populations3;
-use crate::lbm::storage::Real;
+use crate::lbm::storage::{Real, split_planes};
 use rayon::prelude::*;
 
 /// z-layers per parallel work item.
@@ -69,23 +69,11 @@ pub fn stream_collide<T: Real, C: Collide3<T>>(
         let layers = block[0].len() / layer;
         let mut rest = block;
         for l in 0..layers {
-            let (head, tail) = split_off(rest, layer);
+            let (head, tail) = split_planes(rest, layer);
             rest = tail;
             process_layer(op, &src_planes, head, b * SLAB_BLOCK + l, dims, walls);
         }
     });
-}
-
-/// Splits the first `n` elements off each of the nineteen slices.
-fn split_off<T>(block: [&mut [T]; Q], n: usize) -> ([&mut [T]; Q], [&mut [T]; Q]) {
-    let mut heads: [&mut [T]; Q] = Default::default();
-    let mut tails: [&mut [T]; Q] = Default::default();
-    for (i, s) in block.into_iter().enumerate() {
-        let (h, t) = s.split_at_mut(n);
-        heads[i] = h;
-        tails[i] = t;
-    }
-    (heads, tails)
 }
 
 /// Collides `dst[i][start..start + len] = C(src_i[from_i..from_i + len])`, the nineteen
