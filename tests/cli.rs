@@ -403,7 +403,7 @@ fn fsi_bench_profile_counts_each_part_once_per_step_and_the_parts_do_not_overlap
     assert_eq!(part("rod_step")["calls_per_body_step"].as_f64(), Some(1.0));
     for name in [
         "lattice_stream_collide",
-        "lattice_boundary_cells",
+        "lattice_boundary_forces",
         "ib_interpolation",
         "ib_forcing",
         "ib_spreading",

@@ -31,18 +31,16 @@ pub enum Part {
     Forcing,
     /// The spread forces handed to the lattice as local forces (an upload on the GPU).
     Spreading,
-    /// The bulk stream-collide sweep, the absorbing layers' relaxation of each row included
-    /// (on the GPU: submitting a batch of recorded steps).
+    /// The stream-collide sweep with what it does to each row while the row is in cache:
+    /// the cells with a local force collided under their total force, the boundary cells
+    /// through their rules, the absorbing layers' relaxation, the solid reset (on the GPU:
+    /// submitting a batch of recorded steps).
     StreamCollide,
-    /// The cells with a local force collided again under their total force.
-    LocalForceCells,
     /// The inflow (turbulence) of every row evaluated for the step.
     InflowRefresh,
-    /// The boundary cells through their rules (relaxed in the absorbing layers), the
-    /// obstacle forces, the outlet's memory.
-    BoundaryCells,
-    /// The cells inside obstacles reset to rest.
-    SolidReset,
+    /// After the sweep, on one thread: the obstacle forces by momentum exchange and the
+    /// convective outlet's memory.
+    BoundaryForces,
     /// The markers' forces mapped to the rod's nodes, the momentum balance.
     LoadsToNodes,
     /// The lattice's finiteness check every `check_every_steps`.
@@ -57,17 +55,15 @@ pub enum Part {
 
 impl Part {
     /// Every part, in step order.
-    pub const ALL: [Self; 15] = [
+    pub const ALL: [Self; 13] = [
         Self::Pneumatics,
         Self::MarkerPlacement,
         Self::Interpolation,
         Self::Forcing,
         Self::Spreading,
         Self::StreamCollide,
-        Self::LocalForceCells,
         Self::InflowRefresh,
-        Self::BoundaryCells,
-        Self::SolidReset,
+        Self::BoundaryForces,
         Self::LoadsToNodes,
         Self::FiniteCheck,
         Self::RodStep,
@@ -85,10 +81,8 @@ impl Part {
             Self::Forcing => "ib_forcing",
             Self::Spreading => "ib_spreading",
             Self::StreamCollide => "lattice_stream_collide",
-            Self::LocalForceCells => "lattice_local_force_cells",
             Self::InflowRefresh => "lattice_inflow",
-            Self::BoundaryCells => "lattice_boundary_cells",
-            Self::SolidReset => "lattice_solid_reset",
+            Self::BoundaryForces => "lattice_boundary_forces",
             Self::LoadsToNodes => "ib_loads_to_nodes",
             Self::FiniteCheck => "lattice_finite_check",
             Self::RodStep => "rod_step",
@@ -245,12 +239,12 @@ mod tests {
     #[test]
     fn spans_count_only_while_enabled_and_parts_stay_apart() {
         {
-            let _s = span(Part::SolidReset);
+            let _s = span(Part::BoundaryForces);
         }
-        assert_eq!(totals().parts[Part::SolidReset.index()].calls, 0);
+        assert_eq!(totals().parts[Part::BoundaryForces.index()].calls, 0);
         enable(None);
         {
-            let _s = span(Part::SolidReset);
+            let _s = span(Part::BoundaryForces);
             std::thread::sleep(Duration::from_millis(20));
         }
         {
@@ -260,7 +254,7 @@ mod tests {
         count_transfer(Transfer::DeviceToHost, 36);
         let t = totals();
         disable();
-        let reset = t.parts[Part::SolidReset.index()];
+        let reset = t.parts[Part::BoundaryForces.index()];
         assert_eq!(reset.calls, 1);
         assert!(reset.wall_s >= 0.020, "{reset:?}");
         assert_eq!(t.parts[Part::RodStep.index()].calls, 1);
@@ -268,9 +262,9 @@ mod tests {
         assert_eq!(t.downloads, (2, 100));
         assert_eq!(t.uploads, (0, 0));
         {
-            let _s = span(Part::SolidReset);
+            let _s = span(Part::BoundaryForces);
         }
-        assert_eq!(totals().parts[Part::SolidReset.index()].calls, 1);
+        assert_eq!(totals().parts[Part::BoundaryForces.index()].calls, 1);
         for (k, p) in Part::ALL.iter().enumerate() {
             assert_eq!(p.index(), k, "ALL is in declaration order");
         }

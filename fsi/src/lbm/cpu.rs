@@ -1,11 +1,12 @@
 //! [`Lbm`]: the D2Q9 lattice-Boltzmann flow on the CPU, the oracle of the GPU path.
 //!
-//! Per step, in this order: the inflow of the step (a channel with an inlet), the fused bulk
-//! stream-collide ([`kernel::stream_collide_rows`], rayon over row blocks) with the absorbing
-//! layers relaxing each row as it is written, the cells with a local force recomputed from the
-//! same pulled populations under their total force (and relaxed where they lie in a layer),
-//! then the channel's boundary pass ([`Domain::apply`]: boundary cells, relaxed in the layers,
-//! obstacle forces, solid reset). The state after `n` steps holds the
+//! Per step, in this order: the inflow of the step (a channel with an inlet); the fused bulk
+//! stream-collide ([`kernel::stream_collide_rows`], rayon over row blocks), which on each row
+//! it has just written, while the row is in cache, recomputes the cells with a local force from
+//! the same pulled populations under their total force, then the channel's boundary cells
+//! through their rules ([`Domain::sweep_row`]), relaxes the row in the absorbing layers and
+//! resets its solid cells; then, on one thread, the obstacle forces and the outlet's memory
+//! ([`Domain::exchange_momentum`]). The state after `n` steps holds the
 //! post-collision populations of step `n - 1`; [`Lbm::macroscopic`] streams them (without
 //! colliding) to report the fields at time `n`.
 
@@ -19,14 +20,9 @@ use super::lattice_solver::{self, LatticeSolver};
 use super::moments::{Fields, MomentRule, add_half_force, fields_of, moments_at};
 use super::storage::{Populations, Precision, Real, deterministic_sum};
 use crate::profile::{self, Part};
-use rayon::prelude::*;
 
 /// Cells per chunk of the deterministic mass reduction.
 pub const REDUCTION_CHUNK: usize = 4096;
-
-/// Fewest local-force cells per parallel work item (a cell's collision is a few hundred
-/// nanoseconds: smaller items cost more in scheduling than they save).
-const LOCAL_FORCE_CHUNK: usize = 32;
 
 /// A D2Q9 lattice-Boltzmann simulation on the CPU.
 #[derive(Debug, Clone)]
@@ -253,21 +249,55 @@ impl<T: Real> Lbm<T> {
             dst: &'a mut Populations<T>,
             boundaries: Boundaries,
             domain: Option<&'a Domain>,
+            operator: Operator,
+            force: [f64; 2],
+            local_force: &'a [(usize, [f64; 2])],
+            step: u64,
         }
         impl<T: Real> WithCollider<T> for Sweep<'_, T> {
             type Output = ();
             fn apply<C: Collide<T>>(self, c: &C) {
-                match self.domain.filter(|d| d.has_sponge()) {
-                    // the absorbing layers relax each row inside the sweep
-                    Some(d) => kernel::stream_collide_rows(
-                        self.src,
-                        self.dst,
-                        c,
-                        self.boundaries,
-                        &|y, row: &mut [&mut [T]; Q]| d.relax_sponge_row(y, row),
-                    ),
-                    None => kernel::stream_collide(self.src, self.dst, c, self.boundaries),
+                let (nx, ny) = (self.src.nx(), self.src.ny());
+                let (domain, local_force) = (self.domain, self.local_force);
+                if domain.is_none() && local_force.is_empty() {
+                    return kernel::stream_collide(self.src, self.dst, c, self.boundaries);
                 }
+                let planes = self.src.planes();
+                let (operator, force, boundaries, step) =
+                    (self.operator, self.force, self.boundaries, self.step);
+                // each row, while it is in cache: its cells with a local force, then the
+                // channel's boundary cells (under their local force where they have one), the
+                // absorbing layers and the solid reset
+                let fix_row = |y: usize, row: &mut [&mut [T]; Q]| {
+                    let first = local_force.partition_point(|e| e.0 < y * nx);
+                    let last = local_force.partition_point(|e| e.0 < (y + 1) * nx);
+                    for &(cell, lf) in &local_force[first..last] {
+                        let x = cell - y * nx;
+                        if domain.is_some_and(|d| d.is_boundary_cell(x, y)) {
+                            continue;
+                        }
+                        let total = [force[0] + lf[0], force[1] + lf[1]];
+                        let mut f = kernel::gather(&planes, nx, ny, boundaries, x, y);
+                        with_collider(operator, total, Forced { f: &mut f });
+                        for (plane, v) in row.iter_mut().zip(f) {
+                            plane[x] = v;
+                        }
+                    }
+                    if let Some(d) = domain {
+                        d.sweep_row(c, &planes, y, row, operator, force, local_force, step);
+                    }
+                };
+                kernel::stream_collide_rows(self.src, self.dst, c, self.boundaries, &fix_row);
+            }
+        }
+        /// A cell with a local force: the one collision, built for its total force.
+        struct Forced<'a, T> {
+            f: &'a mut [T; Q],
+        }
+        impl<T: Real> WithCollider<T> for Forced<'_, T> {
+            type Output = ();
+            fn apply<C: Collide<T>>(self, op: &C) {
+                op.collide(self.f);
             }
         }
         if let Some(d) = self.domain.as_mut() {
@@ -278,24 +308,17 @@ impl<T: Real> Lbm<T> {
             dst: &mut self.scratch,
             boundaries: self.boundaries,
             domain: self.domain.as_deref(),
+            operator: self.operator,
+            force: self.force,
+            local_force: &self.local_force,
+            step: self.steps,
         };
         {
             let _t = profile::span(Part::StreamCollide);
             with_collider(self.operator, self.force, sweep);
         }
-        {
-            let _t = profile::span(Part::LocalForceCells);
-            self.apply_local_forces();
-        }
         if let Some(d) = self.domain.as_mut() {
-            d.apply(
-                &self.f,
-                &mut self.scratch,
-                self.operator,
-                self.force,
-                &self.local_force,
-                self.steps,
-            );
+            d.exchange_momentum(&self.f, self.steps);
         }
         core::mem::swap(&mut self.f, &mut self.scratch);
         self.steps += 1;
@@ -368,77 +391,6 @@ impl<T: Real> Lbm<T> {
     #[must_use]
     pub fn local_forces(&self) -> &[(usize, [f64; 2])] {
         &self.local_force
-    }
-
-    /// Recomputes the cells with a local force: pull as the bulk did, collide with the total
-    /// force.
-    fn apply_local_forces(&mut self) {
-        struct Cell<'a, T> {
-            src: &'a [&'a [T]; Q],
-            out: &'a mut [T; Q],
-            nx: usize,
-            ny: usize,
-            x: usize,
-            y: usize,
-            boundaries: Boundaries,
-        }
-        impl<T: Real> WithCollider<T> for Cell<'_, T> {
-            type Output = ();
-            fn apply<C: Collide<T>>(self, c: &C) {
-                let mut f =
-                    kernel::gather(self.src, self.nx, self.ny, self.boundaries, self.x, self.y);
-                c.collide(&mut f);
-                *self.out = f;
-            }
-        }
-        if self.local_force.is_empty() {
-            return;
-        }
-        let (nx, ny) = (self.nx(), self.ny());
-        let planes = self.f.planes();
-        let (domain, force, operator, boundaries) = (
-            self.domain.as_deref(),
-            self.force,
-            self.operator,
-            self.boundaries,
-        );
-        // each cell on its own (in parallel), written back in order: the same cells, the
-        // same values for any thread count
-        let results: Vec<(usize, [T; Q])> = self
-            .local_force
-            .par_iter()
-            .with_min_len(LOCAL_FORCE_CHUNK)
-            .filter_map(|&(c, lf)| {
-                if domain.is_some_and(|d| d.is_boundary_cell(c % nx, c / nx)) {
-                    // the boundary pass recomputes it with its own rules and this force
-                    return None;
-                }
-                let mut out = [T::ZERO; Q];
-                let total = [force[0] + lf[0], force[1] + lf[1]];
-                with_collider(
-                    operator,
-                    total,
-                    Cell {
-                        src: &planes,
-                        out: &mut out,
-                        nx,
-                        ny,
-                        x: c % nx,
-                        y: c / nx,
-                        boundaries,
-                    },
-                );
-                if let Some(d) = domain {
-                    d.relax_sponge_cell(c % nx, c / nx, &mut out);
-                }
-                Some((c, out))
-            })
-            .collect();
-        for (c, out) in results {
-            for (i, v) in out.iter().enumerate() {
-                self.scratch.set(i, c % nx, c / nx, *v);
-            }
-        }
     }
 
     /// `n` time steps.

@@ -108,6 +108,14 @@ pub struct Domain {
     cut_links: Vec<usize>,
     /// Position of each cell in `cells` (`u32::MAX`: not a boundary cell).
     index: Vec<u32>,
+    /// Where each row's boundary cells start in `cells` (`ny + 1` offsets, row-major): the
+    /// sweep recomputes a row's cells right after writing the row.
+    cell_row_start: Vec<u32>,
+    /// The same offsets into `solid_cells`.
+    solid_row_start: Vec<u32>,
+    /// The (boundary cell, population) pairs the momentum exchange visits after the sweep, in
+    /// cell then population order: the cut links and the outlet's incoming populations.
+    exchange: Vec<(u32, u8)>,
     /// Momentum is `rho_0 u` (incompressible equilibrium) rather than `rho u`.
     incompressible: bool,
     /// The inflow velocity of every row at step `inflow_step` (evaluated once per step for the
@@ -146,6 +154,9 @@ impl Domain {
         let (solid, solid_cells) = rules::rasterise(&channel.obstacles, nx, ny)?;
         let (cells, cut_links) = rules::boundary_cells(&channel, &solid, nx, ny, inlet.is_some());
         let index = rules::boundary_index(&cells, nx, ny);
+        let cell_row_start = rules::row_starts(cells.iter().map(|c| c.y as usize), ny);
+        let solid_row_start = rules::row_starts(solid_cells.iter().map(|&s| s as usize / nx), ny);
+        let exchange = rules::exchanged(&cells);
         let sponge_columns = channel.sponge.map(|sp| sp.columns(nx)).unwrap_or_default();
         let n_obstacles = channel.obstacles.len();
         Ok(Self {
@@ -165,6 +176,9 @@ impl Domain {
             },
             sponge_columns,
             index,
+            cell_row_start,
+            solid_row_start,
+            exchange,
             channel,
             nx,
             ny,
@@ -279,13 +293,6 @@ impl Domain {
     pub(crate) const fn inlet_state(&self) -> Option<&InletState> {
         self.inlet.as_ref()
     }
-
-    /// Whether the channel has absorbing layers for the sweep to relax.
-    #[must_use]
-    pub(crate) fn has_sponge(&self) -> bool {
-        !self.sponge.is_empty()
-    }
-
     /// Relaxes row `y` of the post-collision populations (`row[i]`: plane `i`'s row) in the
     /// absorbing layers towards the inflow of the step being taken, which
     /// [`Self::refresh_inflow`] must have evaluated: the bulk sweep calls it on each row it
@@ -294,13 +301,6 @@ impl Domain {
         if !self.sponge.is_empty() {
             self.sponge
                 .relax_row(y, row, self.inflow_rows[y], &self.solid);
-        }
-    }
-
-    /// The same for cell (`x`, `y`) recomputed after the sweep (no-op outside the layers).
-    pub(crate) fn relax_sponge_cell<T: Real>(&self, x: usize, y: usize, f: &mut [T; Q]) {
-        if !self.sponge.is_empty() {
-            self.sponge.relax_cell(x, f, self.inflow_rows[y]);
         }
     }
 

@@ -1,9 +1,11 @@
-//! The boundary pass of one step ([`Domain::apply`]): the boundary cells recomputed from the
-//! bulk sweep's source populations through their rules and collided (under their total force
-//! where they carry a local one) and relaxed in the absorbing layers, the obstacle forces by
-//! momentum exchange, the convective outlet's memory, the solid reset; and the read-out of one cell through
-//! the same rules ([`Domain::gather_cell`]). The inflow is evaluated once per step for every row
-//! and row edge.
+//! The channel's part of one step: inside the bulk sweep, on each row just written
+//! ([`Domain::sweep_row`]), the row's boundary cells recomputed from the sweep's source
+//! populations through their rules and collided (under their total force where they carry a
+//! local one), the row relaxed in the absorbing layers and its solid cells reset; after the
+//! sweep, on one thread ([`Domain::exchange_momentum`]), the obstacle forces by momentum
+//! exchange and the convective outlet's memory; and the read-out of one cell through the same
+//! rules ([`Domain::gather_cell`]). The inflow is evaluated once per step for every row and
+//! row edge.
 
 use super::{BoundaryCell, Domain, INCOMING_OUTLET, Outlet, Rule};
 use crate::lbm::boundaries::wrap_x;
@@ -11,10 +13,6 @@ use crate::lbm::collision::{Collide, Operator, WithCollider, with_collider};
 use crate::lbm::lattice::{CX, CY, OPP, Q, W};
 use crate::lbm::storage::{Populations, Real};
 use crate::profile::{self, Part};
-use rayon::prelude::*;
-
-/// Fewest boundary cells per parallel work item.
-const BOUNDARY_CHUNK: usize = 64;
 
 impl Domain {
     /// The inflow velocity of row `y` at step `step` (zero without an inlet).
@@ -70,84 +68,87 @@ impl Domain {
 
     /// The streamed (pre-collision) populations of a boundary cell at the next time level.
     fn gather<T: Real>(&self, src: &[&[T]; Q], c: &BoundaryCell, step: u64) -> [f64; Q] {
+        core::array::from_fn(|i| self.gather_population(src, c, i, step))
+    }
+
+    /// Population `i` of [`Self::gather`].
+    #[inline]
+    fn gather_population<T: Real>(
+        &self,
+        src: &[&[T]; Q],
+        c: &BoundaryCell,
+        i: usize,
+        step: u64,
+    ) -> f64 {
         let nx = self.nx;
         let (x, y) = (c.x as usize, c.y as usize);
         let here = y * nx + x;
         let star = |plane: usize, cell: usize| src[plane][cell].to_f64();
-        let mut f = [0.0; Q];
-        for i in 0..Q {
-            f[i] = match c.rules[i] {
-                Rule::Pull { plane, cell } => star(plane as usize, cell as usize),
-                Rule::Link {
-                    a,
-                    b,
-                    plane,
-                    cell,
-                    c,
-                    ..
-                } => {
-                    a * star(OPP[i], here)
-                        + b * star(plane as usize, cell as usize)
-                        + c * star(i, here)
-                }
-                Rule::Inlet => {
-                    let rho: f64 = if self.incompressible {
-                        1.0
-                    } else {
-                        (0..Q).map(|k| star(k, here)).sum()
-                    };
-                    let (ux, uy) = self.inflow_on_link(i, y, step);
+        match c.rules[i] {
+            Rule::Pull { plane, cell } => star(plane as usize, cell as usize),
+            Rule::Link {
+                a,
+                b,
+                plane,
+                cell,
+                c,
+                ..
+            } => {
+                a * star(OPP[i], here) + b * star(plane as usize, cell as usize) + c * star(i, here)
+            }
+            Rule::Inlet => {
+                let rho: f64 = if self.incompressible {
+                    1.0
+                } else {
+                    (0..Q).map(|k| star(k, here)).sum()
+                };
+                let (ux, uy) = self.inflow_on_link(i, y, step);
+                let cu = f64::from(CX[i]) * ux + f64::from(CY[i]) * uy;
+                star(OPP[i], here) + 6.0 * W[i] * rho * cu
+            }
+            Rule::Outlet => match self.channel.outlet {
+                Outlet::Pressure => {
+                    let (ux, uy) = extrapolated_velocity(src, nx, x, y, self.incompressible);
                     let cu = f64::from(CX[i]) * ux + f64::from(CY[i]) * uy;
-                    star(OPP[i], here) + 6.0 * W[i] * rho * cu
+                    let usq = ux * ux + uy * uy;
+                    -star(OPP[i], here) + 2.0 * W[i] * (1.0 + 4.5 * cu * cu - 1.5 * usq)
                 }
-                Rule::Outlet => match self.channel.outlet {
-                    Outlet::Pressure => {
-                        let (ux, uy) = extrapolated_velocity(src, nx, x, y, self.incompressible);
-                        let cu = f64::from(CX[i]) * ux + f64::from(CY[i]) * uy;
-                        let usq = ux * ux + uy * uy;
-                        -star(OPP[i], here) + 2.0 * W[i] * (1.0 + 4.5 * cu * cu - 1.5 * usq)
-                    }
-                    Outlet::Convective => {
-                        // f_i(N - 1, t + 1): the bulk pull rule of the neighbour
-                        let s = self.channel.walls.source(i, y, self.ny);
-                        let nb = star(s.plane, s.row * nx + wrap_x(x - 1, s.dx, nx));
-                        let lambda = self
-                            .inlet
-                            .as_ref()
-                            .map_or(0.0, |s| s.inlet().profile.mean());
-                        let k = INCOMING_OUTLET.iter().position(|&d| d == i).unwrap_or(0);
-                        (self.outlet_memory[y][k] + lambda * nb) / (1.0 + lambda)
-                    }
-                },
-            };
+                Outlet::Convective => {
+                    // f_i(N - 1, t + 1): the bulk pull rule of the neighbour
+                    let s = self.channel.walls.source(i, y, self.ny);
+                    let nb = star(s.plane, s.row * nx + wrap_x(x - 1, s.dx, nx));
+                    let lambda = self
+                        .inlet
+                        .as_ref()
+                        .map_or(0.0, |s| s.inlet().profile.mean());
+                    let k = INCOMING_OUTLET.iter().position(|&d| d == i).unwrap_or(0);
+                    (self.outlet_memory[y][k] + lambda * nb) / (1.0 + lambda)
+                }
+            },
         }
-        f
     }
 
-    /// The boundary pass of one step: recomputes the boundary cells of `dst` from `src` (the
-    /// post-collision populations the bulk sweep read), accumulates the obstacle forces and
-    /// resets the solid cells to rest. `step` is the index of the step being taken;
-    /// `local_force` (sorted by cell, as
-    /// [`Lbm::set_local_forces`](crate::lbm::Lbm::set_local_forces) keeps it) adds to `force` at
-    /// the boundary cells it names.
-    pub fn apply<T: Real>(
-        &mut self,
-        src: &Populations<T>,
-        dst: &mut Populations<T>,
+    /// The channel's part of the sweep on destination row `y`, just written by the bulk
+    /// kernel from `src` (the post-collision populations of the step before) and still in
+    /// cache: the row's boundary cells recomputed through their rules and collided by `op`
+    /// (the operator under the uniform `force`), or, where `local_force` (sorted by cell, as
+    /// [`Lbm::set_local_forces`](crate::lbm::Lbm::set_local_forces) keeps it) names the cell,
+    /// by the operator built for the total force; then the row relaxed in the absorbing layers
+    /// and its solid cells reset to rest. `step` is the index of the step being taken, whose
+    /// inflow [`Self::refresh_inflow`] must have evaluated. Each cell is computed on its own
+    /// from `src`, so rows may run in any order and on any thread.
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn sweep_row<T: Real, C: Collide<T>>(
+        &self,
+        op: &C,
+        src: &[&[T]; Q],
+        y: usize,
+        row: &mut [&mut [T]; Q],
         operator: Operator,
         force: [f64; 2],
         local_force: &[(usize, [f64; 2])],
         step: u64,
     ) {
-        struct Pass<'a, T> {
-            domain: &'a mut Domain,
-            src: &'a Populations<T>,
-            dst: &'a mut Populations<T>,
-            operator: Operator,
-            force: [f64; 2],
-            local_force: &'a [(usize, [f64; 2])],
-            step: u64,
-        }
         // a boundary cell with a local force (an immersed body's kernel reaching an
         // obstacle) collides under its total force: the one collision, built for that force
         struct Forced<'a, T> {
@@ -159,90 +160,68 @@ impl Domain {
                 op.collide(self.f);
             }
         }
-        impl<T: Real> WithCollider<T> for Pass<'_, T> {
-            type Output = ();
-            fn apply<C: Collide<T>>(self, op: &C) {
-                let d = self.domain;
-                let planes = self.src.planes();
-                d.refresh_inflow(self.step);
-                let cells_span = profile::span(Part::BoundaryCells);
-                // gather and collide every boundary cell in parallel (each on its own), then
-                // accumulate the obstacle forces, the outlet's memory and the writes in cell
-                // order: the same sums in the same order as one thread would make them
-                let shared: &Domain = d;
-                let (step, force, operator, local_force) =
-                    (self.step, self.force, self.operator, self.local_force);
-                let done: Vec<([f64; Q], [T; Q])> = shared
-                    .cells
-                    .par_iter()
-                    .with_min_len(BOUNDARY_CHUNK)
-                    .map(|c| {
-                        let f = shared.gather(&planes, c, step);
-                        let here = c.y as usize * shared.nx + c.x as usize;
-                        let mut g: [T; Q] = core::array::from_fn(|i| T::from_f64(f[i]));
-                        match local_force.binary_search_by_key(&here, |e| e.0) {
-                            Ok(k) => {
-                                let lf = local_force[k].1;
-                                let total = [force[0] + lf[0], force[1] + lf[1]];
-                                with_collider(operator, total, Forced { f: &mut g });
-                            }
-                            Err(_) => op.collide(&mut g),
-                        }
-                        shared.relax_sponge_cell(c.x as usize, c.y as usize, &mut g);
-                        (f, g)
-                    })
-                    .collect();
-                d.previous_forces.clone_from(&d.forces);
-                for f in &mut d.forces {
-                    *f = [0.0; 2];
+        let cells =
+            &self.cells[self.cell_row_start[y] as usize..self.cell_row_start[y + 1] as usize];
+        for c in cells {
+            let f = self.gather(src, c, step);
+            let x = c.x as usize;
+            let mut g: [T; Q] = core::array::from_fn(|i| T::from_f64(f[i]));
+            match local_force.binary_search_by_key(&(y * self.nx + x), |e| e.0) {
+                Ok(k) => {
+                    let lf = local_force[k].1;
+                    let total = [force[0] + lf[0], force[1] + lf[1]];
+                    with_collider(operator, total, Forced { f: &mut g });
                 }
-                for (c, (f, g)) in d.cells.iter().zip(&done) {
-                    let here = c.y as usize * d.nx + c.x as usize;
-                    for i in 0..Q {
-                        match c.rules[i] {
-                            Rule::Link { obstacle, .. } => {
-                                let out = planes[OPP[i]][here].to_f64();
-                                let m = out + f[i];
-                                // the fluid gains c_i (f_i + f*_opp): the obstacle the opposite
-                                d.forces[obstacle as usize][0] -= f64::from(CX[i]) * m;
-                                d.forces[obstacle as usize][1] -= f64::from(CY[i]) * m;
-                            }
-                            Rule::Outlet => {
-                                if let Some(k) = INCOMING_OUTLET.iter().position(|&d| d == i) {
-                                    d.outlet_memory[c.y as usize][k] = f[i];
-                                }
-                            }
-                            _ => {}
-                        }
-                    }
-                    for (i, v) in g.iter().enumerate() {
-                        self.dst.set(i, c.x as usize, c.y as usize, *v);
-                    }
-                }
-                drop(cells_span);
-                let _t = profile::span(Part::SolidReset);
-                let nx = d.nx;
-                for &s in &d.solid_cells {
-                    let (x, y) = (s as usize % nx, s as usize / nx);
-                    for (i, w) in W.iter().enumerate() {
-                        self.dst.set(i, x, y, T::from_f64(*w));
-                    }
-                }
+                Err(_) => op.collide(&mut g),
+            }
+            for (plane, v) in row.iter_mut().zip(g) {
+                plane[x] = v;
             }
         }
-        with_collider(
-            operator,
-            force,
-            Pass {
-                domain: self,
-                src,
-                dst,
-                operator,
-                force,
-                local_force,
-                step,
-            },
-        );
+        self.relax_sponge_row(y, row);
+        let solid = &self.solid_cells
+            [self.solid_row_start[y] as usize..self.solid_row_start[y + 1] as usize];
+        for &s in solid {
+            let x = s as usize % self.nx;
+            for (plane, w) in row.iter_mut().zip(W) {
+                plane[x] = T::from_f64(w);
+            }
+        }
+    }
+
+    /// What the sweep's rows leave to one thread, in cell order (the same sums in the same
+    /// order for any thread count): the obstacle forces by momentum exchange along the cut
+    /// links and the convective outlet's memory (a pressure outlet keeps none), from the same
+    /// `src` the sweep pulled and before the next step's sweep reads the memory.
+    pub(crate) fn exchange_momentum<T: Real>(&mut self, src: &Populations<T>, step: u64) {
+        let _t = profile::span(Part::BoundaryForces);
+        let planes = src.planes();
+        self.previous_forces.clone_from(&self.forces);
+        for f in &mut self.forces {
+            *f = [0.0; 2];
+        }
+        let convective = self.channel.outlet == Outlet::Convective;
+        for &(k, i) in &self.exchange {
+            let (c, i) = (&self.cells[k as usize], usize::from(i));
+            match c.rules[i] {
+                Rule::Link { obstacle, .. } => {
+                    let here = c.y as usize * self.nx + c.x as usize;
+                    let m =
+                        planes[OPP[i]][here].to_f64() + self.gather_population(&planes, c, i, step);
+                    // the fluid gains c_i (f_i + f*_opp): the obstacle the opposite
+                    self.forces[obstacle as usize][0] -= f64::from(CX[i]) * m;
+                    self.forces[obstacle as usize][1] -= f64::from(CY[i]) * m;
+                }
+                // only the convective outlet reads its memory
+                Rule::Outlet if convective => {
+                    if let Some(j) = INCOMING_OUTLET.iter().position(|&d| d == i) {
+                        let f = self.gather_population(&planes, c, i, step);
+                        self.outlet_memory[c.y as usize][j] = f;
+                    }
+                }
+                _ => {}
+            }
+        }
     }
 
     /// The streamed populations of cell (`x`, `y`) from `src` (the state after `step` steps),

@@ -119,6 +119,34 @@ pub(super) fn boundary_index(cells: &[BoundaryCell], nx: usize, ny: usize) -> Ve
     index
 }
 
+/// The offsets where each of `ny` rows starts in a row-major list whose entries lie in
+/// `rows` (non-decreasing), and its end: `ny + 1` values.
+pub(super) fn row_starts(rows: impl Iterator<Item = usize>, ny: usize) -> Vec<u32> {
+    let mut start = vec![0_u32; ny + 1];
+    for y in rows {
+        start[y + 1] += 1;
+    }
+    for y in 0..ny {
+        start[y + 1] += start[y];
+    }
+    start
+}
+
+/// The (cell, population) pairs of `cells` with a cut link or an incoming outlet population,
+/// in cell then population order.
+pub(super) fn exchanged(cells: &[BoundaryCell]) -> Vec<(u32, u8)> {
+    let mut pairs = Vec::new();
+    for (k, c) in cells.iter().enumerate() {
+        for (i, rule) in c.rules.iter().enumerate() {
+            let outlet_in = matches!(rule, Rule::Outlet) && super::INCOMING_OUTLET.contains(&i);
+            if matches!(rule, Rule::Link { .. }) || outlet_in {
+                pairs.push((k as u32, i as u8));
+            }
+        }
+    }
+    pairs
+}
+
 /// What the rule set-up reads: the channel, its solid mask, its size, whether x is open.
 struct Geometry<'a> {
     channel: &'a Channel,

@@ -65,12 +65,11 @@ impl Sponge {
 
 /// The layers' columns laid out for the sweep: contiguous runs with their rates (so that a
 /// row's relaxation is a vectorisable loop per population, inside the bulk sweep while the
-/// row is in cache), each column's rate for a single cell, and the rows where a solid cell
-/// lies inside a layer (relaxed cell by cell, skipping it).
+/// row is in cache) and the rows where a solid cell lies inside a layer (relaxed cell by
+/// cell, skipping it).
 #[derive(Debug, Clone, Default, PartialEq)]
 pub(super) struct SpongeLayers {
     runs: Vec<(usize, Vec<f64>)>,
-    rate_at: Vec<f64>,
     solid_rows: Vec<bool>,
 }
 
@@ -78,9 +77,7 @@ impl SpongeLayers {
     /// From [`Sponge::columns`] over an `nx` x `ny` channel with its solid mask.
     pub(super) fn new(columns: &[(usize, f64)], nx: usize, ny: usize, solid: &[bool]) -> Self {
         let mut runs: Vec<(usize, Vec<f64>)> = Vec::new();
-        let mut rate_at = vec![0.0; nx];
         for &(x, sigma) in columns {
-            rate_at[x] = sigma;
             match runs.last_mut() {
                 Some((x0, rates)) if *x0 + rates.len() == x => rates.push(sigma),
                 _ => runs.push((x, vec![sigma])),
@@ -89,11 +86,7 @@ impl SpongeLayers {
         let solid_rows = (0..ny)
             .map(|y| columns.iter().any(|&(x, _)| solid[y * nx + x]))
             .collect();
-        Self {
-            runs,
-            rate_at,
-            solid_rows,
-        }
+        Self { runs, solid_rows }
     }
 
     pub(super) fn is_empty(&self) -> bool {
@@ -130,20 +123,6 @@ impl SpongeLayers {
                     *v = T::from_f64(f + sigma * (e - f));
                 }
             }
-        }
-    }
-
-    /// The same relaxation for one (fluid) cell `x` of row `y`: a cell recomputed after the
-    /// sweep (a boundary cell, a cell with a local force). No-op outside the layers.
-    pub(super) fn relax_cell<T: Real>(&self, x: usize, f: &mut [T; Q], inflow: (f64, f64)) {
-        let sigma = self.rate_at[x];
-        if sigma == 0.0 {
-            return;
-        }
-        let feq = equilibrium(1.0, inflow.0, inflow.1);
-        for (v, e) in f.iter_mut().zip(feq) {
-            let g = v.to_f64();
-            *v = T::from_f64(g + sigma * (e - g));
         }
     }
 }
