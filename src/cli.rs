@@ -65,6 +65,72 @@ pub enum Command {
     /// Studies built on many trials: the U continuation, the bumps.
     #[command(subcommand)]
     Study(StudyCommand),
+    /// Sweeps: a scenario with `[sweep]` axes planned into independent units, run here or on a
+    /// SLURM cluster.
+    #[command(subcommand)]
+    Sweep(SweepCommand),
+}
+
+#[derive(Debug, Subcommand)]
+pub enum SweepCommand {
+    /// Expand a scenario's `[sweep]` into a folder of hashed work units (plan.json).
+    ///
+    /// Checks every value of every axis as `flowtank run` would (the other axes at their first
+    /// value), refusing a bad key or value by its line and column before anything is planned;
+    /// prints the unit count and the estimated cost per unit and in total.
+    Plan(SweepPlanArgs),
+    /// Run a plan's units: all that are not finished (worker processes, Ctrl-C safe), or one
+    /// (`--unit N`, as a batch job does). Each unit's result appears in one rename when it
+    /// ends, so a killed run loses only its running units and a rerun skips finished ones.
+    Run(SweepRunArgs),
+    /// Which units are finished, failed (with their error) or missing.
+    Status(SweepStatusArgs),
+}
+
+#[derive(Debug, Args)]
+pub struct SweepPlanArgs {
+    /// Scenario file (TOML) with a `[sweep]` table.
+    pub scenario: PathBuf,
+    /// The sweep's folder (default: out/<scenario name>-sweep).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Print the plan's summary as one JSON document on stdout.
+    #[arg(long)]
+    pub json: bool,
+}
+
+#[derive(Debug, Args)]
+pub struct SweepRunArgs {
+    /// The sweep's folder (`flowtank sweep plan --out DIR`).
+    pub dir: PathBuf,
+    /// Run exactly this unit (what one array task of a batch job runs).
+    #[arg(long, conflicts_with = "units")]
+    pub unit: Option<usize>,
+    /// Run the units A to B (inclusive, `A..B`) that are not finished.
+    #[arg(long)]
+    pub units: Option<String>,
+    /// Units run at once (default: every core for reduced-order units, one for lattice
+    /// units, whose lattice uses every core).
+    #[arg(long)]
+    pub jobs: Option<usize>,
+    /// Worker threads of one unit (default: the cores shared among the jobs).
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Lattice-Boltzmann backend of the units (default: each scenario's own).
+    #[arg(long)]
+    pub backend: Option<BackendChoice>,
+    /// Print a JSON summary on stdout.
+    #[arg(long)]
+    pub json: bool,
+}
+
+#[derive(Debug, Args)]
+pub struct SweepStatusArgs {
+    /// The sweep's folder.
+    pub dir: PathBuf,
+    /// Print one JSON document on stdout.
+    #[arg(long)]
+    pub json: bool,
 }
 
 #[derive(Debug, Subcommand)]

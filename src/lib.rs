@@ -8,3 +8,4 @@ pub mod measured;
 pub mod record;
 pub mod report;
 pub mod scenario;
+pub mod sweep;

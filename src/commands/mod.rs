@@ -8,9 +8,10 @@ mod controller;
 mod plumbing;
 mod run;
 mod study;
+mod sweep;
 mod validate;
 
-use crate::cli::{AnalyseCommand, Cli, Command, ControllerCommand, StudyCommand};
+use crate::cli::{AnalyseCommand, Cli, Command, ControllerCommand, StudyCommand, SweepCommand};
 use std::process::ExitCode;
 
 /// Dispatches a parsed command line.
@@ -26,6 +27,9 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Analyse(AnalyseCommand::Dmd(args)) => analyse::dmd_command(&args),
         Command::Study(StudyCommand::Continuation(args)) => study::continuation::run(&args),
         Command::Study(StudyCommand::Bumps(args)) => study::bumps::run(&args),
+        Command::Sweep(SweepCommand::Plan(args)) => sweep::plan(&args),
+        Command::Sweep(SweepCommand::Run(args)) => sweep::run(&args),
+        Command::Sweep(SweepCommand::Status(args)) => sweep::status(&args),
     }
 }
 

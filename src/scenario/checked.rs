@@ -71,6 +71,13 @@ impl LoadedScenario {
         } else {
             Study::Trials
         };
+        if s.sweep.is_some() {
+            return Err(self.error_at(
+                "sweep",
+                "a scenario with [sweep] axes is planned into units and run by `flowtank sweep \
+                 plan SCENARIO --out DIR` then `flowtank sweep run DIR`",
+            ));
+        }
         check_name(&self)?;
         check_speeds(&self)?;
         let controllers = match study {

@@ -99,6 +99,10 @@ pub struct Scenario {
     /// What to write.
     #[serde(default)]
     pub outputs: OutputSpec,
+    /// The axes of a sweep (`flowtank sweep plan`; `crate::sweep::axes` reads them with their
+    /// places in the text).
+    #[serde(default)]
+    pub sweep: Option<toml::Table>,
 }
 
 /// The paper's campaign (`scenarios/paper-flow-sweep.toml`), embedded so that `flowtank run`
