@@ -483,7 +483,7 @@ pub struct RunArgs {
 
 #[derive(Debug, Args)]
 pub struct ValidateArgs {
-    /// Suite to run (default: all). Suites: controller, body, lbm, fsi.
+    /// Suite to run (default: all). Suites: controller, body, lbm, lbm3d, fsi.
     #[arg(long, conflicts_with = "study")]
     pub suite: Option<String>,
     /// Run the quick subset (what CI runs); with `--study`, the study's quick grid.
@@ -529,7 +529,8 @@ pub struct StudySettings {
 pub struct BenchArgs {
     /// Benchmark: `controller` (ns per PID-LRLES step), `body` (realtime factor of the fish),
     /// `trial` (realtime factor of one closed-loop trial in the reduced-order flow), `lbm`
-    /// (MLUPS and roofline fraction of the lattice-Boltzmann kernel), `fsi` (realtime
+    /// (MLUPS and roofline fraction of the lattice-Boltzmann kernel), `lbm3d` (the same for
+    /// the D3Q19 CPU kernel on 128³ cells), `fsi` (realtime
     /// factor of one coupled trial: the fish in the lattice tank of paper-flow-sweep-lbm.toml)
     /// or `dmd` (seconds of the DMD of a 600 x 300 stack of `--steps` frames, default 200).
     pub name: String,

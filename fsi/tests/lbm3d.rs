@@ -611,3 +611,57 @@ fn bytes_per_cell_is_two_lattices_of_nineteen_populations_plus_pads() {
         assert!((lbm_bytes - nominal - pads).abs() < 1e-9, "{lbm_bytes}");
     }
 }
+
+#[test]
+fn bench_counts_two_lattices_of_nineteen_populations_and_refuses_bad_settings_first() {
+    use flowtank_fsi::lbm::storage::Precision;
+    use flowtank_fsi::lbm3d::bench::bench_lbm3;
+    let limit = 1 << 30;
+    let b = bench_lbm3(
+        [12, 10, 8],
+        1,
+        Operator3::trt(0.6),
+        Precision::F32,
+        3,
+        limit,
+    )
+    .unwrap();
+    // the 2D bench's convention: 19 reads + 19 writes of 4 bytes, judged against the STREAM
+    // copy (which likewise leaves the write-allocate uncounted)
+    assert_eq!(b.bytes_per_update, 2 * 19 * 4);
+    assert_eq!([b.nx, b.ny, b.nz, b.threads], [12, 10, 8, 1]);
+    assert!(b.mlups > 0.0 && b.copy_gb_s > 0.0, "{b:?}");
+    let cells = (12 * 10 * 8) as f64;
+    assert!((b.mlups - cells * 3.0 / b.seconds / 1e6).abs() <= 1e-9 * b.mlups);
+    assert!((b.effective_gb_s - b.mlups * 152.0 / 1e3).abs() <= 1e-12 * b.effective_gb_s);
+    assert!((b.roofline_fraction - b.effective_gb_s / b.copy_gb_s).abs() < 1e-12);
+    assert!(b.mlups_best_step >= b.mlups_median_step);
+    // refused before anything runs: zero steps or threads, f16, a bad tau, too little memory,
+    // too few cells
+    let bgk = Operator3::Bgk { tau: 0.6 };
+    let refusals = [
+        bench_lbm3([8; 3], 1, bgk, Precision::F32, 0, limit),
+        bench_lbm3([8; 3], 0, bgk, Precision::F32, 1, limit),
+        bench_lbm3([8; 3], 1, bgk, Precision::F16, 1, limit),
+        bench_lbm3(
+            [8; 3],
+            1,
+            Operator3::Bgk { tau: 0.5 },
+            Precision::F32,
+            1,
+            limit,
+        ),
+        bench_lbm3([128; 3], 1, bgk, Precision::F32, 1, 1 << 20),
+        bench_lbm3([2, 8, 8], 1, bgk, Precision::F32, 1, limit),
+    ];
+    let names: Vec<String> = refusals
+        .into_iter()
+        .map(|r| r.unwrap_err().to_string())
+        .collect();
+    for (msg, word) in names
+        .iter()
+        .zip(["steps", "threads", "precision", "tau", "bytes", "nx"])
+    {
+        assert!(msg.contains(word), "`{word}` not in: {msg}");
+    }
+}

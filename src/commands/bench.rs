@@ -12,6 +12,8 @@ use std::hint::black_box;
 use std::process::ExitCode;
 use std::time::Instant;
 
+mod lbm3d;
+
 /// Runs a benchmark by name.
 pub fn run(args: &BenchArgs) -> anyhow::Result<ExitCode> {
     match args.name.as_str() {
@@ -19,10 +21,13 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<ExitCode> {
         "body" => body(args),
         "trial" => trial(args),
         "lbm" => lbm(args),
+        "lbm3d" => lbm3d::run(args),
         "fsi" => fsi(args),
         "dmd" => dmd_bench(args),
         other => {
-            bail!("unknown benchmark `{other}`; benchmarks: controller, body, trial, lbm, fsi, dmd")
+            bail!(
+                "unknown benchmark `{other}`; benchmarks: controller, body, trial, lbm, lbm3d, fsi, dmd"
+            )
         }
     }
 }

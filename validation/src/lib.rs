@@ -8,6 +8,7 @@ pub mod controller;
 pub mod convergence;
 pub mod fsi;
 pub mod lbm;
+pub mod lbm3d;
 
 pub use case::{Case, CaseBuilder, Comparison};
 
@@ -43,6 +44,11 @@ pub const SUITES: &[Suite] = &[
         name: "lbm",
         description: "D2Q9 lattice Boltzmann: Poiseuille with the bounce-back slip, Taylor-Green and Womersley convergence orders, mass conservation, Schäfer-Turek cylinder benchmarks, the tank mid-plane at Re 7.5e4 with a fixed plate",
         run: lbm::cases,
+    },
+    Suite {
+        name: "lbm3d",
+        description: "D3Q19 lattice Boltzmann (CPU): square-duct Poiseuille against White's series, 3D Taylor-Green energy decay, convergence orders and GCI, mass conservation with every wall kind",
+        run: lbm3d::cases,
     },
     Suite {
         name: "fsi",

@@ -12,11 +12,13 @@
 //! - [`kernel`]: the stream-collide sweep (rayon over z-slabs, bit-identical for any thread
 //!   count); [`cpu`]: [`Lbm3`], the solver; [`moments`]: [`Fields3`], its read-out;
 //! - [`reference`](mod@reference): Taylor-Green, shear wave, Poiseuille; [`fields`]:
-//!   vorticity and Q-criterion; [`vti`]: `.vti` and `.pvd` writers.
+//!   vorticity and Q-criterion; [`vti`]: `.vti` and `.pvd` writers;
+//! - [`bench`]: MLUPS against the same-call copy bandwidth (`flowtank bench lbm3d`).
 //!
 //! [`Lbm3`]'s state after `n` steps holds the post-collision populations of step `n - 1`;
 //! [`Lbm3::macroscopic`] streams them (without colliding) to report the fields at time `n`.
 
+pub mod bench;
 pub mod boundaries;
 pub mod collision;
 pub mod cpu;

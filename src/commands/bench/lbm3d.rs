@@ -1,0 +1,138 @@
+//! `flowtank bench lbm3d`: the D3Q19 CPU kernel (`flowtank_fsi::lbm3d`) against a copy
+//! bandwidth measured in the same call, counted as `bench lbm` counts it.
+
+use super::{load_average, print_json};
+use crate::cli::BenchArgs;
+use anyhow::{Context, bail};
+use flowtank_fsi::lbm::BackendChoice;
+use flowtank_fsi::lbm::storage::Precision;
+use flowtank_fsi::lbm3d::bench::{Lbm3Bench, bench_lbm3};
+use flowtank_fsi::lbm3d::{DEFAULT_MEMORY_LIMIT_BYTES, Operator3};
+use std::process::ExitCode;
+
+/// The benchmark lattice: 128³ cells, periodic. Its two f32 lattices take 2 x 19 planes of
+/// 8 MiB (304 MiB), ten times the 32 MiB L3 of the development machine and far above any
+/// laptop or server L3 per core, so every step streams from memory, as the 2D bench's
+/// 2048 x 1024 (144 MiB) does. A cube keeps the 2 x 128 rim cells of a layer a small share
+/// (1.6 %) of its 16384 cells.
+pub const LBM3_BENCH_DIMS: [usize; 3] = [128, 128, 128];
+
+/// Relaxation time of the benchmark lattice (the 2D bench's).
+const TAU: f64 = 0.6;
+
+/// The target: the kernel at 0.8 of the copy bandwidth, D3Q19 f32, 2 threads.
+pub const LBM3_TARGET_ROOFLINE_FRACTION: f64 = 0.8;
+
+/// BGK, TRT (Lambda = 3/16) and the recursive-regularised BGK, f32, at 1 and 2 threads, each
+/// against its own copy measurement; the headline is BGK at 2 threads. `--steps` sets the
+/// timed steps per case (default 20).
+pub fn run(args: &BenchArgs) -> anyhow::Result<ExitCode> {
+    // every setting checked before anything runs
+    match args.backend {
+        BackendChoice::Cpu => {}
+        BackendChoice::Auto => {
+            if !args.json {
+                eprintln!("bench lbm3d --backend auto: the 3D lattice has a CPU path only");
+            }
+        }
+        BackendChoice::Gpu => {
+            bail!("bench lbm3d: the 3D lattice has no GPU path yet; use --backend cpu")
+        }
+    }
+    if args.quick || args.profile {
+        bail!("bench lbm3d takes --steps, --json and --backend only (no --quick or --profile)");
+    }
+    let steps = args.steps.unwrap_or(20);
+    if steps == 0 {
+        bail!("bench lbm3d: --steps must be at least 1");
+    }
+    let threads = std::thread::available_parallelism()
+        .map_or(1, |n| n.get())
+        .min(2);
+    let operators = [
+        Operator3::Bgk { tau: TAU },
+        Operator3::trt(TAU),
+        Operator3::RegularizedBgk { tau: TAU },
+    ];
+    let [nx, ny, nz] = LBM3_BENCH_DIMS;
+    let load_before = load_average();
+    let mut cases: Vec<Lbm3Bench> = Vec::new();
+    for operator in operators {
+        for t in 1..=threads {
+            let b = bench_lbm3(
+                LBM3_BENCH_DIMS,
+                t,
+                operator,
+                Precision::F32,
+                steps as u64,
+                DEFAULT_MEMORY_LIMIT_BYTES,
+            )?;
+            if !args.json {
+                println!(
+                    "  {} f32 {nx}x{ny}x{nz}, {t} thread(s): {:.1} MLUPS (median step {:.1}), {:.1} GB/s effective, copy {:.1} GB/s, roofline fraction {:.2}",
+                    b.operator,
+                    b.mlups,
+                    b.mlups_median_step,
+                    b.effective_gb_s,
+                    b.copy_gb_s,
+                    b.roofline_fraction
+                );
+            }
+            cases.push(b);
+        }
+    }
+    let load_after = load_average();
+    let headline = cases
+        .iter()
+        .find(|b| b.operator == "bgk" && b.threads == threads)
+        .cloned()
+        .context("the BGK case ran")?;
+    let target = LBM3_TARGET_ROOFLINE_FRACTION;
+    let out = serde_json::json!({
+        "bench": "lbm3d",
+        "metric": "mlups",
+        "value": headline.mlups,
+        "unit": "MLUPS",
+        "mlups": headline.mlups,
+        "roofline_fraction": headline.roofline_fraction,
+        "roofline_fraction_median_step": headline.roofline_fraction_median_step,
+        "bytes_per_update": headline.bytes_per_update,
+        "effective_gb_s": headline.effective_gb_s,
+        "copy_gb_s": headline.copy_gb_s,
+        "backend": "cpu",
+        "lattice": { "nx": nx, "ny": ny, "nz": nz, "model": "D3Q19", "precision": "f32" },
+        "threads": threads,
+        "target_roofline_fraction": target,
+        "meets_target": headline.roofline_fraction >= target,
+        "load_average_before": load_before,
+        "load_average_after": load_after,
+        "cases": cases.iter().map(|b| {
+            let mut v = serde_json::to_value(b).unwrap_or_default();
+            v["operator_name"] = serde_json::json!(b.operator);
+            v
+        }).collect::<Vec<_>>(),
+    });
+    if args.json {
+        print_json(&out)?;
+    } else {
+        if let (Some(a), Some(b)) = (&load_before, &load_after) {
+            println!(
+                "  load average (1, 5, 15 min) before {a:?}, after {b:?}: above ~{threads} other work shared the cores"
+            );
+        }
+        println!(
+            "lbm3d bench (headline BGK f32 {nx}x{ny}x{nz}, {threads} threads): {:.1} MLUPS, {} B/update, {:.1} GB/s of a {:.1} GB/s copy: roofline fraction {:.2} (target {target}: {})",
+            headline.mlups,
+            headline.bytes_per_update,
+            headline.effective_gb_s,
+            headline.copy_gb_s,
+            headline.roofline_fraction,
+            if headline.roofline_fraction >= target {
+                "met"
+            } else {
+                "NOT met"
+            }
+        );
+    }
+    Ok(ExitCode::SUCCESS)
+}
