@@ -176,9 +176,6 @@ pub fn multi_direct_forcing(
     })
 }
 
-/// Fewest markers per parallel work item.
-const MARKER_CHUNK: usize = 64;
-
 /// The forcing's working set, on the touched cells only.
 struct State<'a> {
     transfer: &'a Transfer,
@@ -201,13 +198,9 @@ impl State<'_> {
         })
     }
 
-    /// The no-slip error `U_body - I u` at every marker (each marker's own sum: in parallel,
-    /// the same values for any thread count).
+    /// The no-slip error `U_body - I u` at every marker.
     fn residual(&self) -> Vec<[f64; 2]> {
-        use rayon::prelude::*;
         (0..self.transfer.len())
-            .into_par_iter()
-            .with_min_len(MARKER_CHUNK)
             .map(|k| {
                 let u = self.interpolate(&self.velocity, k);
                 [

@@ -15,9 +15,6 @@ use super::{DeltaKernel, Grid, IbmError, Markers};
 /// Cells one marker talks to (at most 4 x 4).
 const MAX_STENCIL: usize = 16;
 
-/// Fewest markers per parallel work item.
-const MARKER_CHUNK: usize = 64;
-
 /// The interpolation/spreading operator of a fixed set of marker positions.
 ///
 /// The weights of every marker are computed once and reused by every interpolation and
@@ -44,56 +41,39 @@ impl Transfer {
     /// [`IbmError::MarkerOutsideGrid`] for a marker outside `[0, n]` along a closed direction;
     /// [`IbmError::TooManyMarkers`] if the touched cells do not fit 32-bit indices.
     pub fn new(kernel: DeltaKernel, grid: Grid, markers: &Markers) -> Result<Self, IbmError> {
-        use rayon::prelude::*;
         let (nx, ny) = (grid.nx(), grid.ny());
-        // checked in marker order first, so that the error names the first marker outside
-        if let Some((index, &[x, y])) = markers
-            .positions()
-            .iter()
-            .enumerate()
-            .find(|(_, p)| !grid.contains(**p))
-        {
-            return Err(IbmError::MarkerOutsideGrid {
-                index,
-                x,
-                y,
-                nx,
-                ny,
-            });
-        }
-        // each marker's stencil on its own, in parallel (the same values for any thread count)
-        let stencils: Vec<([(usize, f64); MAX_STENCIL], u8)> = markers
-            .positions()
-            .par_iter()
-            .with_min_len(MARKER_CHUNK)
-            .map(|&[x, y]| {
-                let (x0, wx) = kernel.stencil(x);
-                let (y0, wy) = kernel.stencil(y);
-                let mut entries = [(0, 0.0); MAX_STENCIL];
-                let mut count = 0_u8;
-                for (j, &wyj) in wy.iter().enumerate().take(kernel.width()) {
-                    let Some(cy) = Grid::wrap(y0.saturating_add(j as i64), ny, grid.y_edge())
+        let mut raw: Vec<(usize, f64)> = Vec::with_capacity(markers.len() * MAX_STENCIL);
+        let mut counts = Vec::with_capacity(markers.len());
+        for (index, &[x, y]) in markers.positions().iter().enumerate() {
+            if !grid.contains([x, y]) {
+                return Err(IbmError::MarkerOutsideGrid {
+                    index,
+                    x,
+                    y,
+                    nx,
+                    ny,
+                });
+            }
+            let (x0, wx) = kernel.stencil(x);
+            let (y0, wy) = kernel.stencil(y);
+            let mut count = 0_u8;
+            for (j, &wyj) in wy.iter().enumerate().take(kernel.width()) {
+                let Some(cy) = Grid::wrap(y0.saturating_add(j as i64), ny, grid.y_edge()) else {
+                    continue;
+                };
+                for (i, &wxi) in wx.iter().enumerate().take(kernel.width()) {
+                    let Some(cx) = Grid::wrap(x0.saturating_add(i as i64), nx, grid.x_edge())
                     else {
                         continue;
                     };
-                    for (i, &wxi) in wx.iter().enumerate().take(kernel.width()) {
-                        let Some(cx) = Grid::wrap(x0.saturating_add(i as i64), nx, grid.x_edge())
-                        else {
-                            continue;
-                        };
-                        entries[usize::from(count)] = (cy * nx + cx, wxi * wyj);
-                        count += 1;
-                    }
+                    raw.push((cy * nx + cx, wxi * wyj));
+                    count += 1;
                 }
-                (entries, count)
-            })
-            .collect();
-        let counts: Vec<u8> = stencils.iter().map(|s| s.1).collect();
-        let mut cells: Vec<usize> = stencils
-            .iter()
-            .flat_map(|(e, n)| e[..usize::from(*n)].iter().map(|&(c, _)| c))
-            .collect();
-        cells.par_sort_unstable();
+            }
+            counts.push(count);
+        }
+        let mut cells: Vec<usize> = raw.iter().map(|&(c, _)| c).collect();
+        cells.sort_unstable();
         cells.dedup();
         if u32::try_from(cells.len()).is_err() {
             return Err(IbmError::TooManyMarkers {
@@ -104,17 +84,16 @@ impl Transfer {
             });
         }
         let mut slots = vec![(0_u32, 0.0); markers.len() * MAX_STENCIL];
-        slots
-            .par_chunks_mut(MAX_STENCIL)
-            .zip(&stencils)
-            .with_min_len(MARKER_CHUNK)
-            .for_each(|(slots, (entries, count))| {
-                for (slot, &(cell, w)) in slots.iter_mut().zip(&entries[..usize::from(*count)]) {
+        let mut next = raw.iter();
+        for (k, &count) in counts.iter().enumerate() {
+            for slot in &mut slots[k * MAX_STENCIL..k * MAX_STENCIL + usize::from(count)] {
+                if let Some(&(cell, w)) = next.next() {
                     // the cell is in `cells` by construction; the index fits u32 (checked above)
                     let local = cells.binary_search(&cell).unwrap_or(0);
                     *slot = (local as u32, w);
                 }
-            });
+            }
+        }
         Ok(Self {
             kernel,
             grid,

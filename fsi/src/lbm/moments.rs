@@ -111,20 +111,13 @@ pub(crate) fn moments_at<T: Real>(
     rule: MomentRule<'_>,
     cells: &[usize],
 ) -> Vec<[f64; 3]> {
-    use rayon::prelude::*;
     let nx = f.nx();
     let planes = f.planes();
-    // each cell on its own: in parallel, the same values for any thread count (an immersed
-    // body's few thousand cells are scattered reads, latency-bound on one core)
     cells
-        .par_iter()
-        .with_min_len(MOMENTS_CHUNK)
+        .iter()
         .map(|&c| rule.cell(f, &planes, c % nx, c / nx))
         .collect()
 }
-
-/// Fewest cells per parallel work item of [`moments_at`].
-const MOMENTS_CHUNK: usize = 256;
 
 /// The Guo velocity's `F/2` of a local force density `f` at a cell of density `rho`, added to
 /// the uniform force's ([`Lbm::add_local_half_force`](super::Lbm::add_local_half_force),

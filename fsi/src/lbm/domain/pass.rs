@@ -67,18 +67,59 @@ impl Domain {
     }
 
     /// The streamed (pre-collision) populations of a boundary cell at the next time level.
+    /// The inlet's density and the pressure outlet's wall velocity are the cell's, taken once
+    /// for all its populations (the same sums [`Self::gather_population`] takes).
     fn gather<T: Real>(&self, src: &[&[T]; Q], c: &BoundaryCell, step: u64) -> [f64; Q] {
-        core::array::from_fn(|i| self.gather_population(src, c, i, step))
+        let here = c.y as usize * self.nx + c.x as usize;
+        let mut cell = CellTerms::default();
+        if c.rules.iter().any(|r| matches!(r, Rule::Inlet)) {
+            cell.inlet_rho = Some(self.inlet_density(src, here));
+        }
+        if self.channel.outlet == Outlet::Pressure
+            && c.rules.iter().any(|r| matches!(r, Rule::Outlet))
+        {
+            cell.outlet_velocity = Some(extrapolated_velocity(
+                src,
+                self.nx,
+                c.x as usize,
+                c.y as usize,
+                self.incompressible,
+            ));
+        }
+        core::array::from_fn(|i| self.population(src, c, i, step, &cell))
     }
 
     /// Population `i` of [`Self::gather`].
-    #[inline]
     fn gather_population<T: Real>(
         &self,
         src: &[&[T]; Q],
         c: &BoundaryCell,
         i: usize,
         step: u64,
+    ) -> f64 {
+        self.population(src, c, i, step, &CellTerms::default())
+    }
+
+    /// The density the inlet's moving-wall rule takes at cell `here` (1 for the
+    /// incompressible model).
+    fn inlet_density<T: Real>(&self, src: &[&[T]; Q], here: usize) -> f64 {
+        if self.incompressible {
+            1.0
+        } else {
+            (0..Q).map(|k| src[k][here].to_f64()).sum()
+        }
+    }
+
+    /// Population `i` of boundary cell `c` through its rule, with the cell's terms where
+    /// `cell` holds them (else computed here).
+    #[inline]
+    fn population<T: Real>(
+        &self,
+        src: &[&[T]; Q],
+        c: &BoundaryCell,
+        i: usize,
+        step: u64,
+        cell: &CellTerms,
     ) -> f64 {
         let nx = self.nx;
         let (x, y) = (c.x as usize, c.y as usize);
@@ -97,18 +138,18 @@ impl Domain {
                 a * star(OPP[i], here) + b * star(plane as usize, cell as usize) + c * star(i, here)
             }
             Rule::Inlet => {
-                let rho: f64 = if self.incompressible {
-                    1.0
-                } else {
-                    (0..Q).map(|k| star(k, here)).sum()
-                };
+                let rho = cell
+                    .inlet_rho
+                    .unwrap_or_else(|| self.inlet_density(src, here));
                 let (ux, uy) = self.inflow_on_link(i, y, step);
                 let cu = f64::from(CX[i]) * ux + f64::from(CY[i]) * uy;
                 star(OPP[i], here) + 6.0 * W[i] * rho * cu
             }
             Rule::Outlet => match self.channel.outlet {
                 Outlet::Pressure => {
-                    let (ux, uy) = extrapolated_velocity(src, nx, x, y, self.incompressible);
+                    let (ux, uy) = cell.outlet_velocity.unwrap_or_else(|| {
+                        extrapolated_velocity(src, nx, x, y, self.incompressible)
+                    });
                     let cu = f64::from(CX[i]) * ux + f64::from(CY[i]) * uy;
                     let usq = ux * ux + uy * uy;
                     -star(OPP[i], here) + 2.0 * W[i] * (1.0 + 4.5 * cu * cu - 1.5 * usq)
@@ -247,6 +288,14 @@ impl Domain {
             planes[s.plane][s.row * self.nx + wrap_x(x, s.dx, self.nx)].to_f64()
         }))
     }
+}
+
+/// What a boundary cell's rules share: the inlet's density, the pressure outlet's wall
+/// velocity.
+#[derive(Default)]
+struct CellTerms {
+    inlet_rho: Option<f64>,
+    outlet_velocity: Option<(f64, f64)>,
 }
 
 /// `u_w = u(N) + (u(N) - u(N-1)) / 2` from the post-collision moments of the last two columns
