@@ -85,6 +85,53 @@ pub enum SweepCommand {
     Run(SweepRunArgs),
     /// Which units are finished, failed (with their error) or missing.
     Status(SweepStatusArgs),
+    /// Write an `sbatch` script for a SLURM job array over the plan's units (one array task
+    /// per unit, or per `--units-per-task` units), and with `--submit` submit it.
+    ///
+    /// Each task runs `flowtank sweep run DIR --unit $SLURM_ARRAY_TASK_ID`, so the executable
+    /// and DIR must be on a filesystem the compute nodes share. `--missing` takes only the
+    /// units that are not finished (a resubmission after `sweep status`).
+    Slurm(SweepSlurmArgs),
+}
+
+#[derive(Debug, Args)]
+pub struct SweepSlurmArgs {
+    /// The sweep's folder.
+    pub dir: PathBuf,
+    /// Partition (`#SBATCH --partition`; default: the cluster's default).
+    #[arg(long)]
+    pub partition: Option<String>,
+    /// Account (`#SBATCH --account`).
+    #[arg(long)]
+    pub account: Option<String>,
+    /// Wall-time limit per task, as SLURM writes it (`HH:MM:SS`, `D-HH:MM:SS`, minutes);
+    /// default: three times the plan's estimate of the task's units, at least 10 minutes.
+    #[arg(long)]
+    pub time: Option<String>,
+    /// CPU cores per task (default: 1 for reduced-order units, 4 for lattice units).
+    #[arg(long)]
+    pub cpus_per_task: Option<usize>,
+    /// GPUs per task (`#SBATCH --gpus-per-task`; lattice units take `--backend gpu` then).
+    #[arg(long)]
+    pub gpus_per_task: Option<usize>,
+    /// Memory per task, as SLURM writes it (`4G`).
+    #[arg(long)]
+    pub mem: Option<String>,
+    /// Most array tasks running at once (`%K`).
+    #[arg(long)]
+    pub array_limit: Option<usize>,
+    /// Units per array task (consecutive units, run one after another).
+    #[arg(long, default_value_t = 1)]
+    pub units_per_task: usize,
+    /// Only the units that are not finished (failed or missing).
+    #[arg(long)]
+    pub missing: bool,
+    /// Submit the script with `sbatch` and print the job id.
+    #[arg(long)]
+    pub submit: bool,
+    /// Print one JSON document on stdout.
+    #[arg(long)]
+    pub json: bool,
 }
 
 #[derive(Debug, Args)]

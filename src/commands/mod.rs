@@ -30,6 +30,7 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Sweep(SweepCommand::Plan(args)) => sweep::plan(&args),
         Command::Sweep(SweepCommand::Run(args)) => sweep::run(&args),
         Command::Sweep(SweepCommand::Status(args)) => sweep::status(&args),
+        Command::Sweep(SweepCommand::Slurm(args)) => sweep::slurm::run(&args),
     }
 }
 

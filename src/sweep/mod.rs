@@ -10,6 +10,7 @@
 pub mod axes;
 pub mod plan;
 pub mod resolve;
+pub mod slurm;
 pub mod units;
 
 pub use axes::{Axes, Axis, AxisError};

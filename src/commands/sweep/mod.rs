@@ -2,6 +2,8 @@
 //! (`flowtank::sweep`), run by worker processes here or by a batch job's array tasks, and
 //! their state read back from the folder.
 
+pub mod slurm;
+
 use super::plumbing::{bar_style, cancel_on_ctrl_c, requested_threads};
 use super::print_json;
 use crate::cli::{RunArgs, SweepPlanArgs, SweepRunArgs, SweepStatusArgs};
@@ -199,7 +201,7 @@ pub fn run(args: &SweepRunArgs) -> anyhow::Result<ExitCode> {
     })
 }
 
-fn backend_word(b: flowtank_fsi::lbm::BackendChoice) -> &'static str {
+pub(crate) fn backend_word(b: flowtank_fsi::lbm::BackendChoice) -> &'static str {
     use flowtank_fsi::lbm::BackendChoice;
     match b {
         BackendChoice::Cpu => "cpu",
@@ -359,8 +361,9 @@ pub fn status(args: &SweepStatusArgs) -> anyhow::Result<ExitCode> {
         .collect();
     if !rerun.is_empty() {
         println!(
-            "run the rest: flowtank sweep run {} (finished units are skipped)",
-            dir.dir.display()
+            "run the rest here: flowtank sweep run {d} (finished units are skipped); on SLURM: \
+             flowtank sweep slurm {d} --missing --submit",
+            d = dir.dir.display()
         );
     }
     Ok(ExitCode::SUCCESS)
