@@ -92,6 +92,24 @@ pub enum SweepCommand {
     /// and DIR must be on a filesystem the compute nodes share. `--missing` takes only the
     /// units that are not finished (a resubmission after `sweep status`).
     Slurm(SweepSlurmArgs),
+    /// Merge the finished units' results into one trials.csv, summary.json, report.md and a
+    /// figure per axis (default folder: DIR/gathered): the same bytes wherever the units ran.
+    Gather(SweepGatherArgs),
+}
+
+#[derive(Debug, Args)]
+pub struct SweepGatherArgs {
+    /// The sweep's folder.
+    pub dir: PathBuf,
+    /// Output folder (default: DIR/gathered).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Gather the finished units even if some are not (the summary says which are absent).
+    #[arg(long)]
+    pub partial: bool,
+    /// Print what was written as one JSON document on stdout.
+    #[arg(long)]
+    pub json: bool,
 }
 
 #[derive(Debug, Args)]
@@ -579,7 +597,9 @@ pub struct BenchArgs {
     /// (MLUPS and roofline fraction of the lattice-Boltzmann kernel), `lbm3d` (the same for
     /// the D3Q19 CPU kernel on 128³ cells), `fsi` (realtime
     /// factor of one coupled trial: the fish in the lattice tank of paper-flow-sweep-lbm.toml)
-    /// or `dmd` (seconds of the DMD of a 600 x 300 stack of `--steps` frames, default 200).
+    /// `dmd` (seconds of the DMD of a 600 x 300 stack of `--steps` frames, default 200) or
+    /// `sweep` (the local sweep runner's speed-up over one worker on `--steps` reduced-order
+    /// units, default 8).
     pub name: String,
     /// Number of steps or repetitions (default chosen per benchmark).
     #[arg(long)]

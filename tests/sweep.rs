@@ -31,7 +31,7 @@ fn scratch(name: &str) -> PathBuf {
 }
 
 /// The paper's campaign cut to one repetition of `closed_loop_s` seconds after a 1 s warm-up,
-/// without recordings or figures, with `sweep` appended.
+/// without recordings, with `sweep` appended.
 fn scenario(dir: &Path, closed_loop_s: f64, sweep: &str) -> PathBuf {
     let text = include_str!("../scenarios/paper-flow-sweep.toml")
         .replace("trials_per_condition = 5", "trials_per_condition = 1")
@@ -42,8 +42,7 @@ fn scenario(dir: &Path, closed_loop_s: f64, sweep: &str) -> PathBuf {
         .replace("rmse_window_s = [10.0, 30.0]", "rmse_window_s = [0.5, 2.0]")
         .replace("min_s = 10.0 ", "min_s = 1.0 ")
         .replace("max_s = 10.0", "max_s = 1.0")
-        .replace("mcap = true", "mcap = false")
-        .replace("figures = true", "figures = false");
+        .replace("mcap = true", "mcap = false");
     assert!(text.contains("closed_loop_s = ") && !text.contains("mcap = true"));
     let path = dir.join("sweep.toml");
     std::fs::write(&path, format!("{text}\n[sweep]\n{sweep}")).unwrap();
@@ -168,6 +167,97 @@ fn a_unit_gives_the_same_numbers_whatever_the_order_the_threads_and_the_workers(
         };
         assert_eq!(read(&a), read(&b), "unit {unit}");
     }
+    // and the gathered outputs are the same bytes
+    for dir in [&a, &b] {
+        let out = flowtank(&["sweep", "gather", dir.to_str().unwrap()]);
+        assert!(out.status.success(), "{out:?}");
+    }
+    for file in [
+        "trials.csv",
+        "summary.json",
+        "report.md",
+        "figures/rmse_over_reference_amplitude_rad.svg",
+    ] {
+        let read = |dir: &Path| std::fs::read(dir.join("gathered").join(file)).unwrap();
+        assert_eq!(read(&a), read(&b), "{file}");
+    }
+}
+
+#[test]
+fn gather_merges_every_units_trials_after_its_axis_values_and_tabulates_each_axis() {
+    let root = scratch("gather");
+    let file = scenario(&root, 2.0, TWO_BY_TWO);
+    let dir = root.join("plan");
+    let d = dir.to_str().unwrap();
+    assert!(
+        flowtank(&["sweep", "plan", file.to_str().unwrap(), "--out", d])
+            .status
+            .success()
+    );
+    // not finished: refused, naming the count
+    let early = flowtank(&["sweep", "gather", d]);
+    assert!(!early.status.success());
+    assert!(String::from_utf8_lossy(&early.stderr).contains("4 of 4 units are not finished"));
+    assert!(
+        flowtank(&["sweep", "run", d, "--unit", "1"])
+            .status
+            .success()
+    );
+    let partial = flowtank(&["sweep", "gather", d, "--partial"]);
+    assert!(partial.status.success(), "{partial:?}");
+    let summary: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.join("gathered/summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["complete"], false);
+    assert_eq!(summary["units_absent"], serde_json::json!([0, 2, 3]));
+    assert!(flowtank(&["sweep", "run", d]).status.success());
+    assert!(flowtank(&["sweep", "gather", d]).status.success());
+    let csv = std::fs::read_to_string(dir.join("gathered/trials.csv")).unwrap();
+    let mut lines = csv.lines();
+    let header = lines.next().unwrap();
+    assert!(
+        header.starts_with("unit,reference.amplitude_rad,flow.speeds_cm_s,index,"),
+        "{header}"
+    );
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    // two controllers in each of the four units, in unit order, each row its unit's own
+    assert_eq!(rows.len(), 8);
+    for (k, row) in rows.iter().enumerate() {
+        let unit = k / 2;
+        assert_eq!(row[0], unit.to_string());
+        assert_eq!(row[1], ["0.1", "0.1", "0.15", "0.15"][unit]);
+        assert_eq!(row[2], ["[0.0]", "[22.7]", "[0.0]", "[22.7]"][unit]);
+        let own = std::fs::read_to_string(dir.join(format!("units/{unit:05}/trials.csv"))).unwrap();
+        let rest = row[3..].join(",");
+        assert!(own.lines().any(|l| l == rest), "{rest}");
+    }
+    // the per-axis mean of a controller is the mean of its trials at that value
+    let summary: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.join("gathered/summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["complete"], true);
+    let rmse = |unit: usize, controller: &str| -> f64 {
+        let row = rows
+            .iter()
+            .find(|r| r[0] == unit.to_string() && r[5] == controller)
+            .unwrap();
+        row[10].parse().unwrap()
+    };
+    assert!(header.split(',').nth(10) == Some("rmse_rad"), "{header}");
+    let cell = &summary["per_axis"][0]["rows"][1]["metrics"]["rmse_rad"][0];
+    assert_eq!(cell["controller"], "PID");
+    assert_eq!(cell["trials"], 2);
+    let expected = (rmse(2, "PID") + rmse(3, "PID")) / 2.0;
+    let mean = cell["mean"].as_f64().unwrap();
+    // trials.csv rounds to 6 decimals
+    assert!((mean - expected).abs() < 1e-6, "{mean} vs {expected}");
+    let report = std::fs::read_to_string(dir.join("gathered/report.md")).unwrap();
+    assert!(
+        report.contains("## RMSE [rad] over `flow.speeds_cm_s`"),
+        "{report}"
+    );
+    assert!(
+        dir.join("gathered/figures/rmse_over_flow_speeds_cm_s.png")
+            .exists()
+    );
 }
 
 #[test]
@@ -257,4 +347,18 @@ fn a_killed_unit_leaves_no_result_and_the_next_run_completes_it() {
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
         .collect();
     assert_eq!(left, ["00000"]);
+}
+
+#[test]
+fn bench_sweep_reports_a_speed_up_and_the_same_numbers_from_one_worker_and_from_all() {
+    let out = flowtank(&["bench", "sweep", "--steps", "2", "--json"]);
+    assert!(out.status.success(), "{out:?}");
+    let v = json(&out);
+    assert_eq!(v["identical_results"], true, "{v}");
+    assert_eq!(v["units"], 2);
+    let speedup = v["value"].as_f64().unwrap();
+    assert!(speedup.is_finite() && speedup > 0.0, "{v}");
+    let busy = v["cpu_utilisation_all_workers"].as_f64().unwrap();
+    // CPU time over wall time times cores cannot exceed 1 (a little for clock granularity)
+    assert!(busy > 0.0 && busy <= 1.05, "{v}");
 }

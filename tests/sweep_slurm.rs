@@ -206,6 +206,15 @@ fn a_sweep_runs_as_a_slurm_job_array_survives_a_killed_task_and_equals_the_local
         };
         assert_eq!(read(&on_slurm), read(&local), "unit {unit}");
     }
+    // gathered, the same bytes as the local run's
+    for dir in [&on_slurm, &local] {
+        let out = flowtank(&["sweep", "gather", dir.to_str().unwrap()], &conf);
+        assert!(out.status.success(), "{out:?}");
+    }
+    for file in ["trials.csv", "summary.json", "report.md"] {
+        let read = |dir: &Path| std::fs::read(dir.join("gathered").join(file)).unwrap();
+        assert_eq!(read(&on_slurm), read(&local), "{file}");
+    }
     // the tasks ran under SLURM: their records name the node
     let record: serde_json::Value =
         serde_json::from_slice(&std::fs::read(on_slurm.join("units/00000/unit.json")).unwrap())

@@ -13,6 +13,7 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 mod lbm3d;
+mod sweep;
 
 /// Runs a benchmark by name.
 pub fn run(args: &BenchArgs) -> anyhow::Result<ExitCode> {
@@ -24,9 +25,10 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<ExitCode> {
         "lbm3d" => lbm3d::run(args),
         "fsi" => fsi(args),
         "dmd" => dmd_bench(args),
+        "sweep" => sweep::run(args),
         other => {
             bail!(
-                "unknown benchmark `{other}`; benchmarks: controller, body, trial, lbm, lbm3d, fsi, dmd"
+                "unknown benchmark `{other}`; benchmarks: controller, body, trial, lbm, lbm3d, fsi, dmd, sweep"
             )
         }
     }

@@ -31,6 +31,7 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Sweep(SweepCommand::Run(args)) => sweep::run(&args),
         Command::Sweep(SweepCommand::Status(args)) => sweep::status(&args),
         Command::Sweep(SweepCommand::Slurm(args)) => sweep::slurm::run(&args),
+        Command::Sweep(SweepCommand::Gather(args)) => sweep::gather(&args),
     }
 }
 

@@ -9,6 +9,7 @@ mod figures;
 mod kde;
 pub mod outputs;
 
+pub use figures::{AxisMetric, AxisPoint, SWEEP_FIGURE_SIZE_PX, sweep_axis_figure};
 pub use figures::{
     BUMPS_FIGURE_SIZE_PX, BumpPoint, CONTINUATION_FIGURE_SIZE_PX, EFFICIENT_STROUHAL_BAND,
     ERROR_FIGURE_HEIGHT_PX, FigureError, InputError, ModeShape, STROUHAL_FIGURE_SIZE_PX,

@@ -8,6 +8,7 @@
 //! (each unit's result folder, finished atomically, and the sweep's status).
 
 pub mod axes;
+pub mod gather;
 pub mod plan;
 pub mod resolve;
 pub mod slurm;

@@ -6,7 +6,7 @@ pub mod slurm;
 
 use super::plumbing::{bar_style, cancel_on_ctrl_c, requested_threads};
 use super::print_json;
-use crate::cli::{RunArgs, SweepPlanArgs, SweepRunArgs, SweepStatusArgs};
+use crate::cli::{RunArgs, SweepGatherArgs, SweepPlanArgs, SweepRunArgs, SweepStatusArgs};
 use anyhow::Context;
 use flowtank::campaign::journal::Journal;
 use flowtank::scenario::LoadedScenario;
@@ -365,6 +365,24 @@ pub fn status(args: &SweepStatusArgs) -> anyhow::Result<ExitCode> {
              flowtank sweep slurm {d} --missing --submit",
             d = dir.dir.display()
         );
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// `flowtank sweep gather DIR [--out OUT] [--partial]`.
+pub fn gather(args: &SweepGatherArgs) -> anyhow::Result<ExitCode> {
+    let dir = SweepDir::open(&args.dir).map_err(anyhow::Error::msg)?;
+    let gathered =
+        flowtank::sweep::gather::Gathered::read(&dir, args.partial).map_err(anyhow::Error::msg)?;
+    let out = args.out.clone().unwrap_or_else(|| dir.dir.join("gathered"));
+    let written = gathered.write(&out).map_err(anyhow::Error::msg)?;
+    if args.json {
+        print_json(&serde_json::json!({
+            "out": out.display().to_string(),
+            "files": written.iter().map(|p| p.display().to_string()).collect::<Vec<_>>(),
+        }))?;
+    } else {
+        println!("gathered into {} ({} files)", out.display(), written.len());
     }
     Ok(ExitCode::SUCCESS)
 }

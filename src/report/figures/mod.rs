@@ -30,6 +30,7 @@ mod error_statistics;
 mod order;
 mod strouhal;
 mod style;
+mod sweep;
 mod tracking;
 mod trial;
 mod validate;
@@ -51,6 +52,7 @@ pub use strouhal::{
     EFFICIENT_STROUHAL_BAND, STROUHAL_FIGURE_SIZE_PX, StrouhalPoint, strouhal_figure,
 };
 pub use style::controller_color;
+pub use sweep::{AxisMetric, AxisPoint, SWEEP_FIGURE_SIZE_PX, sweep_axis_figure};
 pub use tracking::{
     TRACKING_HEADER_PX, TRACKING_PANEL_HEIGHT_PX, TRACKING_PANEL_WIDTH_PX, tracking_figure,
     tracking_figure_size,
