@@ -12,7 +12,7 @@
 
 use super::LbmError;
 use super::boundaries::{self, Boundaries};
-use super::collision::{Collide, Operator, WithCollider, with_collider};
+use super::collision::{Collide, CollideInPlace, Operator, WithCollider, with_collider};
 use super::domain::{Channel, Domain};
 use super::kernel;
 use super::lattice::{self, CX, CY, Q};
@@ -278,7 +278,7 @@ impl<T: Real> Lbm<T> {
                         }
                         let total = [force[0] + lf[0], force[1] + lf[1]];
                         let mut f = kernel::gather(&planes, nx, ny, boundaries, x, y);
-                        with_collider(operator, total, Forced { f: &mut f });
+                        with_collider(operator, total, CollideInPlace(&mut f));
                         for (plane, v) in row.iter_mut().zip(f) {
                             plane[x] = v;
                         }
@@ -288,16 +288,6 @@ impl<T: Real> Lbm<T> {
                     }
                 };
                 kernel::stream_collide_rows(self.src, self.dst, c, self.boundaries, &fix_row);
-            }
-        }
-        /// A cell with a local force: the one collision, built for its total force.
-        struct Forced<'a, T> {
-            f: &'a mut [T; Q],
-        }
-        impl<T: Real> WithCollider<T> for Forced<'_, T> {
-            type Output = ();
-            fn apply<C: Collide<T>>(self, op: &C) {
-                op.collide(self.f);
             }
         }
         if let Some(d) = self.domain.as_mut() {

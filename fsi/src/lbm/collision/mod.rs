@@ -51,6 +51,17 @@ pub trait WithCollider<T: Real> {
     fn apply<C: Collide<T>>(self, c: &C) -> Self::Output;
 }
 
+/// The work of colliding one cell's populations in place: a cell collided under a force of
+/// its own (`with_collider(operator, total_force, CollideInPlace(&mut f))`).
+pub struct CollideInPlace<'a, T>(pub &'a mut [T; Q]);
+
+impl<T: Real> WithCollider<T> for CollideInPlace<'_, T> {
+    type Output = ();
+    fn apply<C: Collide<T>>(self, op: &C) {
+        op.collide(self.0);
+    }
+}
+
 /// Calls `work` with the collision of `operator` under the uniform force density `force`
 /// (the unforced kernel when the force is zero).
 pub fn with_collider<T: Real, V: WithCollider<T>>(

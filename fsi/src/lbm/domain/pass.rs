@@ -9,7 +9,7 @@
 
 use super::{BoundaryCell, Domain, INCOMING_OUTLET, Outlet, Rule};
 use crate::lbm::boundaries::wrap_x;
-use crate::lbm::collision::{Collide, Operator, WithCollider, with_collider};
+use crate::lbm::collision::{Collide, CollideInPlace, Operator, with_collider};
 use crate::lbm::lattice::{CX, CY, OPP, Q, W};
 use crate::lbm::storage::{Populations, Real};
 use crate::profile::{self, Part};
@@ -190,17 +190,6 @@ impl Domain {
         local_force: &[(usize, [f64; 2])],
         step: u64,
     ) {
-        // a boundary cell with a local force (an immersed body's kernel reaching an
-        // obstacle) collides under its total force: the one collision, built for that force
-        struct Forced<'a, T> {
-            f: &'a mut [T; Q],
-        }
-        impl<T: Real> WithCollider<T> for Forced<'_, T> {
-            type Output = ();
-            fn apply<C: Collide<T>>(self, op: &C) {
-                op.collide(self.f);
-            }
-        }
         let cells =
             &self.cells[self.cell_row_start[y] as usize..self.cell_row_start[y + 1] as usize];
         for c in cells {
@@ -211,7 +200,10 @@ impl Domain {
                 Ok(k) => {
                     let lf = local_force[k].1;
                     let total = [force[0] + lf[0], force[1] + lf[1]];
-                    with_collider(operator, total, Forced { f: &mut g });
+                    // a boundary cell with a local force (an immersed body's kernel reaching
+                    // an obstacle) collides under its total force: the one collision, built
+                    // for that force
+                    with_collider(operator, total, CollideInPlace(&mut g));
                 }
                 Err(_) => op.collide(&mut g),
             }
