@@ -1,6 +1,7 @@
 //! The units' results merged into one report: `trials.csv` (every unit's rows, after the unit
 //! and its axis values), `summary.json` (per unit and per axis), `report.md` (a table per axis
-//! and one over the first two) and a figure per axis (`figures/`).
+//! and one over the first two) and figures (`figures/`): RMSE over each axis, and over the
+//! first axis with a line per value of the second.
 //!
 //! Everything comes from the units' own outputs (their trials.csv and journals), in unit
 //! order, and nothing from where or when they ran (no host, no wall time): the same plan
@@ -51,6 +52,13 @@ fn written(v: &serde_json::Value) -> String {
         serde_json::Value::String(s) => s.clone(),
         other => other.to_string(),
     }
+}
+
+/// A file-name part of axis keys.
+fn slug(keys: &str) -> String {
+    keys.chars()
+        .map(|c| if c.is_ascii_alphanumeric() { c } else { '_' })
+        .collect()
 }
 
 /// `text` as one CSV field.
@@ -330,6 +338,51 @@ impl Gathered {
         s
     }
 
+    /// RMSE over the first axis, one line per controller and value of the second (the
+    /// other axes pooled): `figures/rmse_over_<a>_by_<b>.png/.svg`; none with one axis.
+    fn two_axis_figure(&self, out: &Path) -> Result<Vec<PathBuf>, String> {
+        let [(ka, va), (kb, vb), ..] = self.axes.as_slice() else {
+            return Ok(Vec::new());
+        };
+        let mut series = Vec::new();
+        for c in self.controllers() {
+            for w in vb {
+                let points: Vec<AxisPoint> = va
+                    .iter()
+                    .enumerate()
+                    .filter_map(|(i, v)| {
+                        let cells =
+                            self.cells(&METRICS[0], &|u| &u.values[0] == v && &u.values[1] == w);
+                        cells
+                            .into_iter()
+                            .find(|x| x.controller == c)
+                            .map(|x| AxisPoint {
+                                value_index: i,
+                                mean: x.mean,
+                                std: x.std,
+                                trials: x.trials,
+                            })
+                    })
+                    .collect();
+                series.push((format!("{c}, {kb} = {w}"), points));
+            }
+        }
+        let metric = AxisMetric {
+            axis: ka.clone(),
+            values: va.clone(),
+            metric: METRICS[0].1.to_owned(),
+            series,
+        };
+        let stem = out
+            .join("figures")
+            .join(format!("rmse_over_{}_by_{}", slug(ka), slug(kb)));
+        match sweep_axis_figure(&metric, &stem) {
+            Ok(paths) => Ok(paths),
+            Err(crate::report::FigureError::Input { .. }) => Ok(Vec::new()),
+            Err(e) => Err(e.to_string()),
+        }
+    }
+
     /// Writes the merged outputs into `out` and returns their paths.
     ///
     /// # Errors
@@ -350,6 +403,7 @@ impl Gathered {
             written.push(path);
         }
         if self.figures {
+            written.extend(self.two_axis_figure(out)?);
             let controllers = self.controllers();
             for (a, (keys, values)) in self.axes.iter().enumerate() {
                 let series = controllers
@@ -380,11 +434,9 @@ impl Gathered {
                     metric: METRICS[0].1.to_owned(),
                     series,
                 };
-                let slug: String = keys
-                    .chars()
-                    .map(|c| if c.is_ascii_alphanumeric() { c } else { '_' })
-                    .collect();
-                let stem = out.join("figures").join(format!("rmse_over_{slug}"));
+                let stem = out
+                    .join("figures")
+                    .join(format!("rmse_over_{}", slug(keys)));
                 match sweep_axis_figure(&metric, &stem) {
                     Ok(paths) => written.extend(paths),
                     // an axis with no completed trial has nothing to draw
