@@ -338,49 +338,79 @@ impl Gathered {
         s
     }
 
-    /// RMSE over the first axis, one line per controller and value of the second (the
-    /// other axes pooled): `figures/rmse_over_<a>_by_<b>.png/.svg`; none with one axis.
-    fn two_axis_figure(&self, out: &Path) -> Result<Vec<PathBuf>, String> {
-        let [(ka, va), (kb, vb), ..] = self.axes.as_slice() else {
-            return Ok(Vec::new());
-        };
-        let mut series = Vec::new();
-        for c in self.controllers() {
-            for w in vb {
-                let points: Vec<AxisPoint> = va
-                    .iter()
-                    .enumerate()
-                    .filter_map(|(i, v)| {
-                        let cells =
-                            self.cells(&METRICS[0], &|u| &u.values[0] == v && &u.values[1] == w);
-                        cells
-                            .into_iter()
-                            .find(|x| x.controller == c)
-                            .map(|x| AxisPoint {
-                                value_index: i,
-                                mean: x.mean,
-                                std: x.std,
-                                trials: x.trials,
-                            })
+    /// Controller `c`'s RMSE at each of `values` of axis `a`, over the units `also` admits.
+    fn rmse_points(
+        &self,
+        c: &str,
+        a: usize,
+        values: &[String],
+        also: &dyn Fn(&UnitResults) -> bool,
+    ) -> Vec<AxisPoint> {
+        values
+            .iter()
+            .enumerate()
+            .filter_map(|(i, v)| {
+                let cells = self.cells(&METRICS[0], &|u| &u.values[a] == v && also(u));
+                cells
+                    .into_iter()
+                    .find(|x| x.controller == c)
+                    .map(|x| AxisPoint {
+                        value_index: i,
+                        mean: x.mean,
+                        std: x.std,
+                        trials: x.trials,
                     })
-                    .collect();
-                series.push((format!("{c}, {kb} = {w}"), points));
-            }
-        }
+            })
+            .collect()
+    }
+
+    /// Draws RMSE over axis `(keys, values)` with `series` as `figures/<stem>`; nothing for
+    /// an axis with no completed trial.
+    fn rmse_figure(
+        out: &Path,
+        stem: &str,
+        (keys, values): &(String, Vec<String>),
+        series: Vec<(String, Vec<AxisPoint>)>,
+    ) -> Result<Vec<PathBuf>, String> {
         let metric = AxisMetric {
-            axis: ka.clone(),
-            values: va.clone(),
+            axis: keys.clone(),
+            values: values.clone(),
             metric: METRICS[0].1.to_owned(),
             series,
         };
-        let stem = out
-            .join("figures")
-            .join(format!("rmse_over_{}_by_{}", slug(ka), slug(kb)));
-        match sweep_axis_figure(&metric, &stem) {
+        match sweep_axis_figure(&metric, &out.join("figures").join(stem)) {
             Ok(paths) => Ok(paths),
             Err(crate::report::FigureError::Input { .. }) => Ok(Vec::new()),
             Err(e) => Err(e.to_string()),
         }
+    }
+
+    /// RMSE over each axis, one line per controller (`figures/rmse_over_<axis>`), and over
+    /// the first axis with a line per controller and value of the second
+    /// (`rmse_over_<a>_by_<b>`); the other axes pooled.
+    fn figures(&self, out: &Path) -> Result<Vec<PathBuf>, String> {
+        let controllers = self.controllers();
+        let mut written = Vec::new();
+        if let [first, (kb, vb), ..] = self.axes.as_slice() {
+            let mut series = Vec::new();
+            for c in &controllers {
+                for w in vb {
+                    let points = self.rmse_points(c, 0, &first.1, &|u| &u.values[1] == w);
+                    series.push((format!("{c}, {kb} = {w}"), points));
+                }
+            }
+            let stem = format!("rmse_over_{}_by_{}", slug(&first.0), slug(kb));
+            written.extend(Self::rmse_figure(out, &stem, first, series)?);
+        }
+        for (a, axis) in self.axes.iter().enumerate() {
+            let series = controllers
+                .iter()
+                .map(|c| (c.clone(), self.rmse_points(c, a, &axis.1, &|_| true)))
+                .collect();
+            let stem = format!("rmse_over_{}", slug(&axis.0));
+            written.extend(Self::rmse_figure(out, &stem, axis, series)?);
+        }
+        Ok(written)
     }
 
     /// Writes the merged outputs into `out` and returns their paths.
@@ -403,47 +433,7 @@ impl Gathered {
             written.push(path);
         }
         if self.figures {
-            written.extend(self.two_axis_figure(out)?);
-            let controllers = self.controllers();
-            for (a, (keys, values)) in self.axes.iter().enumerate() {
-                let series = controllers
-                    .iter()
-                    .map(|c| {
-                        let points = values
-                            .iter()
-                            .enumerate()
-                            .filter_map(|(i, v)| {
-                                let cells = self.cells(&METRICS[0], &|u| &u.values[a] == v);
-                                cells
-                                    .into_iter()
-                                    .find(|x| &x.controller == c)
-                                    .map(|x| AxisPoint {
-                                        value_index: i,
-                                        mean: x.mean,
-                                        std: x.std,
-                                        trials: x.trials,
-                                    })
-                            })
-                            .collect();
-                        (c.clone(), points)
-                    })
-                    .collect();
-                let metric = AxisMetric {
-                    axis: keys.clone(),
-                    values: values.clone(),
-                    metric: METRICS[0].1.to_owned(),
-                    series,
-                };
-                let stem = out
-                    .join("figures")
-                    .join(format!("rmse_over_{}", slug(keys)));
-                match sweep_axis_figure(&metric, &stem) {
-                    Ok(paths) => written.extend(paths),
-                    // an axis with no completed trial has nothing to draw
-                    Err(crate::report::FigureError::Input { .. }) => {}
-                    Err(e) => return Err(e.to_string()),
-                }
-            }
+            written.extend(self.figures(out)?);
         }
         Ok(written)
     }
