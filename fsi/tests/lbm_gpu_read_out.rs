@@ -1,7 +1,7 @@
 //! The moments read-out at a list of cells (`macroscopic_at`, what the immersed boundary reads
 //! every step): on the device against the full download and the CPU (walls, forces, storage,
-//! the channel's rules), its buffers and refusals, its cost; and the CPU lattice's own
-//! `macroscopic_at`, bit for bit.
+//! the channel's rules), its buffers and refusals; and the CPU lattice's own `macroscopic_at`,
+//! bit for bit. What it reads back is counted in lbm_gpu_read_out_bytes.rs.
 //!
 //! These run on whatever adapter wgpu finds: lavapipe in CI (`.ci/run` installs it and sets
 //! `FLOWTANK_REQUIRE_GPU=1`, so a missing adapter fails there); on a machine without a driver
@@ -267,54 +267,6 @@ fn macroscopic_at_reuses_its_buffers_and_refuses_bad_indices() {
     assert_eq!(solver.macroscopic_at(&bad), Err(cpu_err));
     // the lattice is untouched and still reads
     assert!(solver.macroscopic_at(&[0, nx * ny - 1]).is_ok());
-}
-
-/// What the immersed boundary saves per step: the read-out of 2048 cells against a full
-/// `macroscopic()` of a 512 x 256 lattice on the same device (printed; the read-out must be the
-/// faster).
-#[test]
-fn macroscopic_at_is_cheaper_than_the_full_read_out() {
-    let Some(ctx) = device() else { return };
-    let (nx, ny) = (512, 256);
-    let op = Operator::Bgk { tau: 0.6 };
-    let mut gpu = GpuLbm::new(
-        &ctx,
-        nx,
-        ny,
-        op,
-        Boundaries::ChannelWalls,
-        [1e-6, 0.0],
-        DeviceStorage::F32,
-    )
-    .expect("gpu");
-    gpu.run(4).expect("run");
-    // a marker ring's support: 2048 cells in a 64 x 32 block
-    let cells: Vec<usize> = (0..2048)
-        .map(|k| (100 + k / 64) * nx + 200 + k % 64)
-        .collect();
-    let _ = gpu.macroscopic_at(&cells).expect("warm-up");
-    let _ = gpu.macroscopic().expect("warm-up");
-    let reps = 20;
-    let t = std::time::Instant::now();
-    for _ in 0..reps {
-        std::hint::black_box(gpu.macroscopic_at(&cells).expect("at"));
-    }
-    let at = t.elapsed().as_secs_f64() / f64::from(reps);
-    let reps_full = 5;
-    let t = std::time::Instant::now();
-    for _ in 0..reps_full {
-        std::hint::black_box(gpu.macroscopic().expect("full"));
-    }
-    let full = t.elapsed().as_secs_f64() / f64::from(reps_full);
-    eprintln!(
-        "on {}: macroscopic_at(2048 cells) {:.3} ms per call, macroscopic() of 512 x 256 {:.2} \
-         ms ({:.0}x)",
-        ctx.adapter(),
-        at * 1e3,
-        full * 1e3,
-        full / at
-    );
-    assert!(at < full, "{at} vs {full}");
 }
 
 /// The CPU lattice's `macroscopic_at` is `macroscopic()` at those cells, bit for bit (a box
