@@ -6,7 +6,9 @@
 
 use flowtank_fsi::lbm3d::collision::MAGIC_EXACT_WALL;
 use flowtank_fsi::lbm3d::reference::{Poiseuille3, ShearWave3, TaylorGreen3};
-use flowtank_fsi::lbm3d::{AxisBoundary, Lbm3, Lbm3Error, Operator3, Wall, Walls3, lattice_bytes};
+use flowtank_fsi::lbm3d::{
+    AxisBoundary, Lbm3, Lbm3Error, Operator3, Streaming, Wall, Walls3, lattice_bytes,
+};
 use std::f64::consts::PI;
 
 // ---------------------------------------------------------------------------------------------
@@ -561,7 +563,7 @@ fn oversized_lattice_is_refused_with_its_bytes_never_an_allocation_abort() {
     let op = Operator3::Bgk { tau: 0.8 };
     let walls = Walls3::PERIODIC;
     // above the caller's limit: 2048^3 f32 needs 2 * 19 * (2^33 + 48) * 4 bytes
-    let bytes = lattice_bytes::<f32>(2048, 2048, 2048).unwrap();
+    let bytes = lattice_bytes::<f32>(2048, 2048, 2048, Streaming::TwoLattices).unwrap();
     assert_eq!(bytes, 2 * 19 * ((1u128 << 33) + 48) * 4);
     let e =
         Lbm3::<f32>::with_memory_limit(2048, 2048, 2048, op, walls, [0.0; 3], 1 << 30).unwrap_err();
@@ -622,6 +624,7 @@ fn bench_counts_two_lattices_of_nineteen_populations_and_refuses_bad_settings_fi
         1,
         Operator3::trt(0.6),
         Precision::F32,
+        Streaming::TwoLattices,
         3,
         limit,
     )
@@ -636,23 +639,45 @@ fn bench_counts_two_lattices_of_nineteen_populations_and_refuses_bad_settings_fi
     assert!((b.effective_gb_s - b.mlups * 152.0 / 1e3).abs() <= 1e-12 * b.effective_gb_s);
     assert!((b.roofline_fraction - b.effective_gb_s / b.copy_gb_s).abs() < 1e-12);
     assert!(b.mlups_best_step >= b.mlups_median_step);
+    assert!(
+        b.bytes_per_cell > 152.0 && b.bytes_per_cell < 160.0,
+        "{b:?}"
+    );
+    // in place: the same bytes per update, one lattice
+    let one = bench_lbm3(
+        [12, 10, 8],
+        1,
+        Operator3::trt(0.6),
+        Precision::F32,
+        Streaming::InPlace,
+        2,
+        limit,
+    )
+    .unwrap();
+    assert_eq!(one.bytes_per_update, 2 * 19 * 4);
+    assert!(
+        (one.bytes_per_cell - b.bytes_per_cell / 2.0).abs() < 1e-9,
+        "{one:?}"
+    );
     // refused before anything runs: zero steps or threads, f16, a bad tau, too little memory,
     // too few cells
     let bgk = Operator3::Bgk { tau: 0.6 };
+    const TWO: Streaming = Streaming::TwoLattices;
     let refusals = [
-        bench_lbm3([8; 3], 1, bgk, Precision::F32, 0, limit),
-        bench_lbm3([8; 3], 0, bgk, Precision::F32, 1, limit),
-        bench_lbm3([8; 3], 1, bgk, Precision::F16, 1, limit),
+        bench_lbm3([8; 3], 1, bgk, Precision::F32, TWO, 0, limit),
+        bench_lbm3([8; 3], 0, bgk, Precision::F32, TWO, 1, limit),
+        bench_lbm3([8; 3], 1, bgk, Precision::F16, TWO, 1, limit),
         bench_lbm3(
             [8; 3],
             1,
             Operator3::Bgk { tau: 0.5 },
             Precision::F32,
+            TWO,
             1,
             limit,
         ),
-        bench_lbm3([128; 3], 1, bgk, Precision::F32, 1, 1 << 20),
-        bench_lbm3([2, 8, 8], 1, bgk, Precision::F32, 1, limit),
+        bench_lbm3([128; 3], 1, bgk, Precision::F32, TWO, 1, 1 << 20),
+        bench_lbm3([2, 8, 8], 1, bgk, Precision::F32, TWO, 1, limit),
     ];
     let names: Vec<String> = refusals
         .into_iter()

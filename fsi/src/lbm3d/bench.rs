@@ -6,10 +6,13 @@
 //! population, `2 * 19 * sizeof(real)` = 152 B (f32) or 304 B (f64). Real DRAM traffic is 1.5x
 //! that (write-allocate), exactly as for STREAM Copy (which counts 2 arrays and moves 3), so the
 //! copy bandwidth in the STREAM convention ([`copy_bandwidth_gb_s`]) is the like-for-like
-//! roofline: `roofline_fraction = effective_gb_s / copy_gb_s`.
+//! roofline: `roofline_fraction = effective_gb_s / copy_gb_s`. In place
+//! ([`Streaming::InPlace`]) an update reads and writes the same 152 B and nothing else (each
+//! line is read before it is written: no write-allocate), counted the same way, so the same
+//! fraction may exceed what the two-lattice kernel can reach.
 
 use super::lattice::Q;
-use super::{Lbm3, Lbm3Error, Operator3, Walls3};
+use super::{Lbm3, Lbm3Error, Operator3, Streaming, Walls3};
 use crate::lbm::bench::{COPY_ARRAY_BYTES, COPY_REPS, copy_bandwidth_gb_s};
 use crate::lbm::storage::{Precision, Real};
 use std::time::Instant;
@@ -30,6 +33,10 @@ pub struct Lbm3Bench {
     pub operator: &'static str,
     /// Storage precision.
     pub precision: Precision,
+    /// Two lattices or one in place.
+    pub streaming: Streaming,
+    /// Bytes allocated per cell for the populations (the lattice's [`Lbm3::bytes_per_cell`]).
+    pub bytes_per_cell: f64,
     /// Timed steps (after one untimed warm-up step).
     pub steps: u64,
     /// Wall time of the timed steps (s).
@@ -66,6 +73,7 @@ pub fn bench_lbm3(
     threads: usize,
     operator: Operator3,
     precision: Precision,
+    streaming: Streaming,
     steps: u64,
     memory_limit_bytes: u64,
 ) -> Result<Lbm3Bench, Lbm3Error> {
@@ -87,9 +95,10 @@ pub fn bench_lbm3(
             expected: "a thread count the system can start",
         })?;
     pool.install(|| {
-        let (seconds, best, median) = match precision {
-            Precision::F32 => time_kernel::<f32>(dims, operator, steps, memory_limit_bytes)?,
-            Precision::F64 => time_kernel::<f64>(dims, operator, steps, memory_limit_bytes)?,
+        let limit = memory_limit_bytes;
+        let timing = match precision {
+            Precision::F32 => time_kernel::<f32>(dims, operator, streaming, steps, limit)?,
+            Precision::F64 => time_kernel::<f64>(dims, operator, streaming, steps, limit)?,
             Precision::F16 => {
                 return Err(Lbm3Error::InvalidParameter {
                     name: "precision",
@@ -98,6 +107,12 @@ pub fn bench_lbm3(
                 });
             }
         };
+        let Timing {
+            seconds,
+            best,
+            median,
+            bytes_per_cell,
+        } = timing;
         let copy_gb_s = copy_bandwidth_gb_s(COPY_ARRAY_BYTES, COPY_REPS);
         let cells = (dims[0] * dims[1] * dims[2]) as f64;
         let mlups = cells * steps as f64 / seconds / 1e6;
@@ -111,6 +126,8 @@ pub fn bench_lbm3(
             threads,
             operator: operator.name(),
             precision,
+            streaming,
+            bytes_per_cell,
             steps,
             seconds,
             mlups,
@@ -128,16 +145,28 @@ pub fn bench_lbm3(
     })
 }
 
-/// (total seconds of `steps` steps, fastest single step, median single step).
+/// What [`time_kernel`] measured.
+struct Timing {
+    /// Total seconds of the timed steps.
+    seconds: f64,
+    /// The fastest single step (s).
+    best: f64,
+    /// The median single step (s).
+    median: f64,
+    /// The lattice's allocated bytes per cell.
+    bytes_per_cell: f64,
+}
+
 fn time_kernel<T: Real>(
     dims: [usize; 3],
     operator: Operator3,
+    streaming: Streaming,
     steps: u64,
     limit: u64,
-) -> Result<(f64, f64, f64), Lbm3Error> {
-    let [nx, ny, nz] = dims;
+) -> Result<Timing, Lbm3Error> {
     let mut lbm =
-        Lbm3::<T>::with_memory_limit(nx, ny, nz, operator, Walls3::PERIODIC, [0.0; 3], limit)?;
+        Lbm3::<T>::with_streaming(dims, operator, Walls3::PERIODIC, [0.0; 3], streaming, limit)?;
+    let nx = dims[0];
     let k = core::f64::consts::TAU / nx as f64;
     // a gentle non-uniform flow, so that no branch of the collision is idle
     lbm.init_equilibrium(|[x, y, z]| {
@@ -160,5 +189,10 @@ fn time_kernel<T: Real>(
     }
     let total = start.elapsed().as_secs_f64();
     times.sort_by(f64::total_cmp);
-    Ok((total, times[0], times[times.len() / 2]))
+    Ok(Timing {
+        seconds: total,
+        best: times[0],
+        median: times[times.len() / 2],
+        bytes_per_cell: lbm.bytes_per_cell(),
+    })
 }

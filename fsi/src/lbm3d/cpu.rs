@@ -1,16 +1,19 @@
 //! [`Lbm3`]: the D3Q19 lattice-Boltzmann flow on the CPU.
 //!
-//! Per step, the fused stream-collide sweep ([`kernel::stream_collide`], rayon over z-slabs)
-//! under the box's walls ([`Walls3`]) and a uniform Guo body force. As in the 2D lattice, the
-//! state after `n` steps holds the post-collision populations of step `n - 1`;
-//! [`Lbm3::macroscopic`] streams them (without colliding) to report the fields at time `n`.
+//! Per step, the fused stream-collide sweep under the box's walls ([`Walls3`]) and a uniform
+//! Guo body force: two lattices ([`kernel::stream_collide`], rayon over z-slabs) or one
+//! ([`Streaming::InPlace`], the AA pattern of [`in_place`], the same results in half the
+//! memory). As in the 2D lattice, the state after `n` steps holds the post-collision
+//! populations of step `n - 1`; [`Lbm3::macroscopic`] streams them (without colliding) to
+//! report the fields at time `n`.
 
 use super::Lbm3Error;
 use super::boundaries::Walls3;
 use super::collision::{Collide3, Operator3, WithCollider3, with_collider};
+use super::in_place::{self, Streaming};
 use super::kernel;
 use super::lattice::{self, Q};
-use super::moments::{Fields3, fields_of};
+use super::moments::{Fields3, fields_of, fields_with};
 use super::storage::{Populations3, populations_bytes};
 use crate::lbm::storage::{Real, deterministic_sum};
 use rayon::prelude::*;
@@ -18,25 +21,26 @@ use rayon::prelude::*;
 /// Cells per chunk of the deterministic mass reduction (the 2D lattice's).
 pub const REDUCTION_CHUNK: usize = crate::lbm::REDUCTION_CHUNK;
 
-/// The memory [`Lbm3::new`] allows for its two lattices (16 GiB); larger lattices go through
-/// [`Lbm3::with_memory_limit`].
+/// The memory [`Lbm3::new`] allows for its population lattices (16 GiB); larger lattices go
+/// through [`Lbm3::with_memory_limit`].
 pub const DEFAULT_MEMORY_LIMIT_BYTES: u64 = 16 << 30;
 
 /// Fewest cells per direction.
 pub const MIN_CELLS: usize = 3;
 
-/// Bytes the two population lattices of an `nx` x `ny` x `nz` [`Lbm3`] of `T` need, or `None`
-/// when the size overflows.
+/// Bytes the population lattices of an `nx` x `ny` x `nz` [`Lbm3`] of `T` streaming as
+/// `streaming` need (two lattices, or one in place), or `None` when the size overflows.
 #[must_use]
-pub fn lattice_bytes<T>(nx: usize, ny: usize, nz: usize) -> Option<u128> {
-    populations_bytes::<T>(nx, ny, nz).map(|b| 2 * b)
+pub fn lattice_bytes<T>(nx: usize, ny: usize, nz: usize, streaming: Streaming) -> Option<u128> {
+    populations_bytes::<T>(nx, ny, nz).map(|b| streaming.lattices() * b)
 }
 
 /// A D3Q19 lattice-Boltzmann simulation on the CPU.
 #[derive(Debug, Clone)]
 pub struct Lbm3<T: Real> {
     f: Populations3<T>,
-    scratch: Populations3<T>,
+    /// The second lattice of two-lattice streaming (`None` in place).
+    scratch: Option<Populations3<T>>,
     operator: Operator3,
     walls: Walls3,
     force: [f64; 3],
@@ -84,15 +88,11 @@ impl<T: Real> Lbm3<T> {
         )
     }
 
-    /// A lattice at rest with unit density whose two population lattices take at most
+    /// A two-lattice lattice at rest with unit density whose population lattices take at most
     /// `limit_bytes`.
     ///
     /// # Errors
-    /// [`Lbm3Error::Resolution`] for fewer than [`MIN_CELLS`] cells along an axis; the
-    /// operator's checks ([`Operator3::validate`]); [`Lbm3Error::InvalidParameter`] for a
-    /// non-finite force component; [`Lbm3Error::SizeOverflow`] when `nx * ny * nz * 19`
-    /// overflows; [`Lbm3Error::TooLarge`] (naming the bytes needed) above `limit_bytes`;
-    /// [`Lbm3Error::Allocation`] when the allocator refuses the memory.
+    /// As [`Self::with_streaming`].
     pub fn with_memory_limit(
         nx: usize,
         ny: usize,
@@ -102,6 +102,34 @@ impl<T: Real> Lbm3<T> {
         force: [f64; 3],
         limit_bytes: u64,
     ) -> Result<Self, Lbm3Error> {
+        Self::with_streaming(
+            [nx, ny, nz],
+            operator,
+            walls,
+            force,
+            Streaming::TwoLattices,
+            limit_bytes,
+        )
+    }
+
+    /// A lattice at rest with unit density streaming as `streaming`, whose population
+    /// lattices take at most `limit_bytes`.
+    ///
+    /// # Errors
+    /// [`Lbm3Error::Resolution`] for fewer than [`MIN_CELLS`] cells along an axis; the
+    /// operator's checks ([`Operator3::validate`]); [`Lbm3Error::InvalidParameter`] for a
+    /// non-finite force component; [`Lbm3Error::SizeOverflow`] when `nx * ny * nz * 19`
+    /// overflows; [`Lbm3Error::TooLarge`] (naming the bytes needed) above `limit_bytes`;
+    /// [`Lbm3Error::Allocation`] when the allocator refuses the memory.
+    pub fn with_streaming(
+        dims: [usize; 3],
+        operator: Operator3,
+        walls: Walls3,
+        force: [f64; 3],
+        streaming: Streaming,
+        limit_bytes: u64,
+    ) -> Result<Self, Lbm3Error> {
+        let [nx, ny, nz] = dims;
         for (name, cells) in [("nx", nx), ("ny", ny), ("nz", nz)] {
             if cells < MIN_CELLS {
                 return Err(Lbm3Error::Resolution {
@@ -113,19 +141,27 @@ impl<T: Real> Lbm3<T> {
         }
         operator.validate()?;
         check_force(force)?;
-        let bytes = lattice_bytes::<T>(nx, ny, nz).ok_or(Lbm3Error::SizeOverflow { nx, ny, nz })?;
+        let bytes = lattice_bytes::<T>(nx, ny, nz, streaming).ok_or(Lbm3Error::SizeOverflow {
+            nx,
+            ny,
+            nz,
+        })?;
         if bytes > u128::from(limit_bytes) {
             return Err(Lbm3Error::TooLarge {
                 nx,
                 ny,
                 nz,
                 bytes,
+                lattices: streaming.lattices(),
                 limit: limit_bytes,
             });
         }
         let mut lbm = Self {
             f: Populations3::new(nx, ny, nz)?,
-            scratch: Populations3::new(nx, ny, nz)?,
+            scratch: match streaming {
+                Streaming::TwoLattices => Some(Populations3::new(nx, ny, nz)?),
+                Streaming::InPlace => None,
+            },
             operator,
             walls,
             force,
@@ -199,17 +235,39 @@ impl<T: Real> Lbm3<T> {
         Ok(())
     }
 
-    /// The populations (post-collision of the last step).
+    /// How the lattice streams.
+    #[must_use]
+    pub const fn streaming(&self) -> Streaming {
+        if self.scratch.is_some() {
+            Streaming::TwoLattices
+        } else {
+            Streaming::InPlace
+        }
+    }
+
+    /// Whether the populations are in the two-lattice layout (always with two lattices; in
+    /// place after an even number of steps, [`in_place`]).
+    #[must_use]
+    pub const fn natural_layout(&self) -> bool {
+        self.scratch.is_some() || self.steps.is_multiple_of(2)
+    }
+
+    /// The populations (post-collision of the last step) as stored: in place after an odd
+    /// number of steps they are in the swapped layout ([`Self::natural_layout`]).
     #[must_use]
     pub const fn populations(&self) -> &Populations3<T> {
         &self.f
     }
 
-    /// Bytes allocated per cell for the two population lattices (pads included): the real
+    /// Bytes allocated per cell for the population lattices (pads included): the real
     /// memory footprint of the solver's state.
     #[must_use]
     pub fn bytes_per_cell(&self) -> f64 {
-        (self.f.allocated_bytes() + self.scratch.allocated_bytes()) as f64 / self.cells() as f64
+        let scratch = self
+            .scratch
+            .as_ref()
+            .map_or(0, Populations3::allocated_bytes);
+        (self.f.allocated_bytes() + scratch) as f64 / self.cells() as f64
     }
 
     /// Sets the pre-collision populations at time 0 from `init([x, y, z])`. They are stored
@@ -257,13 +315,37 @@ impl<T: Real> Lbm3<T> {
                 kernel::stream_collide(self.src, self.dst, c, self.walls);
             }
         }
-        let sweep = Sweep {
-            src: &self.f,
-            dst: &mut self.scratch,
-            walls: self.walls,
-        };
-        with_collider(self.operator, self.force, sweep);
-        core::mem::swap(&mut self.f, &mut self.scratch);
+        struct InPlace<'a, T> {
+            f: &'a mut Populations3<T>,
+            walls: Walls3,
+            natural: bool,
+        }
+        impl<T: Real> WithCollider3<T> for InPlace<'_, T> {
+            type Output = ();
+            fn apply<C: Collide3<T>>(self, c: &C) {
+                in_place::step(self.f, c, self.walls, self.natural);
+            }
+        }
+        let natural = self.natural_layout();
+        match self.scratch.as_mut() {
+            Some(scratch) => {
+                let sweep = Sweep {
+                    src: &self.f,
+                    dst: scratch,
+                    walls: self.walls,
+                };
+                with_collider(self.operator, self.force, sweep);
+                core::mem::swap(&mut self.f, scratch);
+            }
+            None => {
+                let sweep = InPlace {
+                    f: &mut self.f,
+                    walls: self.walls,
+                    natural,
+                };
+                with_collider(self.operator, self.force, sweep);
+            }
+        }
         self.steps += 1;
     }
 
@@ -277,13 +359,21 @@ impl<T: Real> Lbm3<T> {
     /// Density and velocity at the current time (the Guo velocity, `u = (j + F/2) / rho`).
     #[must_use]
     pub fn macroscopic(&self) -> Fields3 {
-        fields_of(&self.f, self.walls, self.force)
+        if self.natural_layout() {
+            fields_of(&self.f, self.walls, self.force)
+        } else {
+            let (f, walls) = (&self.f, self.walls);
+            fields_with(self.dims(), self.force, |r| {
+                in_place::gather(f, walls, r, false)
+            })
+        }
     }
 
     /// Total mass `sum_cells sum_i f_i`, in f64, reduced deterministically: fixed chunks of
     /// [`REDUCTION_CHUNK`] cells per plane, summed in parallel, combined in a fixed order (the
     /// result is bit-identical for any thread count; a rayon float `sum()` is not, its
-    /// splitting depends on the threads).
+    /// splitting depends on the threads). In place after an odd number of steps the same
+    /// values lie in another order: equal to the two-lattice sum to round-off.
     #[must_use]
     pub fn total_mass(&self) -> f64 {
         deterministic_sum(&self.f.planes(), REDUCTION_CHUNK)

@@ -227,7 +227,7 @@ fn edge_source<T: Real>(
 /// nineteen outputs as separate `&mut` arguments, which LLVM marks `noalias`.
 #[inline(never)]
 #[allow(clippy::too_many_arguments)]
-fn row_kernel<T: Real, C: Collide3<T>>(
+pub(super) fn row_kernel<T: Real, C: Collide3<T>>(
     op: &C,
     s: [&[T]; Q],
     d0: &mut [T],

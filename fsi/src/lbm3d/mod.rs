@@ -10,7 +10,7 @@
 //!   [`with_collider`](collision::with_collider);
 //! - [`boundaries`]: [`Walls3`], the pull rules at the faces of the box;
 //! - [`kernel`]: the stream-collide sweep (rayon over z-slabs, bit-identical for any thread
-//!   count); [`cpu`]: [`Lbm3`], the solver; [`moments`]: [`Fields3`], its read-out;
+//!   count); [`in_place`]: the same on one lattice (the AA pattern, [`Streaming`]); [`cpu`]: [`Lbm3`], the solver; [`moments`]: [`Fields3`], its read-out;
 //! - [`reference`](mod@reference): Taylor-Green, shear wave, Poiseuille; [`fields`]:
 //!   vorticity and Q-criterion; [`vti`]: `.vti` and `.pvd` writers;
 //! - [`bench`]: MLUPS against the same-call copy bandwidth (`flowtank bench lbm3d`).
@@ -23,6 +23,7 @@ pub mod boundaries;
 pub mod collision;
 pub mod cpu;
 pub mod fields;
+pub mod in_place;
 pub mod kernel;
 pub mod lattice;
 pub mod moments;
@@ -33,6 +34,7 @@ pub mod vti;
 pub use boundaries::{AxisBoundary, Wall, Walls3};
 pub use collision::Operator3;
 pub use cpu::{DEFAULT_MEMORY_LIMIT_BYTES, Lbm3, lattice_bytes};
+pub use in_place::Streaming;
 pub use moments::Fields3;
 pub use storage::Populations3;
 
@@ -78,9 +80,9 @@ pub enum Lbm3Error {
     SizeOverflow { nx: usize, ny: usize, nz: usize },
     /// The lattice needs more memory than the caller allows.
     #[error(
-        "a {nx} x {ny} x {nz} D3Q19 lattice needs {bytes} bytes ({gib:.2} GiB) for its two \
-         population lattices, above the limit of {limit} bytes ({limit_gib:.2} GiB): coarsen the \
-         grid or raise the limit",
+        "a {nx} x {ny} x {nz} D3Q19 lattice needs {bytes} bytes ({gib:.2} GiB) for its \
+         {lattices} population lattice(s), above the limit of {limit} bytes ({limit_gib:.2} \
+         GiB): coarsen the grid, stream in place (one lattice) or raise the limit",
         gib = *bytes as f64 / GIB,
         limit_gib = *limit as f64 / GIB
     )]
@@ -89,6 +91,7 @@ pub enum Lbm3Error {
         ny: usize,
         nz: usize,
         bytes: u128,
+        lattices: u128,
         limit: u64,
     },
     /// The allocator refused the population buffer.

@@ -79,12 +79,23 @@ pub fn cell_moments(g: &[f64; Q], force: [f64; 3]) -> [f64; 4] {
 /// parallel, collected in order: the same numbers for any thread count.
 #[must_use]
 pub fn fields_of<T: Real>(f: &Populations3<T>, walls: Walls3, force: [f64; 3]) -> Fields3 {
-    let [nx, ny, nz] = f.dims();
-    let moments: Vec<[f64; 4]> = (0..f.cells())
+    fields_with(f.dims(), force, |r| kernel::gather(f, walls, r))
+}
+
+/// [`fields_of`] with the streamed populations of cell `r` from `gather(r)` (the in-place
+/// lattice's swapped layout keeps them elsewhere).
+#[must_use]
+pub fn fields_with<T: Real>(
+    dims: [usize; 3],
+    force: [f64; 3],
+    gather: impl Fn([usize; 3]) -> [T; Q] + Sync,
+) -> Fields3 {
+    let [nx, ny, nz] = dims;
+    let moments: Vec<[f64; 4]> = (0..nx * ny * nz)
         .into_par_iter()
         .map(|c| {
             let r = [c % nx, (c / nx) % ny, c / (nx * ny)];
-            cell_moments(&kernel::gather(f, walls, r).map(T::to_f64), force)
+            cell_moments(&gather(r).map(T::to_f64), force)
         })
         .collect();
     let column = |k: usize| moments.iter().map(|m| m[k]).collect::<Vec<f64>>();

@@ -7,7 +7,7 @@ use anyhow::{Context, bail};
 use flowtank_fsi::lbm::BackendChoice;
 use flowtank_fsi::lbm::storage::Precision;
 use flowtank_fsi::lbm3d::bench::{Lbm3Bench, bench_lbm3};
-use flowtank_fsi::lbm3d::{DEFAULT_MEMORY_LIMIT_BYTES, Operator3};
+use flowtank_fsi::lbm3d::{DEFAULT_MEMORY_LIMIT_BYTES, Operator3, Streaming};
 use std::process::ExitCode;
 
 /// The benchmark lattice: 128³ cells, periodic. Its two f32 lattices take 2 x 19 planes of
@@ -23,9 +23,10 @@ const TAU: f64 = 0.6;
 /// The target: the kernel at 0.8 of the copy bandwidth, D3Q19 f32, 2 threads.
 pub const LBM3_TARGET_ROOFLINE_FRACTION: f64 = 0.8;
 
-/// BGK, TRT (Lambda = 3/16) and the recursive-regularised BGK, f32, at 1 and 2 threads, each
-/// against its own copy measurement; the headline is BGK at 2 threads. `--steps` sets the
-/// timed steps per case (default 20).
+/// BGK, TRT (Lambda = 3/16) and the recursive-regularised BGK, f32, with two lattices at 1 and
+/// 2 threads and in place (one lattice, the AA pattern) at 2, each against its own copy
+/// measurement; the headline is BGK with two lattices at 2 threads, `in_place` the same
+/// operator in place. `--steps` sets the timed steps per case (default 20).
 pub fn run(args: &BenchArgs) -> anyhow::Result<ExitCode> {
     // every setting checked before anything runs
     match args.backend {
@@ -58,19 +59,25 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<ExitCode> {
     let load_before = load_average();
     let mut cases: Vec<Lbm3Bench> = Vec::new();
     for operator in operators {
-        for t in 1..=threads {
+        let runs = (1..=threads)
+            .map(|t| (t, Streaming::TwoLattices))
+            .chain([(threads, Streaming::InPlace)]);
+        for (t, streaming) in runs {
             let b = bench_lbm3(
                 LBM3_BENCH_DIMS,
                 t,
                 operator,
                 Precision::F32,
+                streaming,
                 steps as u64,
                 DEFAULT_MEMORY_LIMIT_BYTES,
             )?;
             if !args.json {
                 println!(
-                    "  {} f32 {nx}x{ny}x{nz}, {t} thread(s): {:.1} MLUPS (median step {:.1}), {:.1} GB/s effective, copy {:.1} GB/s, roofline fraction {:.2}",
+                    "  {} f32 {nx}x{ny}x{nz} {} ({:.1} B/cell), {t} thread(s): {:.1} MLUPS (median step {:.1}), {:.1} GB/s effective, copy {:.1} GB/s, roofline fraction {:.2}",
                     b.operator,
+                    b.streaming.name(),
+                    b.bytes_per_cell,
                     b.mlups,
                     b.mlups_median_step,
                     b.effective_gb_s,
@@ -82,11 +89,15 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<ExitCode> {
         }
     }
     let load_after = load_average();
-    let headline = cases
-        .iter()
-        .find(|b| b.operator == "bgk" && b.threads == threads)
-        .cloned()
-        .context("the BGK case ran")?;
+    let find = |streaming: Streaming| {
+        cases
+            .iter()
+            .find(|b| b.operator == "bgk" && b.threads == threads && b.streaming == streaming)
+            .cloned()
+            .context("the BGK cases ran")
+    };
+    let headline = find(Streaming::TwoLattices)?;
+    let in_place = find(Streaming::InPlace)?;
     let target = LBM3_TARGET_ROOFLINE_FRACTION;
     let out = serde_json::json!({
         "bench": "lbm3d",
@@ -99,6 +110,15 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<ExitCode> {
         "bytes_per_update": headline.bytes_per_update,
         "effective_gb_s": headline.effective_gb_s,
         "copy_gb_s": headline.copy_gb_s,
+        "bytes_per_cell": headline.bytes_per_cell,
+        "in_place": {
+            "mlups": in_place.mlups,
+            "roofline_fraction": in_place.roofline_fraction,
+            "bytes_per_cell": in_place.bytes_per_cell,
+            "copy_gb_s": in_place.copy_gb_s,
+            "speed_over_two_lattices": in_place.mlups / headline.mlups,
+            "meets_target": in_place.roofline_fraction >= target,
+        },
         "backend": "cpu",
         "lattice": { "nx": nx, "ny": ny, "nz": nz, "model": "D3Q19", "precision": "f32" },
         "threads": threads,
@@ -109,6 +129,7 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<ExitCode> {
         "cases": cases.iter().map(|b| {
             let mut v = serde_json::to_value(b).unwrap_or_default();
             v["operator_name"] = serde_json::json!(b.operator);
+            v["streaming"] = serde_json::json!(b.streaming.name());
             v
         }).collect::<Vec<_>>(),
     });
@@ -132,6 +153,14 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<ExitCode> {
             } else {
                 "NOT met"
             }
+        );
+        println!(
+            "  in place (one lattice, {:.1} B/cell against {:.1}): {:.1} MLUPS, {:.2}x the two-lattice kernel, roofline fraction {:.2}",
+            in_place.bytes_per_cell,
+            headline.bytes_per_cell,
+            in_place.mlups,
+            in_place.mlups / headline.mlups,
+            in_place.roofline_fraction
         );
     }
     Ok(ExitCode::SUCCESS)
