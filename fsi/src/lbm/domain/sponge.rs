@@ -94,7 +94,10 @@ impl SpongeLayers {
     }
 
     /// Relaxes row `y` of the post-collision populations (`row[i]` the row of plane `i`)
-    /// towards the equilibrium of the row's inflow, `f <- f + sigma (f^eq - f)` in f64.
+    /// towards the equilibrium of the row's inflow, `f <- f + sigma (f^eq - f)` in the storage
+    /// precision (the GPU's sponge pass does the same in f32): with f64 arithmetic on f32
+    /// storage the two conversions per value kept the loop at half the vector width, 6.5 % of
+    /// a coupled run's time (docs/lbm.md §6).
     pub(super) fn relax_row<T: Real>(
         &self,
         y: usize,
@@ -102,25 +105,35 @@ impl SpongeLayers {
         inflow: (f64, f64),
         solid: &[bool],
     ) {
-        let feq = equilibrium(1.0, inflow.0, inflow.1);
+        /// Rates converted per block, on the stack.
+        const BLOCK: usize = 64;
+        let feq = equilibrium(1.0, inflow.0, inflow.1).map(T::from_f64);
         let nx = row[0].len();
         for (x0, rates) in &self.runs {
             let x1 = x0 + rates.len();
             if self.solid_rows[y] {
                 for (x, &sigma) in (*x0..x1).zip(rates) {
                     if !solid[y * nx + x] {
-                        for (plane, e) in row.iter_mut().zip(feq) {
-                            let f = plane[x].to_f64();
-                            plane[x] = T::from_f64(f + sigma * (e - f));
+                        let sigma = T::from_f64(sigma);
+                        for (plane, &e) in row.iter_mut().zip(&feq) {
+                            let f = plane[x];
+                            plane[x] = f + sigma * (e - f);
                         }
                     }
                 }
                 continue;
             }
-            for (plane, e) in row.iter_mut().zip(feq) {
-                for (v, &sigma) in plane[*x0..x1].iter_mut().zip(rates) {
-                    let f = v.to_f64();
-                    *v = T::from_f64(f + sigma * (e - f));
+            for (b, block) in rates.chunks(BLOCK).enumerate() {
+                let mut sigma = [T::ZERO; BLOCK];
+                for (s, &r) in sigma.iter_mut().zip(block) {
+                    *s = T::from_f64(r);
+                }
+                let start = x0 + b * BLOCK;
+                for (plane, &e) in row.iter_mut().zip(&feq) {
+                    for (v, &s) in plane[start..start + block.len()].iter_mut().zip(&sigma) {
+                        let f = *v;
+                        *v = f + s * (e - f);
+                    }
                 }
             }
         }
