@@ -306,6 +306,24 @@ fn bench_reports_consistent_numbers() {
     assert!(b.mlups > 0.0 && b.copy_gb_s > 0.0);
     assert!((b.roofline_fraction - b.effective_gb_s / b.copy_gb_s).abs() < 1e-12);
     assert!(bench_lbm(128, 64, 0, Operator::Bgk { tau: 0.6 }, Precision::F32, 4).is_err());
+    // two lattices of 9 f32 planes of 128 x 64 cells plus a 192-byte pad each; in place one
+    let pads = 9.0 * 192.0 / (128.0 * 64.0);
+    assert!(
+        (b.bytes_per_cell - 2.0 * (36.0 + pads)).abs() < 1e-9,
+        "{b:?}"
+    );
+    let one = flowtank_fsi::lbm::bench::bench_lbm_streaming(
+        128,
+        64,
+        1,
+        Operator::Bgk { tau: 0.6 },
+        Precision::F32,
+        flowtank_fsi::lbm::Streaming::InPlace,
+        4,
+    )
+    .unwrap();
+    assert_eq!(one.bytes_per_update, 72);
+    assert!((one.bytes_per_cell - (36.0 + pads)).abs() < 1e-9, "{one:?}");
 }
 
 #[test]

@@ -638,7 +638,8 @@ fn lbm_gpu(
 
 /// `bench lbm` on the CPU: the rayon kernel against a STREAM copy.
 fn lbm_cpu(args: &BenchArgs) -> anyhow::Result<ExitCode> {
-    use flowtank_fsi::lbm::bench::{LbmBench, bench_lbm};
+    use flowtank_fsi::lbm::Streaming;
+    use flowtank_fsi::lbm::bench::{LbmBench, bench_lbm_streaming};
     use flowtank_fsi::lbm::storage::Precision;
     let steps = args.steps.unwrap_or(40).max(1) as u64;
     let threads = std::thread::available_parallelism()
@@ -650,26 +651,43 @@ fn lbm_cpu(args: &BenchArgs) -> anyhow::Result<ExitCode> {
     let mut cases: Vec<LbmBench> = Vec::new();
     for (nx, ny) in [(2048, 1024), (1024, 1024)] {
         for operator in operators {
-            for t in 1..=threads {
-                let b = bench_lbm(nx, ny, t, operator, Precision::F32, steps)?;
+            // in place (one lattice, the AA pattern) on the headline grid at full threads
+            let in_place = (nx == 2048).then_some((threads, Streaming::InPlace));
+            let runs = (1..=threads)
+                .map(|t| (t, Streaming::TwoLattices))
+                .chain(in_place);
+            for (t, streaming) in runs {
+                let b = bench_lbm_streaming(nx, ny, t, operator, Precision::F32, streaming, steps)?;
                 if !args.json {
                     println!(
-                        "  {} f32 {nx}x{ny}, {t} thread(s): {:.0} MLUPS, {:.1} GB/s effective, copy {:.1} GB/s, roofline fraction {:.2}",
-                        b.operator, b.mlups, b.effective_gb_s, b.copy_gb_s, b.roofline_fraction
+                        "  {} f32 {nx}x{ny} {}, {t} thread(s): {:.0} MLUPS, {:.1} GB/s effective, copy {:.1} GB/s, roofline fraction {:.2}",
+                        b.operator,
+                        b.streaming.name(),
+                        b.mlups,
+                        b.effective_gb_s,
+                        b.copy_gb_s,
+                        b.roofline_fraction
                     );
                 }
                 cases.push(b);
             }
         }
     }
-    let find = |name: &str| {
+    let find_streaming = |name: &str, streaming: Streaming| {
         cases
             .iter()
-            .find(|b| b.operator == name && b.nx == 2048 && b.threads == threads)
+            .find(|b| {
+                b.operator == name
+                    && b.nx == 2048
+                    && b.threads == threads
+                    && b.streaming == streaming
+            })
             .cloned()
             .with_context(|| format!("the {name} 2048x1024 case ran"))
     };
+    let find = |name: &str| find_streaming(name, Streaming::TwoLattices);
     let headline = find("bgk")?;
+    let in_place = find_streaming("bgk", Streaming::InPlace)?;
     let mut high_re_cases = Vec::new();
     for name in [
         "smagorinsky-bgk",
@@ -696,6 +714,14 @@ fn lbm_cpu(args: &BenchArgs) -> anyhow::Result<ExitCode> {
         "bytes_per_update": headline.bytes_per_update,
         "effective_gb_s": headline.effective_gb_s,
         "copy_gb_s": headline.copy_gb_s,
+        "bytes_per_cell": headline.bytes_per_cell,
+        "in_place": {
+            "mlups": in_place.mlups,
+            "roofline_fraction": in_place.roofline_fraction,
+            "bytes_per_cell": in_place.bytes_per_cell,
+            "copy_gb_s": in_place.copy_gb_s,
+            "speed_over_two_lattices": in_place.mlups / headline.mlups,
+        },
         "backend": "cpu",
         "target_roofline_fraction": 0.85,
         "load_average_before": load_before,
@@ -723,6 +749,7 @@ fn lbm_cpu(args: &BenchArgs) -> anyhow::Result<ExitCode> {
         "cases": cases.iter().map(|b| {
             let mut v = serde_json::to_value(b).unwrap_or_default();
             v["operator_name"] = serde_json::json!(b.operator);
+            v["streaming"] = serde_json::json!(b.streaming.name());
             v
         }).collect::<Vec<_>>(),
     });
@@ -737,6 +764,14 @@ fn lbm_cpu(args: &BenchArgs) -> anyhow::Result<ExitCode> {
         println!(
             "lbm bench (headline BGK f32 2048x1024, {threads} threads): {:.0} MLUPS, roofline fraction {:.2} (target 0.85)",
             headline.mlups, headline.roofline_fraction
+        );
+        println!(
+            "  in place (one lattice, {:.1} B/cell against {:.1}): {:.0} MLUPS, {:.2}x the two-lattice kernel, roofline fraction {:.2}",
+            in_place.bytes_per_cell,
+            headline.bytes_per_cell,
+            in_place.mlups,
+            in_place.mlups / headline.mlups,
+            in_place.roofline_fraction
         );
         for b in &high_re_cases {
             println!(

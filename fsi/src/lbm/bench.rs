@@ -14,7 +14,8 @@
 //! fractions from quiet runs only.
 
 use super::boundaries::Boundaries;
-use super::collision::Operator;
+use super::collision::{Collide, Operator, WithCollider, with_collider};
+use super::in_place::{self, Streaming};
 use super::lattice::Q;
 use super::storage::{Precision, Real};
 use super::{Lbm, LbmError};
@@ -40,6 +41,10 @@ pub struct LbmBench {
     pub operator: &'static str,
     /// Storage precision.
     pub precision: Precision,
+    /// Two lattices or one in place ([`in_place`]).
+    pub streaming: Streaming,
+    /// Bytes of population storage per cell (the lattices held, pads included).
+    pub bytes_per_cell: f64,
     /// Timed steps (after one untimed warm-up step).
     pub steps: u64,
     /// Wall time of the timed steps (s).
@@ -80,6 +85,31 @@ pub fn bench_lbm(
     precision: Precision,
     steps: u64,
 ) -> Result<LbmBench, LbmError> {
+    bench_lbm_streaming(
+        nx,
+        ny,
+        threads,
+        operator,
+        precision,
+        Streaming::TwoLattices,
+        steps,
+    )
+}
+
+/// [`bench_lbm`] streaming as `streaming` (two lattices, or one in place: the same bytes per
+/// update, 2 x 9 reads and writes, with no write-allocate in place).
+///
+/// # Errors
+/// As [`bench_lbm`].
+pub fn bench_lbm_streaming(
+    nx: usize,
+    ny: usize,
+    threads: usize,
+    operator: Operator,
+    precision: Precision,
+    streaming: Streaming,
+    steps: u64,
+) -> Result<LbmBench, LbmError> {
     if threads == 0 {
         return Err(LbmError::InvalidParameter {
             name: "threads",
@@ -103,8 +133,8 @@ pub fn bench_lbm(
         })?;
     pool.install(|| {
         let (seconds, best, median) = match precision {
-            Precision::F32 => time_kernel::<f32>(nx, ny, operator, steps)?,
-            Precision::F64 => time_kernel::<f64>(nx, ny, operator, steps)?,
+            Precision::F32 => time_kernel::<f32>(nx, ny, operator, streaming, steps)?,
+            Precision::F64 => time_kernel::<f64>(nx, ny, operator, streaming, steps)?,
             Precision::F16 => {
                 return Err(LbmError::InvalidParameter {
                     name: "precision",
@@ -119,12 +149,18 @@ pub fn bench_lbm(
         let bytes_per_update = 2 * Q * precision.bytes();
         let effective_gb_s = mlups * bytes_per_update as f64 / 1e3;
         let mlups_median_step = cells / median / 1e6;
+        // the layout of `Populations`: planes of nx ny cells plus the pad
+        let stride = nx * ny + super::storage::PLANE_PAD_BYTES / precision.bytes();
+        let bytes_per_cell =
+            (streaming.lattices() as usize * Q * stride * precision.bytes()) as f64 / cells;
         Ok(LbmBench {
             nx,
             ny,
             threads,
             operator: operator.name(),
             precision,
+            streaming,
+            bytes_per_cell,
             steps,
             seconds,
             mlups,
@@ -147,8 +183,20 @@ fn time_kernel<T: Real>(
     nx: usize,
     ny: usize,
     operator: Operator,
+    streaming: Streaming,
     steps: u64,
 ) -> Result<(f64, f64, f64), LbmError> {
+    /// One in-place step of the benchmark's periodic lattice.
+    struct InPlace<'a, T> {
+        f: &'a mut super::Populations<T>,
+        natural: bool,
+    }
+    impl<T: Real> WithCollider<T> for InPlace<'_, T> {
+        type Output = ();
+        fn apply<C: Collide<T>>(self, c: &C) {
+            in_place::step(self.f, c, Boundaries::Periodic, self.natural);
+        }
+    }
     let mut lbm = Lbm::<T>::new(nx, ny, operator, Boundaries::Periodic, [0.0, 0.0])?;
     let k = core::f64::consts::TAU / nx as f64;
     lbm.init_equilibrium(|x, y| {
@@ -158,12 +206,25 @@ fn time_kernel<T: Real>(
             0.02 * (k * y as f64).cos(),
         )
     });
-    lbm.step(); // warm-up: pages touched, pool awake
+    // the in-place steps work on the lattice's own populations (its second lattice idle)
+    let mut n = 0_u64;
+    let mut step = |lbm: &mut Lbm<T>| {
+        match streaming {
+            Streaming::TwoLattices => lbm.step(),
+            Streaming::InPlace => {
+                let natural = n.is_multiple_of(2);
+                let (f, _) = lbm.state_mut();
+                with_collider(operator, [0.0, 0.0], InPlace { f, natural });
+            }
+        }
+        n += 1;
+    };
+    step(&mut lbm); // warm-up: pages touched, pool awake
     let mut times = Vec::with_capacity(steps as usize);
     let start = Instant::now();
     for _ in 0..steps {
         let t = Instant::now();
-        lbm.step();
+        step(&mut lbm);
         times.push(t.elapsed().as_secs_f64());
     }
     let total = start.elapsed().as_secs_f64();

@@ -140,7 +140,7 @@ fn process_row<T: Real, C: Collide<T>>(
 /// outputs as separate `&mut` arguments, which LLVM marks `noalias`.
 #[inline(never)]
 #[allow(clippy::too_many_arguments)]
-fn row_kernel<T: Real, C: Collide<T>>(
+pub(super) fn row_kernel<T: Real, C: Collide<T>>(
     op: &C,
     s: [&[T]; Q],
     d0: &mut [T],

@@ -29,6 +29,7 @@ pub mod cpu;
 pub mod domain;
 #[cfg(feature = "gpu")]
 pub mod gpu;
+pub mod in_place;
 pub mod inlet;
 pub mod kernel;
 pub mod lattice;
@@ -47,6 +48,7 @@ pub use channel_flow::{ChannelFlow, ChannelFlowParams, FlowSnapshot};
 pub use collision::Operator;
 pub use cpu::{Lbm, REDUCTION_CHUNK};
 pub use domain::{Channel, Domain, Outlet};
+pub use in_place::Streaming;
 pub use inlet::{Inlet, Profile, Turbulence};
 pub use lattice_solver::{Checkpoint, LatticeSolver};
 pub use moments::Fields;

@@ -43,36 +43,7 @@ use super::storage::Populations3;
 use crate::lbm::storage::Real;
 use rayon::prelude::*;
 
-/// How the lattice streams.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Streaming {
-    /// Pull from one lattice, write the other (two copies of the populations).
-    #[default]
-    TwoLattices,
-    /// The AA pattern on one lattice (this module): half the memory, the same results.
-    InPlace,
-}
-
-impl Streaming {
-    /// Population lattices held.
-    #[must_use]
-    pub const fn lattices(self) -> u128 {
-        match self {
-            Self::TwoLattices => 2,
-            Self::InPlace => 1,
-        }
-    }
-
-    /// The name used in outputs.
-    #[must_use]
-    pub const fn name(self) -> &'static str {
-        match self {
-            Self::TwoLattices => "two-lattices",
-            Self::InPlace => "in-place",
-        }
-    }
-}
+pub use crate::lbm::in_place::Streaming;
 
 /// Cells per scratch batch of the natural step's rim (x edges and wall rows).
 const BATCH: usize = 128;
