@@ -259,6 +259,13 @@ impl<T: Real> Lbm3<T> {
         &self.f
     }
 
+    /// The populations and the step count, for the device path's read-back
+    /// ([`super::gpu::GpuLbm3::to_cpu`]).
+    #[cfg(feature = "gpu")]
+    pub(crate) fn state_mut(&mut self) -> (&mut Populations3<T>, &mut u64) {
+        (&mut self.f, &mut self.steps)
+    }
+
     /// Bytes allocated per cell for the population lattices (pads included): the real
     /// memory footprint of the solver's state.
     #[must_use]

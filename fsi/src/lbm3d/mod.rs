@@ -13,7 +13,8 @@
 //!   count); [`in_place`]: the same on one lattice (the AA pattern, [`Streaming`]); [`cpu`]: [`Lbm3`], the solver; [`moments`]: [`Fields3`], its read-out;
 //! - [`reference`](mod@reference): Taylor-Green, shear wave, Poiseuille; [`fields`]:
 //!   vorticity and Q-criterion; [`vti`]: `.vti` and `.pvd` writers;
-//! - [`bench`]: MLUPS against the same-call copy bandwidth (`flowtank bench lbm3d`).
+//! - [`bench`]: MLUPS against the same-call copy bandwidth (`flowtank bench lbm3d`);
+//! - `gpu` (feature `gpu`): `GpuLbm3`, the same step in WGSL on the device.
 //!
 //! [`Lbm3`]'s state after `n` steps holds the post-collision populations of step `n - 1`;
 //! [`Lbm3::macroscopic`] streams them (without colliding) to report the fields at time `n`.
@@ -23,6 +24,8 @@ pub mod boundaries;
 pub mod collision;
 pub mod cpu;
 pub mod fields;
+#[cfg(feature = "gpu")]
+pub mod gpu;
 pub mod in_place;
 pub mod kernel;
 pub mod lattice;

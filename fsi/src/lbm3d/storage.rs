@@ -146,6 +146,17 @@ impl<T: Real> Populations3<T> {
         core::array::from_fn(|_| it.next().map(|p| &mut p[..n]).unwrap_or_default())
     }
 
+    /// The whole buffer, planes and pads (the device path uploads and downloads it as is).
+    #[must_use]
+    pub(crate) fn data(&self) -> &[T] {
+        &self.data
+    }
+
+    /// The whole buffer, mutable.
+    pub(crate) fn data_mut(&mut self) -> &mut [T] {
+        &mut self.data
+    }
+
     /// `f_i` at linear cell index `cell`.
     #[must_use]
     #[inline]

@@ -23,29 +23,96 @@ const TAU: f64 = 0.6;
 /// The target: the kernel at 0.8 of the copy bandwidth, D3Q19 f32, 2 threads.
 pub const LBM3_TARGET_ROOFLINE_FRACTION: f64 = 0.8;
 
+/// The device benchmark's lattice on real hardware: 256³ f32 periodic, two lattices of 1.27 GB
+/// (far beyond any GPU cache, within an 8 GB card); a software adapter (lavapipe, only with
+/// `--backend gpu`) gets 32³.
+pub const LBM3_GPU_BENCH_DIMS: [usize; 3] = [256, 256, 256];
+
+/// `bench lbm3d --backend gpu`: BGK, TRT and the regularised BGK on the device against a
+/// device copy measured in the same run.
+fn run_gpu(
+    args: &BenchArgs,
+    ctx: &std::sync::Arc<flowtank_fsi::lbm::gpu::GpuContext>,
+    steps: u64,
+) -> anyhow::Result<ExitCode> {
+    use flowtank_fsi::lbm3d::gpu::bench::bench_gpu3;
+    let dims = if ctx.adapter().is_hardware() {
+        LBM3_GPU_BENCH_DIMS
+    } else {
+        [32, 32, 32]
+    };
+    let operators = [
+        Operator3::Bgk { tau: TAU },
+        Operator3::trt(TAU),
+        Operator3::RegularizedBgk { tau: TAU },
+    ];
+    let b = bench_gpu3(ctx, dims, &operators, steps)?;
+    let headline = b
+        .cases
+        .iter()
+        .find(|c| c.operator == "bgk")
+        .cloned()
+        .context("the BGK case ran")?;
+    let target = LBM3_TARGET_ROOFLINE_FRACTION;
+    let [nx, ny, nz] = dims;
+    let out = serde_json::json!({
+        "bench": "lbm3d",
+        "metric": "mlups",
+        "value": headline.mlups,
+        "unit": "MLUPS",
+        "mlups": headline.mlups,
+        "roofline_fraction": headline.roofline_fraction,
+        "bytes_per_update": headline.bytes_per_update,
+        "effective_gb_s": headline.effective_gb_s,
+        "copy_gb_s": b.copy_gb_s,
+        "copy": "device-to-device copy_buffer_to_buffer, 2 x 256 MiB, both buffers counted",
+        "backend": "gpu",
+        "adapter": b.adapter,
+        "lattice": { "nx": nx, "ny": ny, "nz": nz, "model": "D3Q19", "precision": "f32" },
+        "target_roofline_fraction": target,
+        "meets_target": headline.roofline_fraction >= target,
+        "cases": b.cases,
+    });
+    if args.json {
+        print_json(&out)?;
+    } else {
+        for c in &b.cases {
+            println!(
+                "  {} f32 {nx}x{ny}x{nz}: {:.0} MLUPS, {:.1} GB/s effective, roofline fraction {:.2}",
+                c.operator, c.mlups, c.effective_gb_s, c.roofline_fraction
+            );
+        }
+        println!(
+            "lbm3d GPU bench on {} (headline BGK f32 {nx}x{ny}x{nz}): {:.0} MLUPS, copy {:.1} GB/s, roofline fraction {:.2} (target {target})",
+            b.adapter.name, headline.mlups, b.copy_gb_s, headline.roofline_fraction
+        );
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
 /// BGK, TRT (Lambda = 3/16) and the recursive-regularised BGK, f32, with two lattices at 1 and
 /// 2 threads and in place (one lattice, the AA pattern) at 2, each against its own copy
 /// measurement; the headline is BGK with two lattices at 2 threads, `in_place` the same
 /// operator in place. `--steps` sets the timed steps per case (default 20).
 pub fn run(args: &BenchArgs) -> anyhow::Result<ExitCode> {
     // every setting checked before anything runs
-    match args.backend {
-        BackendChoice::Cpu => {}
-        BackendChoice::Auto => {
-            if !args.json {
-                eprintln!("bench lbm3d --backend auto: the 3D lattice has a CPU path only");
-            }
-        }
-        BackendChoice::Gpu => {
-            bail!("bench lbm3d: the 3D lattice has no GPU path yet; use --backend cpu")
-        }
-    }
     if args.quick || args.profile {
         bail!("bench lbm3d takes --steps, --json and --backend only (no --quick or --profile)");
     }
     let steps = args.steps.unwrap_or(20);
     if steps == 0 {
         bail!("bench lbm3d: --steps must be at least 1");
+    }
+    if args.backend != BackendChoice::Cpu {
+        use flowtank_fsi::lbm::gpu::{Selected, select_backend};
+        match select_backend(args.backend)? {
+            Selected::Gpu(ctx) => return run_gpu(args, &ctx, steps as u64),
+            Selected::Cpu { reason } => {
+                if !args.json {
+                    eprintln!("bench lbm3d --backend auto: {reason}; benchmarking the CPU path");
+                }
+            }
+        }
     }
     let threads = std::thread::available_parallelism()
         .map_or(1, |n| n.get())

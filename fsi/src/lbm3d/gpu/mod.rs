@@ -1,0 +1,257 @@
+//! [`GpuLbm3`]: the D3Q19 lattice on the device (WGSL, `shaders/lbm3d_d3q19.wgsl`), the GPU
+//! twin of [`Lbm3`] with the CPU path as its oracle: the same operators (BGK, TRT,
+//! recursive-regularised BGK, Guo forcing), the same per-axis walls, f32 storage in the same
+//! layout (nineteen padded planes), two lattices, one dispatch per step, no host transfer
+//! between steps.
+//!
+//! A lattice starts from a CPU lattice's state ([`GpuLbm3::from_cpu`]: the CPU initialises,
+//! so both paths start from the same populations) and hands its state back into one
+//! ([`GpuLbm3::to_cpu`]), where the CPU's read-out gives the fields: the device computes only
+//! the steps. `fsi/tests/lbm3d_gpu.rs` checks it against the CPU to f32 rounding.
+//!
+//! - `shader.rs`: the WGSL composition (tables from [`super::lattice`], specialisation
+//!   constants) and the parameter block;
+//! - [`bench`](mod@bench): MLUPS against a device copy measured in the same run
+//!   (`flowtank bench lbm3d --backend gpu`).
+
+pub mod bench;
+mod shader;
+
+pub use shader::{SHADER, compose};
+
+use super::lattice::Q;
+use super::{Lbm3, Operator3, Walls3};
+use crate::lbm::gpu::GpuContext;
+use crate::lbm::gpu::GpuError;
+use crate::lbm::gpu::context::upload;
+use shader::{PARAMS_BYTES, params};
+use std::sync::Arc;
+
+/// Steps per command buffer (one compute pass each).
+pub const BATCH: u64 = 64;
+
+/// A D3Q19 lattice on the device.
+#[derive(Debug)]
+pub struct GpuLbm3 {
+    ctx: Arc<GpuContext>,
+    dims: [usize; 3],
+    stride: usize,
+    walls: Walls3,
+    operator: Operator3,
+    force: [f64; 3],
+    buffers: [wgpu::Buffer; 2],
+    groups: [wgpu::BindGroup; 2],
+    pipeline: wgpu::ComputePipeline,
+    /// The buffer holding the current state.
+    current: usize,
+    steps: u64,
+}
+
+impl GpuLbm3 {
+    /// The device copy of `cpu`'s state (its operator, walls, force, populations and step
+    /// count). A lattice streaming in place must be in its natural layout (an even number of
+    /// steps).
+    ///
+    /// # Errors
+    /// [`GpuError::Limit`] when the lattice exceeds the adapter's buffer or dispatch limits;
+    /// [`GpuError::Device`] for a device error (the shader's compilation included);
+    /// [`GpuError::Lbm`] naming `steps` for an in-place lattice in its swapped layout.
+    pub fn from_cpu(ctx: &Arc<GpuContext>, cpu: &Lbm3<f32>) -> Result<Self, GpuError> {
+        if !cpu.natural_layout() {
+            return Err(GpuError::Lbm(crate::lbm::LbmError::InvalidParameter {
+                name: "steps",
+                value: cpu.steps() as f64,
+                expected: "even for a lattice streaming in place (its natural layout)",
+            }));
+        }
+        let f = cpu.populations();
+        let (dims, stride) = (cpu.dims(), f.plane_stride());
+        let data = f.data();
+        let bytes = (data.len() * 4) as u64;
+        let limits = ctx.limits();
+        let adapter = ctx.adapter().name.clone();
+        let checks = [
+            (
+                "max_storage_buffer_binding_size",
+                bytes,
+                limits.max_storage_buffer_binding_size,
+            ),
+            ("max_buffer_size", bytes, limits.max_buffer_size),
+            (
+                "max_compute_workgroups_per_dimension",
+                dims[0].div_ceil(64).max(dims[1]).max(dims[2]) as u64,
+                u64::from(limits.max_compute_workgroups_per_dimension),
+            ),
+        ];
+        for (limit, needed, allowed) in checks {
+            if needed > allowed {
+                return Err(GpuError::Limit {
+                    limit,
+                    needed,
+                    allowed,
+                    adapter,
+                });
+            }
+        }
+        let device = &ctx.device;
+        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("lbm3d_d3q19"),
+            source: wgpu::ShaderSource::Wgsl(
+                compose(cpu.operator(), cpu.force() != [0.0; 3]).into(),
+            ),
+        });
+        let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+            label: Some("lbm3d stream_collide"),
+            layout: None,
+            module: &module,
+            entry_point: Some("stream_collide"),
+            compilation_options: wgpu::PipelineCompilationOptions::default(),
+            cache: None,
+        });
+        let lattice = |label| {
+            device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(label),
+                size: bytes,
+                usage: wgpu::BufferUsages::STORAGE
+                    | wgpu::BufferUsages::COPY_SRC
+                    | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            })
+        };
+        let buffers = [lattice("lbm3d lattice a"), lattice("lbm3d lattice b")];
+        let params_buffer = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("lbm3d params"),
+            size: PARAMS_BYTES as u64,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let p = params(dims, stride, cpu.operator(), cpu.walls(), cpu.force());
+        upload(&ctx.queue, &params_buffer, 0, bytemuck::cast_slice(&p));
+        upload(&ctx.queue, &buffers[0], 0, bytemuck::cast_slice(data));
+        let layout = pipeline.get_bind_group_layout(0);
+        let group = |from: usize| {
+            device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("lbm3d step"),
+                layout: &layout,
+                entries: &[
+                    wgpu::BindGroupEntry {
+                        binding: 0,
+                        resource: buffers[from].as_entire_binding(),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 1,
+                        resource: buffers[1 - from].as_entire_binding(),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 2,
+                        resource: params_buffer.as_entire_binding(),
+                    },
+                ],
+            })
+        };
+        let groups = [group(0), group(1)];
+        ctx.take_error()?;
+        Ok(Self {
+            ctx: Arc::clone(ctx),
+            dims,
+            stride,
+            walls: cpu.walls(),
+            operator: cpu.operator(),
+            force: cpu.force(),
+            buffers,
+            groups,
+            pipeline,
+            current: 0,
+            steps: cpu.steps(),
+        })
+    }
+
+    /// `[nx, ny, nz]`.
+    #[must_use]
+    pub const fn dims(&self) -> [usize; 3] {
+        self.dims
+    }
+
+    /// Steps taken (those of the CPU lattice it started from included).
+    #[must_use]
+    pub const fn steps(&self) -> u64 {
+        self.steps
+    }
+
+    /// `n` steps, [`BATCH`] per command buffer, without waiting for the device.
+    ///
+    /// # Errors
+    /// [`GpuError::Device`].
+    pub fn run(&mut self, n: u64) -> Result<(), GpuError> {
+        let [nx, ny, nz] = self.dims;
+        let mut left = n;
+        while left > 0 {
+            let batch = left.min(BATCH);
+            let mut enc = self
+                .ctx
+                .device
+                .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: None });
+            for _ in 0..batch {
+                let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                    label: Some("lbm3d step"),
+                    timestamp_writes: None,
+                });
+                pass.set_pipeline(&self.pipeline);
+                pass.set_bind_group(0, &self.groups[self.current], &[]);
+                pass.dispatch_workgroups(nx.div_ceil(64) as u32, ny as u32, nz as u32);
+                drop(pass);
+                self.current = 1 - self.current;
+            }
+            self.ctx.queue.submit([enc.finish()]);
+            left -= batch;
+            self.steps += batch;
+        }
+        self.ctx.take_error()
+    }
+
+    /// Waits until every submitted step has run.
+    ///
+    /// # Errors
+    /// [`GpuError::Device`].
+    pub fn wait(&self) -> Result<(), GpuError> {
+        self.ctx.wait()
+    }
+
+    /// Writes the device state into `cpu` (a lattice of the same size, operator, walls and
+    /// force, streaming with two lattices), which then reports the fields, mass and
+    /// populations at this step.
+    ///
+    /// # Errors
+    /// [`GpuError::Lbm`] naming what differs; [`GpuError::Device`].
+    pub fn to_cpu(&self, cpu: &mut Lbm3<f32>) -> Result<(), GpuError> {
+        let mismatch = |name, value: f64, expected| {
+            Err(GpuError::Lbm(crate::lbm::LbmError::InvalidParameter {
+                name,
+                value,
+                expected,
+            }))
+        };
+        if cpu.dims() != self.dims || cpu.populations().plane_stride() != self.stride {
+            return mismatch("cells", cpu.cells() as f64, "the device lattice's size");
+        }
+        if cpu.operator() != self.operator || cpu.walls() != self.walls || cpu.force() != self.force
+        {
+            return mismatch(
+                "operator",
+                cpu.operator().tau(),
+                "the device lattice's operator, walls and force",
+            );
+        }
+        if cpu.streaming() != super::Streaming::TwoLattices {
+            return mismatch("streaming", 1.0, "two lattices");
+        }
+        let size = (Q * self.stride * 4) as u64;
+        let bytes = self.ctx.read(&self.buffers[self.current], 0, size)?;
+        let (f, steps) = cpu.state_mut();
+        for (v, b) in f.data_mut().iter_mut().zip(bytes.chunks_exact(4)) {
+            *v = f32::from_ne_bytes([b[0], b[1], b[2], b[3]]);
+        }
+        *steps = self.steps;
+        Ok(())
+    }
+}
