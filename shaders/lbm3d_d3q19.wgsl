@@ -5,7 +5,8 @@
 //
 // The Rust side (fsi/src/lbm3d/gpu.rs) prepends the lattice tables C, OPP, MIRROR (generated
 // from fsi/src/lbm3d/lattice.rs, so the two cannot disagree) and the specialisation constants
-// OPERATOR (0 BGK, 1 TRT, 2 recursive-regularised BGK) and FORCED.
+// OPERATOR (0 BGK, 1 TRT, 2 recursive-regularised BGK, 3 the same with the Smagorinsky eddy
+// viscosity) and FORCED.
 //
 // Storage: one buffer per lattice, plane i at [i * stride, i * stride + nx ny nz), cell index
 // (z ny + y) nx + x, as Populations3 on the host.
@@ -27,6 +28,8 @@ struct Params3 {
     pad: f32,
     // the uniform Guo force density (lattice units)
     force: vec4<f32>,
+    // Smagorinsky: tau, tau^2, 18 sqrt(2) C_s^2
+    les: vec4<f32>,
 }
 
 @group(0) @binding(0) var<storage, read> src: array<f32>;
@@ -242,7 +245,14 @@ fn collide_regularized(f: ptr<function, array<f32, 19>>) {
             q[c] = q[c] + sf[c];
         }
     }
-    let keep = 1.0 - P.omega;
+    var omega = P.omega;
+    if (OPERATOR == 3u) {
+        // 1/tau_eff = 2 / (tau + sqrt(tau^2 + eddy |q| / rho)) (collision/regularized.rs Les3)
+        let q2 = q[0] * q[0] + q[1] * q[1] + q[2] * q[2]
+            + 2.0 * (q[3] * q[3] + q[4] * q[4] + q[5] * q[5]);
+        omega = 2.0 / (P.les.x + sqrt(P.les.y + P.les.z * sqrt(q2) * inv_rho));
+    }
+    let keep = 1.0 - omega;
     let axx = rxx + keep * q[0] + sf[0];
     let ayy = ryy + keep * q[1] + sf[1];
     let azz = rzz + keep * q[2] + sf[2];

@@ -25,6 +25,10 @@ fn the_kernel_validates_for_every_operator_with_and_without_forcing() {
         Operator3::Bgk { tau: 0.6 },
         Operator3::trt(0.8),
         Operator3::RegularizedBgk { tau: 0.55 },
+        Operator3::RegularizedSmagorinskyBgk {
+            tau: 0.51,
+            smagorinsky_constant: 0.15,
+        },
     ] {
         for forced in [false, true] {
             let source = flowtank_fsi::lbm3d::gpu::compose(op, forced);
@@ -88,6 +92,10 @@ fn the_device_step_matches_the_cpu_for_every_operator_force_and_wall_kind() {
         Operator3::Bgk { tau: 0.6 },
         Operator3::trt(0.8),
         Operator3::RegularizedBgk { tau: 0.55 },
+        Operator3::RegularizedSmagorinskyBgk {
+            tau: 0.51,
+            smagorinsky_constant: 0.15,
+        },
     ];
     // 70 cells along x: two workgroups per row, the second partly idle
     let dims = [70, 12, 10];

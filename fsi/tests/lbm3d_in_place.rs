@@ -89,6 +89,10 @@ fn in_place_streaming_reproduces_the_two_lattice_step_bit_for_bit_under_every_wa
         Operator3::Bgk { tau: 0.6 },
         Operator3::trt(0.8),
         Operator3::RegularizedBgk { tau: 0.55 },
+        Operator3::RegularizedSmagorinskyBgk {
+            tau: 0.51,
+            smagorinsky_constant: 0.15,
+        },
     ];
     let force = [1e-5, -2e-5, 3e-6];
     let mut cases = 0;
@@ -106,7 +110,7 @@ fn in_place_streaming_reproduces_the_two_lattice_step_bit_for_bit_under_every_wa
             }
         }
     }
-    assert_eq!(cases, 192);
+    assert_eq!(cases, 256);
 }
 
 #[test]

@@ -23,6 +23,23 @@ const TAU: f64 = 0.6;
 /// The target: the kernel at 0.8 of the copy bandwidth, D3Q19 f32, 2 threads.
 pub const LBM3_TARGET_ROOFLINE_FRACTION: f64 = 0.8;
 
+/// The target for the high-Reynolds operator (the regularised Smagorinsky BGK).
+pub const LBM3_HIGH_RE_TARGET_ROOFLINE_FRACTION: f64 = 0.6;
+
+/// BGK, TRT (Lambda = 3/16), the recursive-regularised BGK and, the high-Re operator, the
+/// same with the Smagorinsky eddy viscosity (C_s = 0.1 as in 2D), all at [`TAU`].
+fn bench_operators() -> [Operator3; 4] {
+    [
+        Operator3::Bgk { tau: TAU },
+        Operator3::trt(TAU),
+        Operator3::RegularizedBgk { tau: TAU },
+        Operator3::RegularizedSmagorinskyBgk {
+            tau: TAU,
+            smagorinsky_constant: flowtank_fsi::lbm::collision::DEFAULT_SMAGORINSKY_CONSTANT,
+        },
+    ]
+}
+
 /// The device benchmark's lattice on real hardware: 256³ f32 periodic, two lattices of 1.27 GB
 /// (far beyond any GPU cache, within an 8 GB card); a software adapter (lavapipe, only with
 /// `--backend gpu`) gets 32³.
@@ -41,12 +58,7 @@ fn run_gpu(
     } else {
         [32, 32, 32]
     };
-    let operators = [
-        Operator3::Bgk { tau: TAU },
-        Operator3::trt(TAU),
-        Operator3::RegularizedBgk { tau: TAU },
-    ];
-    let b = bench_gpu3(ctx, dims, &operators, steps)?;
+    let b = bench_gpu3(ctx, dims, &bench_operators(), steps)?;
     let headline = b
         .cases
         .iter()
@@ -117,11 +129,7 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<ExitCode> {
     let threads = std::thread::available_parallelism()
         .map_or(1, |n| n.get())
         .min(2);
-    let operators = [
-        Operator3::Bgk { tau: TAU },
-        Operator3::trt(TAU),
-        Operator3::RegularizedBgk { tau: TAU },
-    ];
+    let operators = bench_operators();
     let [nx, ny, nz] = LBM3_BENCH_DIMS;
     let load_before = load_average();
     let mut cases: Vec<Lbm3Bench> = Vec::new();
@@ -156,15 +164,21 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<ExitCode> {
         }
     }
     let load_after = load_average();
-    let find = |streaming: Streaming| {
+    let find = |name: &str, streaming: Streaming| {
         cases
             .iter()
-            .find(|b| b.operator == "bgk" && b.threads == threads && b.streaming == streaming)
+            .find(|b| b.operator == name && b.threads == threads && b.streaming == streaming)
             .cloned()
-            .context("the BGK cases ran")
+            .with_context(|| format!("the {name} cases ran"))
     };
-    let headline = find(Streaming::TwoLattices)?;
-    let in_place = find(Streaming::InPlace)?;
+    let headline = find("bgk", Streaming::TwoLattices)?;
+    let in_place = find("bgk", Streaming::InPlace)?;
+    let high_re_name = "regularized-smagorinsky-bgk";
+    let high_re = [
+        find(high_re_name, Streaming::TwoLattices)?,
+        find(high_re_name, Streaming::InPlace)?,
+    ];
+    let high_re_target = LBM3_HIGH_RE_TARGET_ROOFLINE_FRACTION;
     let target = LBM3_TARGET_ROOFLINE_FRACTION;
     let out = serde_json::json!({
         "bench": "lbm3d",
@@ -191,6 +205,16 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<ExitCode> {
         "threads": threads,
         "target_roofline_fraction": target,
         "meets_target": headline.roofline_fraction >= target,
+        "high_re_operator": {
+            "name": high_re_name,
+            "target_roofline_fraction": high_re_target,
+            "cases": high_re.iter().map(|b| serde_json::json!({
+                "streaming": b.streaming.name(),
+                "mlups": b.mlups,
+                "roofline_fraction": b.roofline_fraction,
+                "meets_target": b.roofline_fraction >= high_re_target,
+            })).collect::<Vec<_>>(),
+        },
         "load_average_before": load_before,
         "load_average_after": load_after,
         "cases": cases.iter().map(|b| {
@@ -229,6 +253,19 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<ExitCode> {
             in_place.mlups / headline.mlups,
             in_place.roofline_fraction
         );
+        for b in &high_re {
+            println!(
+                "  high-Re {high_re_name} {}: {:.1} MLUPS, roofline fraction {:.2} (target {high_re_target}: {})",
+                b.streaming.name(),
+                b.mlups,
+                b.roofline_fraction,
+                if b.roofline_fraction >= high_re_target {
+                    "met"
+                } else {
+                    "NOT met"
+                }
+            );
+        }
     }
     Ok(ExitCode::SUCCESS)
 }

@@ -61,6 +61,10 @@ pub fn label(operator: Operator3) -> String {
         }
         Operator3::Trt { tau, magic } => format!("TRT tau={tau} Lambda={magic}"),
         Operator3::RegularizedBgk { tau } => format!("RR-BGK tau={tau}"),
+        Operator3::RegularizedSmagorinskyBgk {
+            tau,
+            smagorinsky_constant,
+        } => format!("RR-Smagorinsky-BGK tau={tau} C_s={smagorinsky_constant}"),
     }
 }
 

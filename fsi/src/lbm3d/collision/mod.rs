@@ -60,6 +60,24 @@ pub fn with_collider<T: Real, V: WithCollider3<T>>(
         (Operator3::RegularizedBgk { tau }, true) => {
             work.apply(&RegularizedBgk3::<T, true>::new(tau, force))
         }
+        (
+            Operator3::RegularizedSmagorinskyBgk {
+                tau,
+                smagorinsky_constant: c,
+            },
+            false,
+        ) => work.apply(&RegularizedBgk3::<T, false, true>::with_smagorinsky(
+            tau, c, force,
+        )),
+        (
+            Operator3::RegularizedSmagorinskyBgk {
+                tau,
+                smagorinsky_constant: c,
+            },
+            true,
+        ) => work.apply(&RegularizedBgk3::<T, true, true>::with_smagorinsky(
+            tau, c, force,
+        )),
     }
 }
 
@@ -288,7 +306,89 @@ mod tests {
         .map(|e| e.to_string())
         .unwrap_or_default();
         assert!(e.contains("magic"), "{e}");
+        for c in [-0.1, 0.6, f64::NAN] {
+            let e = Operator3::RegularizedSmagorinskyBgk {
+                tau: 0.6,
+                smagorinsky_constant: c,
+            }
+            .validate()
+            .err()
+            .map(|e| e.to_string())
+            .unwrap_or_default();
+            assert!(e.contains("smagorinsky_constant"), "{c}: {e}");
+        }
         assert!(Operator3::RegularizedBgk { tau: 0.5001 }.validate().is_ok());
         assert!(Operator3::trt(0.6).validate().is_ok());
+    }
+
+    #[test]
+    fn regularised_smagorinsky_with_zero_constant_is_the_regularised_operator() {
+        for force in [[0.0; 3], [1e-4, -2e-4, 5e-5]] {
+            let a = collide(Operator3::RegularizedBgk { tau: 0.52 }, force, perturbed());
+            let b = collide(
+                Operator3::RegularizedSmagorinskyBgk {
+                    tau: 0.52,
+                    smagorinsky_constant: 0.0,
+                },
+                force,
+                perturbed(),
+            );
+            assert_eq!(a, b);
+        }
+    }
+
+    #[test]
+    fn regularised_smagorinsky_relaxes_with_the_eddy_viscosity_of_its_strain_rate() {
+        // Smagorinsky (Hou et al. 1996): nu_t = (C_s dx)^2 |S|, |S| = sqrt(2 S:S), with the
+        // strain rate of the relaxed flux, Q = -2 rho c_s^2 tau_eff S (Krueger et al. 2017,
+        // eq. 4.15). The rate is measured from the collided populations (their
+        // non-equilibrium second moment is (1 - 1/tau_eff) Q) and the relation checked,
+        // independently of the closed form the operator solves; a strongly sheared cell (50
+        // times `perturbed`'s non-equilibrium), so that the eddy viscosity is not negligible
+        let f: [f64; Q] = {
+            let (e, p) = (equilibrium(1.02, [0.03, -0.02, 0.015]), perturbed());
+            core::array::from_fn(|i| e[i] + 50.0 * (p[i] - e[i]))
+        };
+        let (tau, cs) = (0.51, 0.17);
+        let g = collide(
+            Operator3::RegularizedSmagorinskyBgk {
+                tau,
+                smagorinsky_constant: cs,
+            },
+            [0.0; 3],
+            f,
+        );
+        let rho = moment(&f, |_| 1.0);
+        let u: [f64; 3] = core::array::from_fn(|a| moment(&f, |i| c(i, a)) / rho);
+        let pairs = [(0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2)];
+        let neq = |h: &[f64; Q], (a, b): (usize, usize)| {
+            moment(h, |i| c(i, a) * c(i, b))
+                - rho * u[a] * u[b]
+                - if a == b { rho * CS2 } else { 0.0 }
+        };
+        let q: Vec<f64> = pairs.iter().map(|&p| neq(&f, p)).collect();
+        let after: Vec<f64> = pairs.iter().map(|&p| neq(&g, p)).collect();
+        // one relaxation factor for all six components
+        let keep = after[3] / q[3];
+        for (a, b) in after.iter().zip(&q) {
+            assert!((a - keep * b).abs() < 1e-14, "{a} vs {keep} x {b}");
+        }
+        let tau_eff = 1.0 / (1.0 - keep);
+        let qq: f64 = pairs
+            .iter()
+            .zip(&q)
+            .map(|(&(a, b), v)| if a == b { v * v } else { 2.0 * v * v })
+            .sum();
+        let strain = qq.sqrt() * 2.0_f64.sqrt() / (2.0 * rho * CS2 * tau_eff);
+        let nu_t = (tau_eff - tau) * CS2;
+        assert!(
+            nu_t > 0.1 * (tau - 0.5) * CS2,
+            "the eddy viscosity matters here: {nu_t}"
+        );
+        assert!(
+            (nu_t - cs * cs * strain).abs() < 1e-12 * nu_t,
+            "nu_t {nu_t} vs C^2 |S| {}",
+            cs * cs * strain
+        );
     }
 }

@@ -3,6 +3,7 @@
 
 use crate::lbm3d::Lbm3Error;
 
+pub use crate::lbm::collision::operator::MAX_SMAGORINSKY_CONSTANT;
 pub use crate::lbm::collision::{BGK_TAU_MARGIN, MAGIC_EXACT_WALL, TAU_MAX, TRT_TAU_MARGIN};
 
 /// Which collision operator, with its relaxation parameters (lattice units).
@@ -30,6 +31,17 @@ pub enum Operator3 {
         /// Relaxation time.
         tau: f64,
     },
+    /// The recursive-regularised BGK with the Smagorinsky eddy viscosity (Hou, Sterling, Chen
+    /// & Doolen 1996), the 2D lattice's high-Reynolds operator: `1/tau` replaced per cell by
+    /// `1/tau_eff`, `tau_eff = (tau + sqrt(tau^2 + 18 sqrt(2) C_s^2 |Q| / rho)) / 2`, `Q` the
+    /// (force-corrected) non-equilibrium second moment the operator regularises,
+    /// `|Q| = sqrt(Q:Q)`. `C_s = 0` is [`Self::RegularizedBgk`].
+    RegularizedSmagorinskyBgk {
+        /// Molecular relaxation time.
+        tau: f64,
+        /// Smagorinsky constant `C_s` (in [0, 0.5]; 0.1 typical).
+        smagorinsky_constant: f64,
+    },
 }
 
 impl Operator3 {
@@ -47,7 +59,10 @@ impl Operator3 {
     #[must_use]
     pub const fn tau(&self) -> f64 {
         match *self {
-            Self::Bgk { tau } | Self::Trt { tau, .. } | Self::RegularizedBgk { tau } => tau,
+            Self::Bgk { tau }
+            | Self::Trt { tau, .. }
+            | Self::RegularizedBgk { tau }
+            | Self::RegularizedSmagorinskyBgk { tau, .. } => tau,
         }
     }
 
@@ -57,13 +72,14 @@ impl Operator3 {
         (self.tau() - 0.5) / 3.0
     }
 
-    /// Short name (`"bgk"`, `"trt"`, `"regularized-bgk"`).
+    /// Short name (`"bgk"`, `"trt"`, `"regularized-bgk"`, `"regularized-smagorinsky-bgk"`).
     #[must_use]
     pub const fn name(&self) -> &'static str {
         match self {
             Self::Bgk { .. } => "bgk",
             Self::Trt { .. } => "trt",
             Self::RegularizedBgk { .. } => "regularized-bgk",
+            Self::RegularizedSmagorinskyBgk { .. } => "regularized-smagorinsky-bgk",
         }
     }
 
@@ -77,7 +93,9 @@ impl Operator3 {
         match *self {
             Self::Bgk { tau } => (tau - 0.5) * (tau - 0.5),
             Self::Trt { magic, .. } => magic,
-            Self::RegularizedBgk { tau } => 0.5 * (tau - 0.5),
+            Self::RegularizedBgk { tau } | Self::RegularizedSmagorinskyBgk { tau, .. } => {
+                0.5 * (tau - 0.5)
+            }
         }
     }
 
@@ -89,7 +107,7 @@ impl Operator3 {
         match self {
             Self::Bgk { .. } => 0.5 + BGK_TAU_MARGIN,
             Self::Trt { .. } => 0.5 + TRT_TAU_MARGIN,
-            Self::RegularizedBgk { .. } => 0.5,
+            Self::RegularizedBgk { .. } | Self::RegularizedSmagorinskyBgk { .. } => 0.5,
         }
     }
 
@@ -98,7 +116,8 @@ impl Operator3 {
     /// # Errors
     /// [`Lbm3Error::Tau`] when `tau` is not finite or outside `(tau_min, TAU_MAX]`;
     /// [`Lbm3Error::InvalidParameter`] (`magic`) for a non-positive or non-finite TRT magic
-    /// parameter.
+    /// parameter, (`smagorinsky_constant`) for a constant outside [0,
+    /// [`MAX_SMAGORINSKY_CONSTANT`]].
     pub fn validate(&self) -> Result<(), Lbm3Error> {
         let tau = self.tau();
         if !tau.is_finite() || tau <= self.tau_min() || tau > TAU_MAX {
@@ -118,6 +137,18 @@ impl Operator3 {
                 expected: "a finite Lambda > 0 (3/16 for exact walls, 1/4 for stability)",
             });
         }
+        if let Self::RegularizedSmagorinskyBgk {
+            smagorinsky_constant: c,
+            ..
+        } = *self
+            && !(c.is_finite() && (0.0..=MAX_SMAGORINSKY_CONSTANT).contains(&c))
+        {
+            return Err(Lbm3Error::InvalidParameter {
+                name: "smagorinsky_constant",
+                value: c,
+                expected: "a C_s in [0, 0.5] (0.1-0.2 in the literature, Deardorff 1970)",
+            });
+        }
         Ok(())
     }
 
@@ -131,7 +162,9 @@ impl Operator3 {
                 let tau_minus = magic / (tau - 0.5) + 0.5;
                 (1.0 / tau, 1.0 / tau_minus)
             }
-            Self::RegularizedBgk { tau } => (1.0 / tau, 1.0),
+            Self::RegularizedBgk { tau } | Self::RegularizedSmagorinskyBgk { tau, .. } => {
+                (1.0 / tau, 1.0)
+            }
         }
     }
 }

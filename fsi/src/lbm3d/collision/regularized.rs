@@ -36,31 +36,90 @@
 
 use super::Collide3;
 use super::common::{Consts3, GuoForce3, pair_sums};
-use crate::lbm::storage::Real;
+use crate::lbm::storage::{Precision, Real};
 use crate::lbm3d::lattice::Q;
 
 /// Recursive-regularised BGK on D3Q19, optionally with Guo forcing, computed in `T` (one
 /// division per cell, no square root).
 #[derive(Debug, Clone, Copy)]
-pub struct RegularizedBgk3<T, const FORCED: bool> {
+pub struct RegularizedBgk3<T, const FORCED: bool, const LES: bool = false> {
     omega: T,
+    les: Les3<T>,
     g: GuoForce3<T>,
     k: Consts3<T>,
 }
 
-impl<T: Real, const FORCED: bool> RegularizedBgk3<T, FORCED> {
+/// The Smagorinsky parameters in `T`: `tau`, `tau^2` and `18 sqrt(2) C_s^2`, the lattice-unit
+/// coefficient of `|Q| / rho` in `tau_eff` (Hou et al. 1996 with `c_s^2 = 1/3` and the filter
+/// width one cell, as in 2D).
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Les3<T> {
+    tau: T,
+    tau_sq: T,
+    eddy: T,
+}
+
+impl<T: Real> Les3<T> {
+    fn new(tau: f64, smagorinsky_constant: f64) -> Self {
+        Self {
+            tau: T::from_f64(tau),
+            tau_sq: T::from_f64(tau * tau),
+            eddy: T::from_f64(
+                18.0 * core::f64::consts::SQRT_2 * smagorinsky_constant * smagorinsky_constant,
+            ),
+        }
+    }
+
+    /// `1/tau_eff = 2 / (tau + sqrt(tau^2 + eddy |q| / rho))`, `|q|^2 = q:q` over the six
+    /// independent components (off-diagonals twice).
+    #[inline(always)]
+    fn omega(&self, q: &[T; 6], inv_rho: T, two: T) -> T {
+        let q2 = q[0] * q[0]
+            + q[1] * q[1]
+            + q[2] * q[2]
+            + two * (q[3] * q[3] + q[4] * q[4] + q[5] * q[5]);
+        let s = self.tau_sq + self.eddy * sqrt_t(q2) * inv_rho;
+        two / (self.tau + sqrt_t(s))
+    }
+}
+
+/// The square root in the storage precision (as the 2D operators take it).
+#[inline(always)]
+fn sqrt_t<T: Real>(x: T) -> T {
+    match T::PRECISION {
+        #[allow(clippy::cast_possible_truncation)]
+        Precision::F32 | Precision::F16 => T::from_f64(f64::from((x.to_f64() as f32).sqrt())),
+        Precision::F64 => T::from_f64(x.to_f64().sqrt()),
+    }
+}
+
+impl<T: Real, const FORCED: bool> RegularizedBgk3<T, FORCED, false> {
     /// From the relaxation time and the force density.
     #[must_use]
     pub fn new(tau: f64, force: [f64; 3]) -> Self {
         Self {
             omega: T::from_f64(1.0 / tau),
+            les: Les3::new(tau, 0.0),
             g: GuoForce3::new(force),
             k: Consts3::new(),
         }
     }
 }
 
-impl<T: Real, const FORCED: bool> Collide3<T> for RegularizedBgk3<T, FORCED> {
+impl<T: Real, const FORCED: bool> RegularizedBgk3<T, FORCED, true> {
+    /// With the Smagorinsky eddy viscosity of constant `smagorinsky_constant`.
+    #[must_use]
+    pub fn with_smagorinsky(tau: f64, smagorinsky_constant: f64, force: [f64; 3]) -> Self {
+        Self {
+            omega: T::from_f64(1.0 / tau),
+            les: Les3::new(tau, smagorinsky_constant),
+            g: GuoForce3::new(force),
+            k: Consts3::new(),
+        }
+    }
+}
+
+impl<T: Real, const FORCED: bool, const LES: bool> Collide3<T> for RegularizedBgk3<T, FORCED, LES> {
     #[inline(always)]
     fn collide(&self, f: &mut [T; Q]) {
         let k = &self.k;
@@ -102,7 +161,13 @@ impl<T: Real, const FORCED: bool> Collide3<T> for RegularizedBgk3<T, FORCED> {
             ];
             q = core::array::from_fn(|c| q[c] + s[c]);
         }
-        let keep = T::ONE - self.omega;
+        // the Smagorinsky rate from the force-corrected non-equilibrium moment it regularises
+        let omega = if LES {
+            self.les.omega(&q, inv_rho, k.two)
+        } else {
+            self.omega
+        };
+        let keep = T::ONE - omega;
         let [qxx, qyy, qzz, qxy, qxz, qyz] = q;
         let axx = rxx + keep * qxx + s[0];
         let ayy = ryy + keep * qyy + s[1];

@@ -9,16 +9,17 @@ use crate::lbm3d::{AxisBoundary, Operator3, Wall, Walls3};
 pub const SHADER: &str = include_str!("../../../../shaders/lbm3d_d3q19.wgsl");
 
 /// Bytes of the parameter block (`Params3` in the shader).
-pub(super) const PARAMS_BYTES: usize = 96;
+pub(super) const PARAMS_BYTES: usize = 112;
 
 /// The shader with its tables and specialisation constants: `C`, `OPP` and `MIRROR` written
-/// from [`super::lattice`], `OPERATOR` (0 BGK, 1 TRT, 2 regularised) and `FORCED`.
+/// from [`super::lattice`], `OPERATOR` (0 BGK, 1 TRT, 2 regularised, 3 regularised Smagorinsky) and `FORCED`.
 #[must_use]
 pub fn compose(operator: Operator3, forced: bool) -> String {
     let code = match operator {
         Operator3::Bgk { .. } => 0,
         Operator3::Trt { .. } => 1,
         Operator3::RegularizedBgk { .. } => 2,
+        Operator3::RegularizedSmagorinskyBgk { .. } => 3,
     };
     let list = |v: &[String]| v.join(", ");
     let c = list(
@@ -54,8 +55,8 @@ pub(super) fn params(
     operator: Operator3,
     walls: Walls3,
     force: [f64; 3],
-) -> [u32; 24] {
-    let mut p = [0_u32; 24];
+) -> [u32; 28] {
+    let mut p = [0_u32; 28];
     for (a, n) in dims.iter().enumerate() {
         p[a] = *n as u32;
     }
@@ -76,6 +77,15 @@ pub(super) fn params(
     p[18] = omega_minus.to_bits_f32();
     for (a, f) in force.iter().enumerate() {
         p[20 + a] = f.to_bits_f32();
+    }
+    if let Operator3::RegularizedSmagorinskyBgk {
+        tau,
+        smagorinsky_constant: c,
+    } = operator
+    {
+        p[24] = tau.to_bits_f32();
+        p[25] = (tau * tau).to_bits_f32();
+        p[26] = (18.0 * core::f64::consts::SQRT_2 * c * c).to_bits_f32();
     }
     p
 }
