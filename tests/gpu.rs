@@ -331,3 +331,36 @@ fn the_coupled_gpu_step_reads_back_once_per_lattice_step_and_only_the_markers_ce
     );
     assert!(p["host_to_device_per_body_step"].as_f64().unwrap() > 0.0);
 }
+
+#[test]
+fn the_3d_suite_on_the_gpu_checks_the_device_lattice_against_the_cpu_on_its_quick_set_ups() {
+    if !have_adapter() {
+        return;
+    }
+    let o = flowtank(
+        &[
+            "validate",
+            "--suite",
+            "lbm3d",
+            "--quick",
+            "--backend",
+            "gpu",
+            "--json",
+        ],
+        false,
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stdout));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let device: Vec<&serde_json::Value> = v["cases"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|c| c["case"] == "gpu-equals-cpu-3d")
+        .collect();
+    // the duct, three Taylor-Green operators, four operators under mixed walls
+    assert_eq!(device.len(), 8, "{v}");
+    for c in device {
+        assert_eq!(c["pass"], true, "{c}");
+        assert!(c["measured"].as_f64().unwrap() <= 3.0, "{c}");
+    }
+}

@@ -12,10 +12,12 @@
 //! values, without the reference: the check is that the discretisation uncertainty the study
 //! would quote does cover the true error.
 //!
-//! The 3D lattice has no GPU path yet: with `--backend gpu` the cases still run on the CPU,
-//! and their sources say so.
+//! With `--backend gpu` the physics cases still run on the CPU in f64 (WGSL has no f64), and
+//! their sources say so; `gpu-equals-cpu-3d` (`gpu_agreement.rs`) then checks the device
+//! lattice against the CPU on the same set-ups, to f32 rounding.
 
 pub mod duct;
+pub mod gpu_agreement;
 pub mod mass_conservation;
 pub mod taylor_green;
 
@@ -36,16 +38,17 @@ pub fn cases(options: SuiteOptions) -> Vec<Case> {
         duct::cases(options),
         taylor_green::cases(options),
         mass_conservation::cases(options),
+        gpu_agreement::cases(options),
     ]
     .into_iter()
     .flatten()
     .collect()
 }
 
-/// `"cpu path"`, or the note that the GPU was asked for and the 3D lattice has none.
+/// `"cpu path"`, and with `--backend gpu` where the device is checked instead.
 fn path(options: SuiteOptions) -> &'static str {
     if options.gpu {
-        "cpu path (the 3D lattice has no GPU path yet)"
+        "cpu path in f64 (the device lattice is checked against it in gpu-equals-cpu-3d)"
     } else {
         "cpu path"
     }
