@@ -12,8 +12,9 @@ use super::boundaries::Walls3;
 use super::collision::{Collide3, Operator3, WithCollider3, with_collider};
 use super::in_place::{self, Streaming};
 use super::kernel;
-use super::lattice::{self, Q};
-use super::moments::{Fields3, fields_of, fields_with};
+use super::lattice::{self, C as C3, OPP as OPP3, Q};
+use super::moments::{Fields3, fields_with};
+use super::open::OpenX;
 use super::storage::{Populations3, populations_bytes};
 use crate::lbm::storage::{Real, deterministic_sum};
 use rayon::prelude::*;
@@ -45,6 +46,8 @@ pub struct Lbm3<T: Real> {
     walls: Walls3,
     force: [f64; 3],
     steps: u64,
+    /// A velocity inlet and a pressure outlet at the x ends ([`Lbm3::set_open_x`]).
+    open: Option<OpenX>,
 }
 
 fn check_force(force: [f64; 3]) -> Result<(), Lbm3Error> {
@@ -166,6 +169,7 @@ impl<T: Real> Lbm3<T> {
             walls,
             force,
             steps: 0,
+            open: None,
         };
         lbm.init_equilibrium(|_| (1.0, [0.0; 3]));
         Ok(lbm)
@@ -223,6 +227,41 @@ impl<T: Real> Lbm3<T> {
     #[must_use]
     pub const fn force(&self) -> [f64; 3] {
         self.force
+    }
+
+    /// Opens the x ends: a velocity inlet below the first layer and a pressure outlet above
+    /// the last ([`OpenX`]; for the pull map the ends become no-slip walls, whose bounced
+    /// populations the inlet and outlet rules correct). Takes effect from the next step.
+    ///
+    /// # Errors
+    /// [`OpenX::validate`]'s; [`Lbm3Error::InvalidParameter`] naming `streaming` for a lattice
+    /// streaming in place (the inlet and outlet rules are not reversible pulls) and `nx` below 4
+    /// cells (the outlet extrapolates from two layers, the inlet is a third).
+    pub fn set_open_x(&mut self, open: OpenX) -> Result<(), Lbm3Error> {
+        open.validate()?;
+        if self.scratch.is_none() {
+            return Err(Lbm3Error::InvalidParameter {
+                name: "streaming",
+                value: 1.0,
+                expected: "two lattices with open ends (their rules are not reversible pulls)",
+            });
+        }
+        if self.nx() < 4 {
+            return Err(Lbm3Error::InvalidParameter {
+                name: "nx",
+                value: self.nx() as f64,
+                expected: "at least 4 cells with open ends",
+            });
+        }
+        self.walls.x = super::AxisBoundary::NO_SLIP;
+        self.open = Some(open);
+        Ok(())
+    }
+
+    /// The open x ends, if any.
+    #[must_use]
+    pub const fn open_x(&self) -> Option<&OpenX> {
+        self.open.as_ref()
     }
 
     /// Changes the uniform body-force density; takes effect from the next step.
@@ -290,7 +329,13 @@ impl<T: Real> Lbm3<T> {
                     for (i, gi) in g.iter().enumerate() {
                         let s = self.walls.source(i, [x, y, z], dims);
                         let c = self.f.index(s.cell[0], s.cell[1], s.cell[2]);
-                        self.f.set(s.plane, c, T::from_f64(*gi));
+                        // through an open end the slot holds the cell's own outgoing
+                        // population (what the inlet and outlet rules correct), not the
+                        // incoming one a closed wall would bounce into it
+                        let through_end = self.open.is_some()
+                            && ((x == 0 && C3[i][0] > 0) || (x + 1 == nx && C3[i][0] < 0));
+                        let v = if through_end { g[OPP3[i]] } else { *gi };
+                        self.f.set(s.plane, c, T::from_f64(v));
                     }
                 }
             }
@@ -315,11 +360,12 @@ impl<T: Real> Lbm3<T> {
             src: &'a Populations3<T>,
             dst: &'a mut Populations3<T>,
             walls: Walls3,
+            open: Option<(&'a OpenX, u64)>,
         }
         impl<T: Real> WithCollider3<T> for Sweep<'_, T> {
             type Output = ();
             fn apply<C: Collide3<T>>(self, c: &C) {
-                kernel::stream_collide(self.src, self.dst, c, self.walls);
+                kernel::stream_collide_open(self.src, self.dst, c, self.walls, self.open);
             }
         }
         struct InPlace<'a, T> {
@@ -340,6 +386,7 @@ impl<T: Real> Lbm3<T> {
                     src: &self.f,
                     dst: scratch,
                     walls: self.walls,
+                    open: self.open.as_ref().map(|o| (o, self.steps)),
                 };
                 with_collider(self.operator, self.force, sweep);
                 core::mem::swap(&mut self.f, scratch);
@@ -367,7 +414,11 @@ impl<T: Real> Lbm3<T> {
     #[must_use]
     pub fn macroscopic(&self) -> Fields3 {
         if self.natural_layout() {
-            fields_of(&self.f, self.walls, self.force)
+            let (f, walls) = (&self.f, self.walls);
+            let open = self.open.as_ref().map(|o| (o, self.steps));
+            fields_with(self.dims(), self.force, |r| {
+                kernel::gather_open(f, walls, open, r)
+            })
         } else {
             let (f, walls) = (&self.f, self.walls);
             fields_with(self.dims(), self.force, |r| {

@@ -28,6 +28,7 @@
 use super::boundaries::{RowSource, Walls3};
 use super::collision::Collide3;
 use super::lattice::Q;
+use super::open::{OpenX, correct_ends};
 use super::storage::Populations3;
 use crate::lbm::storage::{Real, split_planes};
 use rayon::prelude::*;
@@ -46,6 +47,25 @@ pub fn gather<T: Real>(src: &Populations3<T>, walls: Walls3, r: [usize; 3]) -> [
     })
 }
 
+/// [`gather`] with open x ends (step `open.1` being taken), as the sweep pulls them.
+#[must_use]
+pub fn gather_open<T: Real>(
+    src: &Populations3<T>,
+    walls: Walls3,
+    open: Option<(&OpenX, u64)>,
+    r: [usize; 3],
+) -> [T; Q] {
+    let g = gather(src, walls, r);
+    match open {
+        Some((open, step)) if r[0] == 0 || r[0] + 1 == src.nx() => {
+            let mut v = g.map(T::to_f64);
+            correct_ends(open, &src.planes(), &mut v, r, src.dims(), step);
+            v.map(T::from_f64)
+        }
+        _ => g,
+    }
+}
+
 /// One time step: `dst = collide(stream(src))`.
 ///
 /// # Panics
@@ -55,6 +75,21 @@ pub fn stream_collide<T: Real, C: Collide3<T>>(
     dst: &mut Populations3<T>,
     op: &C,
     walls: Walls3,
+) {
+    stream_collide_open(src, dst, op, walls, None);
+}
+
+/// [`stream_collide`] with open x ends ([`OpenX`], step `open.1` being taken): their
+/// populations corrected on the x-edge cells, which the sweep gathers one by one anyway.
+///
+/// # Panics
+/// As [`stream_collide`].
+pub fn stream_collide_open<T: Real, C: Collide3<T>>(
+    src: &Populations3<T>,
+    dst: &mut Populations3<T>,
+    op: &C,
+    walls: Walls3,
+    open: Option<(&OpenX, u64)>,
 ) {
     let dims = src.dims();
     let [nx, ny, nz] = dims;
@@ -71,7 +106,7 @@ pub fn stream_collide<T: Real, C: Collide3<T>>(
         for l in 0..layers {
             let (head, tail) = split_planes(rest, layer);
             rest = tail;
-            process_layer(op, &src_planes, head, b * SLAB_BLOCK + l, dims, walls);
+            process_layer(op, &src_planes, head, b * SLAB_BLOCK + l, dims, walls, open);
         }
     });
 }
@@ -126,6 +161,7 @@ fn process_layer<T: Real, C: Collide3<T>>(
     z: usize,
     dims: [usize; 3],
     walls: Walls3,
+    open: Option<(&OpenX, u64)>,
 ) {
     let [nx, ny, _] = dims;
     // the run (1, 1) ..= (nx - 2, ny - 2); its sources from those of its first cell, which is
@@ -155,6 +191,14 @@ fn process_layer<T: Real, C: Collide3<T>>(
         for (e, x) in [0, nx - 1].into_iter().enumerate() {
             for (i, s) in sources.iter().enumerate() {
                 pre[i * m + 2 * y + e] = edge_source(src, *s, i, [x, y, z], dims, walls);
+            }
+            if let Some((open, step)) = open {
+                let k = 2 * y + e;
+                let mut g: [f64; Q] = core::array::from_fn(|i| pre[i * m + k].to_f64());
+                correct_ends(open, src, &mut g, [x, y, z], dims, step);
+                for (i, v) in g.into_iter().enumerate() {
+                    pre[i * m + k] = T::from_f64(v);
+                }
             }
         }
     }

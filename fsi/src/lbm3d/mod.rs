@@ -8,7 +8,8 @@
 //! - [`lattice`]: D3Q19 constants; [`storage`]: [`Populations3`], nineteen padded planes;
 //! - [`collision`]: [`Operator3`] and the [`Collide3`](collision::Collide3) kernels behind
 //!   [`with_collider`](collision::with_collider);
-//! - [`boundaries`]: [`Walls3`], the pull rules at the faces of the box;
+//! - [`boundaries`]: [`Walls3`], the pull rules at the faces of the box; [`open`]: a velocity
+//!   inlet and a pressure outlet at the x ends ([`OpenX`]);
 //! - [`kernel`]: the stream-collide sweep (rayon over z-slabs, bit-identical for any thread
 //!   count); [`in_place`]: the same on one lattice (the AA pattern, [`Streaming`]); [`cpu`]: [`Lbm3`], the solver; [`moments`]: [`Fields3`], its read-out;
 //! - [`reference`](mod@reference): Taylor-Green, shear wave, Poiseuille; [`fields`]:
@@ -30,6 +31,7 @@ pub mod in_place;
 pub mod kernel;
 pub mod lattice;
 pub mod moments;
+pub mod open;
 pub mod reference;
 pub mod storage;
 pub mod vti;
@@ -39,6 +41,7 @@ pub use collision::Operator3;
 pub use cpu::{DEFAULT_MEMORY_LIMIT_BYTES, Lbm3, lattice_bytes};
 pub use in_place::Streaming;
 pub use moments::Fields3;
+pub use open::{InletProfile3, OpenX};
 pub use storage::Populations3;
 
 /// Bytes per GiB, for the messages.

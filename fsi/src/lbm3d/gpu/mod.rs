@@ -64,6 +64,13 @@ impl GpuLbm3 {
                 expected: "even for a lattice streaming in place (its natural layout)",
             }));
         }
+        if cpu.open_x().is_some() {
+            return Err(GpuError::Lbm(crate::lbm::LbmError::InvalidParameter {
+                name: "open_x",
+                value: 1.0,
+                expected: "closed x ends on the device (its inlet and outlet are CPU-only yet)",
+            }));
+        }
         let f = cpu.populations();
         let (dims, stride) = (cpu.dims(), f.plane_stride());
         let data = f.data();
