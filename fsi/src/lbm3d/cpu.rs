@@ -12,10 +12,13 @@ use super::boundaries::Walls3;
 use super::collision::{Collide3, Operator3, WithCollider3, with_collider};
 use super::in_place::{self, Streaming};
 use super::kernel;
+use super::kernel::Extras;
 use super::lattice::{self, C as C3, OPP as OPP3, Q};
 use super::moments::{Fields3, fields_with};
+use super::obstacle::{ObstacleTables, Shape3};
 use super::open::OpenX;
 use super::storage::{Populations3, populations_bytes};
+use crate::lbm::domain::WallRule;
 use crate::lbm::storage::{Real, deterministic_sum};
 use rayon::prelude::*;
 
@@ -48,6 +51,10 @@ pub struct Lbm3<T: Real> {
     steps: u64,
     /// A velocity inlet and a pressure outlet at the x ends ([`Lbm3::set_open_x`]).
     open: Option<OpenX>,
+    /// Fixed obstacles ([`Lbm3::set_obstacles`]).
+    obstacles: Option<Box<ObstacleTables>>,
+    /// The force on each obstacle over the last step.
+    obstacle_forces: Vec<[f64; 3]>,
 }
 
 fn check_force(force: [f64; 3]) -> Result<(), Lbm3Error> {
@@ -170,6 +177,8 @@ impl<T: Real> Lbm3<T> {
             force,
             steps: 0,
             open: None,
+            obstacles: None,
+            obstacle_forces: Vec::new(),
         };
         lbm.init_equilibrium(|_| (1.0, [0.0; 3]));
         Ok(lbm)
@@ -255,7 +264,62 @@ impl<T: Real> Lbm3<T> {
         }
         self.walls.x = super::AxisBoundary::NO_SLIP;
         self.open = Some(open);
+        // the obstacles' links no longer wrap in x
+        if let Some(t) = self.obstacles.take() {
+            self.set_obstacles(&t.shapes, t.wall_rule)?;
+        }
         Ok(())
+    }
+
+    /// Places fixed obstacles (cut links under `wall_rule`, forces by momentum exchange,
+    /// [`super::obstacle`]); their cells start at rest. Takes effect from the next step.
+    ///
+    /// # Errors
+    /// [`ObstacleTables::new`]'s; [`Lbm3Error::InvalidParameter`] naming `streaming` for a
+    /// lattice streaming in place (interpolated links are not reversible pulls).
+    pub fn set_obstacles(
+        &mut self,
+        shapes: &[Shape3],
+        wall_rule: WallRule,
+    ) -> Result<(), Lbm3Error> {
+        if self.scratch.is_none() {
+            return Err(Lbm3Error::InvalidParameter {
+                name: "streaming",
+                value: 1.0,
+                expected: "two lattices with obstacles (their links are not reversible pulls)",
+            });
+        }
+        let periodic = self.walls.axes().map(super::AxisBoundary::is_periodic);
+        let t = ObstacleTables::new(shapes, wall_rule, self.dims(), periodic)?;
+        for &c in &t.solid_cells {
+            for (i, w) in lattice::W.iter().enumerate() {
+                self.f.set(i, c as usize, T::from_f64(*w));
+            }
+        }
+        self.obstacle_forces = vec![[0.0; 3]; t.len()];
+        self.obstacles = Some(Box::new(t));
+        Ok(())
+    }
+
+    /// The obstacles' tables (solid cells, cut links), if any.
+    #[must_use]
+    pub fn obstacles(&self) -> Option<&ObstacleTables> {
+        self.obstacles.as_deref()
+    }
+
+    /// The force of the fluid on each obstacle over the last step (lattice units: momentum
+    /// per step), in the order they were given.
+    #[must_use]
+    pub fn obstacle_forces(&self) -> &[[f64; 3]] {
+        &self.obstacle_forces
+    }
+
+    /// What the sweep adds to the bulk (open ends at the step being taken, obstacles).
+    fn extras(&self) -> Extras<'_> {
+        Extras {
+            open: self.open.as_ref().map(|o| (o, self.steps)),
+            obstacles: self.obstacles.as_deref(),
+        }
     }
 
     /// The open x ends, if any.
@@ -360,12 +424,12 @@ impl<T: Real> Lbm3<T> {
             src: &'a Populations3<T>,
             dst: &'a mut Populations3<T>,
             walls: Walls3,
-            open: Option<(&'a OpenX, u64)>,
+            extras: Extras<'a>,
         }
         impl<T: Real> WithCollider3<T> for Sweep<'_, T> {
-            type Output = ();
-            fn apply<C: Collide3<T>>(self, c: &C) {
-                kernel::stream_collide_open(self.src, self.dst, c, self.walls, self.open);
+            type Output = Vec<[f64; 3]>;
+            fn apply<C: Collide3<T>>(self, c: &C) -> Vec<[f64; 3]> {
+                kernel::stream_collide_open(self.src, self.dst, c, self.walls, self.extras)
             }
         }
         struct InPlace<'a, T> {
@@ -382,13 +446,17 @@ impl<T: Real> Lbm3<T> {
         let natural = self.natural_layout();
         match self.scratch.as_mut() {
             Some(scratch) => {
+                let extras = Extras {
+                    open: self.open.as_ref().map(|o| (o, self.steps)),
+                    obstacles: self.obstacles.as_deref(),
+                };
                 let sweep = Sweep {
                     src: &self.f,
                     dst: scratch,
                     walls: self.walls,
-                    open: self.open.as_ref().map(|o| (o, self.steps)),
+                    extras,
                 };
-                with_collider(self.operator, self.force, sweep);
+                self.obstacle_forces = with_collider(self.operator, self.force, sweep);
                 core::mem::swap(&mut self.f, scratch);
             }
             None => {
@@ -414,10 +482,9 @@ impl<T: Real> Lbm3<T> {
     #[must_use]
     pub fn macroscopic(&self) -> Fields3 {
         if self.natural_layout() {
-            let (f, walls) = (&self.f, self.walls);
-            let open = self.open.as_ref().map(|o| (o, self.steps));
+            let (f, walls, extras) = (&self.f, self.walls, self.extras());
             fields_with(self.dims(), self.force, |r| {
-                kernel::gather_open(f, walls, open, r)
+                kernel::gather_extras(f, walls, extras, r)
             })
         } else {
             let (f, walls) = (&self.f, self.walls);

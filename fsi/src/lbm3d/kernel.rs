@@ -27,7 +27,8 @@
 
 use super::boundaries::{RowSource, Walls3};
 use super::collision::Collide3;
-use super::lattice::Q;
+use super::lattice::{Q, W};
+use super::obstacle::{ObstacleTables, link_population};
 use super::open::{OpenX, correct_ends};
 use super::storage::Populations3;
 use crate::lbm::storage::{Real, split_planes};
@@ -76,11 +77,24 @@ pub fn stream_collide<T: Real, C: Collide3<T>>(
     op: &C,
     walls: Walls3,
 ) {
-    stream_collide_open(src, dst, op, walls, None);
+    stream_collide_open(src, dst, op, walls, Extras::default());
 }
 
-/// [`stream_collide`] with open x ends ([`OpenX`], step `open.1` being taken): their
-/// populations corrected on the x-edge cells, which the sweep gathers one by one anyway.
+/// What a channel adds to the bulk sweep: open x ends ([`OpenX`], with the step being taken)
+/// and obstacles ([`ObstacleTables`]).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Extras<'a> {
+    /// The open ends and the step being taken.
+    pub open: Option<(&'a OpenX, u64)>,
+    /// The obstacles.
+    pub obstacles: Option<&'a ObstacleTables>,
+}
+
+/// [`stream_collide`] with `extras`: the open ends' populations corrected on the x-edge cells
+/// (which the sweep gathers one by one anyway); each layer's boundary cells of the obstacles
+/// then recomputed through their links and its solid cells reset to rest. Returns the force
+/// on each obstacle over the step (momentum exchange, summed per layer and then in layer
+/// order).
 ///
 /// # Panics
 /// As [`stream_collide`].
@@ -89,8 +103,8 @@ pub fn stream_collide_open<T: Real, C: Collide3<T>>(
     dst: &mut Populations3<T>,
     op: &C,
     walls: Walls3,
-    open: Option<(&OpenX, u64)>,
-) {
+    extras: Extras<'_>,
+) -> Vec<[f64; 3]> {
     let dims = src.dims();
     let [nx, ny, nz] = dims;
     assert!(dims == dst.dims() && nx >= 3 && ny >= 3, "lattice size");
@@ -100,15 +114,111 @@ pub fn stream_collide_open<T: Real, C: Collide3<T>>(
     let blocks: Vec<[&mut [T]; Q]> = (0..nz.div_ceil(SLAB_BLOCK))
         .map(|_| core::array::from_fn(|i| chunks[i].next().unwrap_or_default()))
         .collect();
-    blocks.into_par_iter().enumerate().for_each(|(b, block)| {
-        let layers = block[0].len() / layer;
-        let mut rest = block;
-        for l in 0..layers {
-            let (head, tail) = split_planes(rest, layer);
-            rest = tail;
-            process_layer(op, &src_planes, head, b * SLAB_BLOCK + l, dims, walls, open);
+    let shapes = extras.obstacles.map_or(0, ObstacleTables::len);
+    let per_block: Vec<Vec<[f64; 3]>> = blocks
+        .into_par_iter()
+        .enumerate()
+        .map(|(b, block)| {
+            let layers = block[0].len() / layer;
+            let mut rest = block;
+            let mut force = vec![[0.0; 3]; shapes];
+            for l in 0..layers {
+                let (mut head, tail) = split_planes(rest, layer);
+                rest = tail;
+                let z = b * SLAB_BLOCK + l;
+                process_layer(
+                    op,
+                    &src_planes,
+                    head.each_mut().map(|p| &mut **p),
+                    z,
+                    dims,
+                    walls,
+                    extras.open,
+                );
+                if let Some(t) = extras.obstacles {
+                    obstacle_layer(op, src, &mut head, z, walls, extras.open, t, &mut force);
+                }
+            }
+            force
+        })
+        .collect();
+    let mut total = vec![[0.0; 3]; shapes];
+    for f in per_block {
+        for (t, v) in total.iter_mut().zip(f) {
+            for a in 0..3 {
+                t[a] += v[a];
+            }
         }
-    });
+    }
+    total
+}
+
+/// The streamed populations of cell `r` with every rule of `extras`: the walls' pull, the open
+/// ends' corrections, the obstacles' links (what the sweep collides, and the read-out).
+#[must_use]
+pub fn gather_extras<T: Real>(
+    src: &Populations3<T>,
+    walls: Walls3,
+    extras: Extras<'_>,
+    r: [usize; 3],
+) -> [T; Q] {
+    let g = gather_open(src, walls, extras.open, r);
+    let Some(t) = extras.obstacles else { return g };
+    let c = src.index(r[0], r[1], r[2]);
+    match t.boundary.binary_search_by_key(&(c as u32), |e| e.0) {
+        Ok(k) => {
+            let (_, first, end) = t.boundary[k];
+            let mut g = g;
+            for link in &t.links[first as usize..end as usize] {
+                let (f, _) = link_population(link, c, |p, cell| src.get(p, cell).to_f64());
+                g[usize::from(link.i)] = T::from_f64(f);
+            }
+            g
+        }
+        Err(_) => g,
+    }
+}
+
+/// Layer `z`'s obstacle cells, after the bulk sweep wrote the layer (`dst`): the boundary
+/// cells gathered with their links and collided, their momentum exchange added to `force`;
+/// the solid cells reset to rest.
+#[allow(clippy::too_many_arguments)]
+fn obstacle_layer<T: Real, C: Collide3<T>>(
+    op: &C,
+    src: &Populations3<T>,
+    dst: &mut [&mut [T]; Q],
+    z: usize,
+    walls: Walls3,
+    open: Option<(&OpenX, u64)>,
+    t: &ObstacleTables,
+    force: &mut [[f64; 3]],
+) {
+    let [nx, ny, _] = src.dims();
+    let base = z * nx * ny;
+    let cells = &t.boundary[t.boundary_layer_start[z]..t.boundary_layer_start[z + 1]];
+    for &(cell, first, end) in cells {
+        let c = cell as usize;
+        let r = [c % nx, (c / nx) % ny, z];
+        let mut g = gather_open(src, walls, open, r);
+        for link in &t.links[first as usize..end as usize] {
+            let (f, m) = link_population(link, c, |p, k| src.get(p, k).to_f64());
+            g[usize::from(link.i)] = T::from_f64(f);
+            let total = &mut force[usize::from(link.obstacle)];
+            for a in 0..3 {
+                total[a] += m[a];
+            }
+        }
+        op.collide(&mut g);
+        for (plane, v) in dst.iter_mut().zip(g) {
+            plane[c - base] = v;
+        }
+    }
+    let solid = &t.solid_cells[t.solid_layer_start[z]..t.solid_layer_start[z + 1]];
+    for &s in solid {
+        for (plane, w) in dst.iter_mut().zip(W) {
+            plane[s as usize - base] = T::from_f64(w);
+        }
+    }
 }
 
 /// Collides `dst[i][start..start + len] = C(src_i[from_i..from_i + len])`, the nineteen

@@ -9,7 +9,8 @@
 //! - [`collision`]: [`Operator3`] and the [`Collide3`](collision::Collide3) kernels behind
 //!   [`with_collider`](collision::with_collider);
 //! - [`boundaries`]: [`Walls3`], the pull rules at the faces of the box; [`open`]: a velocity
-//!   inlet and a pressure outlet at the x ends ([`OpenX`]);
+//!   inlet and a pressure outlet at the x ends ([`OpenX`]); [`obstacle`]: fixed obstacles
+//!   ([`Shape3`]) with interpolated bounce-back and momentum-exchange forces;
 //! - [`kernel`]: the stream-collide sweep (rayon over z-slabs, bit-identical for any thread
 //!   count); [`in_place`]: the same on one lattice (the AA pattern, [`Streaming`]); [`cpu`]: [`Lbm3`], the solver; [`moments`]: [`Fields3`], its read-out;
 //! - [`reference`](mod@reference): Taylor-Green, shear wave, Poiseuille; [`fields`]:
@@ -31,6 +32,7 @@ pub mod in_place;
 pub mod kernel;
 pub mod lattice;
 pub mod moments;
+pub mod obstacle;
 pub mod open;
 pub mod reference;
 pub mod storage;
@@ -41,6 +43,7 @@ pub use collision::Operator3;
 pub use cpu::{DEFAULT_MEMORY_LIMIT_BYTES, Lbm3, lattice_bytes};
 pub use in_place::Streaming;
 pub use moments::Fields3;
+pub use obstacle::{ObstacleTables, Shape3};
 pub use open::{InletProfile3, OpenX};
 pub use storage::Populations3;
 

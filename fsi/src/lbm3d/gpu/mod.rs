@@ -64,11 +64,11 @@ impl GpuLbm3 {
                 expected: "even for a lattice streaming in place (its natural layout)",
             }));
         }
-        if cpu.open_x().is_some() {
+        if cpu.open_x().is_some() || cpu.obstacles().is_some() {
             return Err(GpuError::Lbm(crate::lbm::LbmError::InvalidParameter {
-                name: "open_x",
+                name: "open_x / obstacles",
                 value: 1.0,
-                expected: "closed x ends on the device (its inlet and outlet are CPU-only yet)",
+                expected: "closed x ends and no obstacles on the device (CPU-only yet)",
             }));
         }
         let f = cpu.populations();
