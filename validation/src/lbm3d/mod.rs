@@ -19,6 +19,7 @@
 pub mod duct;
 pub mod gpu_agreement;
 pub mod mass_conservation;
+pub mod schafer_turek;
 pub mod taylor_green;
 
 use crate::convergence::three_grids;
@@ -38,6 +39,7 @@ pub fn cases(options: SuiteOptions) -> Vec<Case> {
         duct::cases(options),
         taylor_green::cases(options),
         mass_conservation::cases(options),
+        schafer_turek::cases(options),
         gpu_agreement::cases(options),
     ]
     .into_iter()
