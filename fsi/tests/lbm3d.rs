@@ -5,7 +5,7 @@
 #![allow(clippy::unwrap_used)] // tests may panic on what they check
 
 use flowtank_fsi::lbm3d::collision::MAGIC_EXACT_WALL;
-use flowtank_fsi::lbm3d::reference::{Poiseuille3, ShearWave3, TaylorGreen3};
+use flowtank_fsi::lbm3d::reference::{Poiseuille3, ShearWave3, TaylorGreen3, wavy_state};
 use flowtank_fsi::lbm3d::{
     AxisBoundary, Lbm3, Lbm3Error, Operator3, Streaming, Wall, Walls3, lattice_bytes,
 };
@@ -242,19 +242,8 @@ fn poiseuille_regularised_has_the_slip_of_lambda_tau_minus_half_over_two() {
 // conservation, symmetry, determinism
 
 fn wavy_start(lbm: &mut Lbm3<f64>) {
-    let [nx, ny, nz] = lbm.dims().map(|n| n as f64);
     // cells next to no-slip walls move too: the pull-map initialisation handles walls
-    lbm.init_equilibrium(|[x, y, z]| {
-        let (x, y, z) = (x as f64 / nx, y as f64 / ny, z as f64 / nz);
-        (
-            1.0 + 0.01 * (2.0 * PI * (x + 2.0 * y - z)).sin(),
-            [
-                0.04 * (2.0 * PI * 3.0 * y).sin() * (2.0 * PI * z).cos(),
-                0.03 * (2.0 * PI * 2.0 * x).cos(),
-                -0.02 * (2.0 * PI * (x - y)).sin(),
-            ],
-        )
-    });
+    lbm.init_equilibrium(wavy_state(lbm.dims()));
 }
 
 fn mixed_walls() -> Walls3 {

@@ -15,8 +15,8 @@ mod common;
 use common::device;
 use flowtank_fsi::lbm::Real;
 use flowtank_fsi::lbm3d::gpu::GpuLbm3;
+use flowtank_fsi::lbm3d::reference::wavy_state;
 use flowtank_fsi::lbm3d::{AxisBoundary, Lbm3, Operator3, Wall, Walls3};
-use std::f64::consts::PI;
 
 #[test]
 fn the_kernel_validates_for_every_operator_with_and_without_forcing() {
@@ -48,28 +48,8 @@ fn the_kernel_validates_for_every_operator_with_and_without_forcing() {
 
 fn start<T: Real>(dims: [usize; 3], op: Operator3, walls: Walls3, force: [f64; 3]) -> Lbm3<T> {
     let mut lbm = Lbm3::<T>::new(dims[0], dims[1], dims[2], op, walls, force).unwrap();
-    let [nx, ny, nz] = dims.map(|n| n as f64);
-    lbm.init_equilibrium(|[x, y, z]| {
-        let (x, y, z) = (x as f64 / nx, y as f64 / ny, z as f64 / nz);
-        (
-            1.0 + 0.01 * (2.0 * PI * (x + 2.0 * y - z)).sin(),
-            [
-                0.04 * (2.0 * PI * 3.0 * y).sin() * (2.0 * PI * z).cos(),
-                0.03 * (2.0 * PI * 2.0 * x).cos(),
-                -0.02 * (2.0 * PI * (x - y)).sin(),
-            ],
-        )
-    });
+    lbm.init_equilibrium(wavy_state(dims));
     lbm
-}
-
-fn max_difference<A: Real, B: Real>(a: &Lbm3<A>, b: &Lbm3<B>) -> f64 {
-    let (a, b) = (a.populations().planes(), b.populations().planes());
-    a.iter()
-        .zip(b.iter())
-        .flat_map(|(p, q)| p.iter().zip(q.iter()))
-        .map(|(x, y)| (x.to_f64() - y.to_f64()).abs())
-        .fold(0.0, f64::max)
 }
 
 #[test]
@@ -112,7 +92,10 @@ fn the_device_step_matches_the_cpu_for_every_operator_force_and_wall_kind() {
                 let mut host = start::<f32>(dims, op, walls, force);
                 gpu.to_cpu(&mut host).unwrap();
                 assert_eq!(host.steps(), steps);
-                let (d_gpu, d_round) = (max_difference(&cpu, &host), max_difference(&cpu, &cpu64));
+                let (d_gpu, d_round) = (
+                    cpu.max_population_difference(&host),
+                    cpu.max_population_difference(&cpu64),
+                );
                 eprintln!(
                     "{} {walls:?} force {force:?}: max |f_gpu - f_cpu32| = {d_gpu:.2e}, f32 \
                      rounding {d_round:.2e} (ratio {:.2})",

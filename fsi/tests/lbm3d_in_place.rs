@@ -7,11 +7,11 @@
 #![allow(clippy::unwrap_used)] // tests may panic on what they check
 
 use flowtank_fsi::lbm::Real;
+use flowtank_fsi::lbm3d::reference::wavy_state;
 use flowtank_fsi::lbm3d::{
     AxisBoundary, DEFAULT_MEMORY_LIMIT_BYTES, Lbm3, Lbm3Error, Operator3, Streaming, Wall, Walls3,
     lattice_bytes,
 };
-use std::f64::consts::PI;
 
 fn lattice<T: Real>(
     dims: [usize; 3],
@@ -29,19 +29,7 @@ fn lattice<T: Real>(
         DEFAULT_MEMORY_LIMIT_BYTES,
     )
     .unwrap();
-    let [nx, ny, nz] = dims.map(|n| n as f64);
-    // a flow with every velocity component and density varying, cells at the walls moving
-    lbm.init_equilibrium(|[x, y, z]| {
-        let (x, y, z) = (x as f64 / nx, y as f64 / ny, z as f64 / nz);
-        (
-            1.0 + 0.01 * (2.0 * PI * (x + 2.0 * y - z)).sin(),
-            [
-                0.04 * (2.0 * PI * 3.0 * y).sin() * (2.0 * PI * z).cos(),
-                0.03 * (2.0 * PI * 2.0 * x).cos(),
-                -0.02 * (2.0 * PI * (x - y)).sin(),
-            ],
-        )
-    });
+    lbm.init_equilibrium(wavy_state(dims));
     lbm
 }
 

@@ -504,6 +504,18 @@ impl<T: Real> Lbm3<T> {
         deterministic_sum(&self.f.planes(), REDUCTION_CHUNK)
     }
 
+    /// The largest difference between a population of this lattice and the same one of
+    /// `other` (same size, both in the natural layout): how the tests compare two paths.
+    #[must_use]
+    pub fn max_population_difference<U: Real>(&self, other: &Lbm3<U>) -> f64 {
+        let (a, b) = (self.f.planes(), other.f.planes());
+        a.iter()
+            .zip(b.iter())
+            .flat_map(|(p, q)| p.iter().zip(q.iter()))
+            .map(|(x, y)| (x.to_f64() - y.to_f64()).abs())
+            .fold(0.0, f64::max)
+    }
+
     /// Whether every population is finite (a cheap divergence check between steps).
     #[must_use]
     pub fn is_finite(&self) -> bool {

@@ -202,6 +202,25 @@ impl Poiseuille3 {
     }
 }
 
+/// A non-uniform state on a lattice of `dims` cells, `(rho, u)` at cell `[x, y, z]`: density
+/// `1 +- 0.01` and every velocity component varying (up to 0.04), non-zero next to the walls,
+/// so that no branch of a boundary rule or a collision is idle. The start of the tests that
+/// compare two implementations of the same step.
+pub fn wavy_state(dims: [usize; 3]) -> impl Fn([usize; 3]) -> (f64, [f64; 3]) {
+    let [nx, ny, nz] = dims.map(|n| n as f64);
+    move |[x, y, z]| {
+        let (x, y, z) = (x as f64 / nx, y as f64 / ny, z as f64 / nz);
+        (
+            1.0 + 0.01 * (2.0 * PI * (x + 2.0 * y - z)).sin(),
+            [
+                0.04 * (2.0 * PI * 3.0 * y).sin() * (2.0 * PI * z).cos(),
+                0.03 * (2.0 * PI * 2.0 * x).cos(),
+                -0.02 * (2.0 * PI * (x - y)).sin(),
+            ],
+        )
+    }
+}
+
 #[cfg(test)]
 mod tests {
     #![allow(clippy::needless_range_loop)] // tensor components read clearer by index

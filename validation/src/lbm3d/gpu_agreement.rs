@@ -56,23 +56,14 @@ impl Setup {
         gpu.run(self.steps).map_err(|e| e.to_string())?;
         let mut host = self.lattice::<f32>()?;
         gpu.to_cpu(&mut host).map_err(|e| e.to_string())?;
-        let d_gpu = max_difference(&cpu, &host);
-        let d_round = max_difference(&cpu, &cpu64);
+        let d_gpu = cpu.max_population_difference(&host);
+        let d_round = cpu.max_population_difference(&cpu64);
         if d_round > 0.0 {
             Ok(d_gpu / d_round)
         } else {
             Err("the f64 run did not differ from the f32 one".into())
         }
     }
-}
-
-fn max_difference<A: Real, B: Real>(a: &Lbm3<A>, b: &Lbm3<B>) -> f64 {
-    let (a, b) = (a.populations().planes(), b.populations().planes());
-    a.iter()
-        .zip(b.iter())
-        .flat_map(|(p, q)| p.iter().zip(q.iter()))
-        .map(|(x, y)| (x.to_f64() - y.to_f64()).abs())
-        .fold(0.0, f64::max)
 }
 
 fn setups(options: SuiteOptions) -> Vec<Setup> {
