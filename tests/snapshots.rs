@@ -459,6 +459,7 @@ fn a_grid_frame_of_the_wrong_size_is_an_error() {
             row_count: 2,
             cell_size_m: [0.01, 0.01],
             origin_m: [0.0; 3],
+            orientation_xyzw: [0.0, 0.0, 0.0, 1.0],
             fields,
         }
     }

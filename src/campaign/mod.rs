@@ -86,7 +86,7 @@ impl Campaign {
         backend: Option<BackendChoice>,
     ) -> Result<Self, ScenarioError> {
         let checked = scenario.check(backend)?;
-        if checked.study == Study::Channel {
+        if checked.study != Study::Trials {
             return Err(checked.error_at(
                 "flow.lbm.obstacle",
                 "trials put the fish in the lattice: remove the fixed obstacle (with an obstacle \

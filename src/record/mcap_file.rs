@@ -82,8 +82,11 @@ pub struct GridFrame<'a> {
     pub row_count: usize,
     /// Cell size along x and y [m].
     pub cell_size_m: [f64; 2],
-    /// Corner of cell (0, 0) in `frame_id` [m]; the grid lies in the x-y plane through it.
+    /// Corner of cell (0, 0) in `frame_id` [m].
     pub origin_m: [f64; 3],
+    /// Rotation of the grid's plane from `frame_id`'s x-y plane, a unit quaternion `[x, y, z,
+    /// w]` (`[0, 0, 0, 1]`: the x-y plane; a quarter turn about x: the x-z plane).
+    pub orientation_xyzw: [f64; 4],
     /// Named fields, each `column_count * row_count` values, row-major with x fastest; they are
     /// interleaved per cell as FLOAT32 in the message.
     pub fields: &'a [(&'a str, &'a [f32])],
@@ -449,10 +452,10 @@ impl McapRecorder {
                     z: frame.origin_m[2],
                 }),
                 orientation: Some(Quaternion {
-                    x: 0.0,
-                    y: 0.0,
-                    z: 0.0,
-                    w: 1.0,
+                    x: frame.orientation_xyzw[0],
+                    y: frame.orientation_xyzw[1],
+                    z: frame.orientation_xyzw[2],
+                    w: frame.orientation_xyzw[3],
                 }),
             }),
             // Checked above: nx fits in u32.
@@ -678,6 +681,7 @@ mod tests {
             row_count: 2,
             cell_size_m: [0.01, 0.02],
             origin_m: [-0.5, 0.25, 0.0],
+            orientation_xyzw: [0.0, 0.0, 0.0, 1.0],
             fields: &[("a", &a), ("b", &b)],
         };
         r.write_grid(grid, &frame).unwrap();

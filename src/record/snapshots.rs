@@ -44,6 +44,48 @@ pub struct SnapshotGrid {
     pub origin_m: [f64; 2],
 }
 
+/// Where a grid's plane lies in the tank frame: the corner of its cell (0, 0) and its
+/// rotation from the x-y plane (the 3D tank's x-y planes at a height, x-z planes along the
+/// flow). The grid's own origin ([`SnapshotGrid::origin_m`]) is taken within this plane.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GridPose {
+    /// Offset of the plane [m] (added to the grid's origin).
+    pub offset_m: [f64; 3],
+    /// Unit quaternion `[x, y, z, w]`.
+    pub orientation_xyzw: [f64; 4],
+}
+
+impl GridPose {
+    /// The tank's x-y plane (the 2D snapshots).
+    pub const XY: Self = Self {
+        offset_m: [0.0; 3],
+        orientation_xyzw: [0.0, 0.0, 0.0, 1.0],
+    };
+
+    /// The x-y plane at height `z_m`.
+    #[must_use]
+    pub const fn xy_at(z_m: f64) -> Self {
+        Self {
+            offset_m: [0.0, 0.0, z_m],
+            orientation_xyzw: [0.0, 0.0, 0.0, 1.0],
+        }
+    }
+
+    /// The x-z plane at `y_m` (the grid's rows go up: a quarter turn about x).
+    #[must_use]
+    pub const fn xz_at(y_m: f64) -> Self {
+        Self {
+            offset_m: [0.0, y_m, 0.0],
+            orientation_xyzw: [
+                core::f64::consts::FRAC_1_SQRT_2,
+                0.0,
+                0.0,
+                core::f64::consts::FRAC_1_SQRT_2,
+            ],
+        }
+    }
+}
+
 /// The `.npy` files of a snapshot series.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct SnapshotStackFiles {
@@ -142,6 +184,7 @@ fn check_series(
 pub struct SnapshotSeries {
     dir: PathBuf,
     grid: SnapshotGrid,
+    pose: GridPose,
     names: Vec<String>,
     grid_channel: ChannelId,
     index_channel: ChannelId,
@@ -161,7 +204,30 @@ impl SnapshotSeries {
         grid: SnapshotGrid,
         fields: &[&str],
     ) -> Result<Self, RecordError> {
+        Self::create_in_plane(mcap, dir, name, grid, GridPose::XY, fields)
+    }
+
+    /// As [`Self::create`], the grid lying in the plane `pose`.
+    pub fn create_in_plane(
+        mcap: &mut McapRecorder,
+        dir: &Path,
+        name: &str,
+        grid: SnapshotGrid,
+        pose: GridPose,
+        fields: &[&str],
+    ) -> Result<Self, RecordError> {
         check_series(dir, name, grid, fields)?;
+        if !pose
+            .offset_m
+            .iter()
+            .chain(&pose.orientation_xyzw)
+            .all(|v| v.is_finite())
+        {
+            return Err(RecordError::Content {
+                path: dir.to_owned(),
+                detail: format!("snapshot plane {pose:?}"),
+            });
+        }
         let files = SnapshotStackFiles {
             frames: 0,
             times: dir.join(format!("{name}_t.npy")),
@@ -181,6 +247,11 @@ impl SnapshotSeries {
                 ("origin_x_m".into(), grid.origin_m[0].to_string()),
                 ("origin_y_m".into(), grid.origin_m[1].to_string()),
                 ("frame_id".into(), SNAPSHOT_FRAME_ID.into()),
+                ("plane_offset_m".into(), format!("{:?}", pose.offset_m)),
+                (
+                    "plane_orientation_xyzw".into(),
+                    format!("{:?}", pose.orientation_xyzw),
+                ),
                 ("fields".into(), fields.join(",")),
                 ("npy_stem".into(), name.to_owned()),
             ]),
@@ -194,6 +265,7 @@ impl SnapshotSeries {
         Ok(Self {
             dir: dir.to_owned(),
             grid,
+            pose,
             names: fields.iter().map(|f| (*f).to_owned()).collect(),
             grid_channel,
             index_channel,
@@ -201,6 +273,26 @@ impl SnapshotSeries {
             stacks,
             files,
         })
+    }
+
+    /// The corner of cell (0, 0) in the tank frame: the plane's offset plus the grid's origin
+    /// turned into the plane.
+    fn origin_in_tank(&self) -> [f64; 3] {
+        let [ox, oy] = self.grid.origin_m;
+        let [qx, qy, qz, qw] = self.pose.orientation_xyzw;
+        // v' = v + 2 w (q x v) + 2 q x (q x v), v = (ox, oy, 0)
+        let q = [qx, qy, qz];
+        let v = [ox, oy, 0.0];
+        let cross = |a: [f64; 3], b: [f64; 3]| {
+            [
+                a[1] * b[2] - a[2] * b[1],
+                a[2] * b[0] - a[0] * b[2],
+                a[0] * b[1] - a[1] * b[0],
+            ]
+        };
+        let t = cross(q, v).map(|c| 2.0 * c);
+        let u = cross(q, t);
+        core::array::from_fn(|k| self.pose.offset_m[k] + v[k] + qw * t[k] + u[k])
     }
 
     /// The grid every frame is on.
@@ -271,7 +363,8 @@ impl SnapshotSeries {
                 column_count: self.grid.nx,
                 row_count: self.grid.ny,
                 cell_size_m: [self.grid.dx_m; 2],
-                origin_m: [self.grid.origin_m[0], self.grid.origin_m[1], 0.0],
+                origin_m: self.origin_in_tank(),
+                orientation_xyzw: self.pose.orientation_xyzw,
                 fields: &named,
             },
         )?;
@@ -319,6 +412,17 @@ impl SnapshotWriter {
         grid: SnapshotGrid,
         fields: &[&str],
     ) -> Result<Self, RecordError> {
+        Self::create_in_plane(dir, name, grid, GridPose::XY, fields)
+    }
+
+    /// As [`Self::create`], the grid lying in the plane `pose` (the 3D tank's planes).
+    pub fn create_in_plane(
+        dir: &Path,
+        name: &str,
+        grid: SnapshotGrid,
+        pose: GridPose,
+        fields: &[&str],
+    ) -> Result<Self, RecordError> {
         // Everything is checked before the first file is created.
         check_series(dir, name, grid, fields)?;
         std::fs::create_dir_all(dir).map_err(|source| RecordError::Io {
@@ -327,7 +431,7 @@ impl SnapshotWriter {
         })?;
         let mcap_path = dir.join(format!("{name}.mcap"));
         let mut mcap = McapRecorder::create(&mcap_path)?;
-        let series = SnapshotSeries::create(&mut mcap, dir, name, grid, fields)?;
+        let series = SnapshotSeries::create_in_plane(&mut mcap, dir, name, grid, pose, fields)?;
         Ok(Self {
             mcap,
             mcap_path,

@@ -35,6 +35,9 @@ pub enum Study {
     /// A lattice-Boltzmann channel with a fixed obstacle and no body (`flow.model = "lbm"` with
     /// `[flow.lbm.obstacle]`): forces and snapshots per flow speed.
     Channel,
+    /// The same study in the 3D tank (`flow.lbm.depth_m` set): forces, snapshot planes and
+    /// whole-field snapshots per flow speed ([`super::tank3d`]).
+    Channel3,
 }
 
 /// Where the lattice runs, chosen once per run.
@@ -66,11 +69,24 @@ impl LoadedScenario {
     /// The first setting that a run would fail on, with its key, line and column.
     pub fn check(self, backend: Option<BackendChoice>) -> Result<CheckedScenario, ScenarioError> {
         let s = &self.scenario;
-        let study = if s.flow.model == FlowModelKind::Lbm && s.flow.lbm.obstacle.is_some() {
-            Study::Channel
-        } else {
-            Study::Trials
+        let lbm = s.flow.model == FlowModelKind::Lbm;
+        let study = match (
+            lbm,
+            s.flow.lbm.obstacle.is_some(),
+            s.flow.lbm.depth_m.is_some(),
+        ) {
+            (true, true, false) => Study::Channel,
+            (true, true, true) => Study::Channel3,
+            _ => Study::Trials,
         };
+        if lbm && study == Study::Trials && s.flow.lbm.depth_m.is_some() {
+            return Err(self.error_at(
+                "flow.lbm.depth_m",
+                "the fish in the 3D tank is not available yet: with a depth the lattice runs \
+                 the channel-flow study, which needs a fixed [flow.lbm.obstacle]; remove \
+                 depth_m to put the fish in the 2D mid-plane",
+            ));
+        }
         if s.sweep.is_some() {
             return Err(self.error_at(
                 "sweep",
@@ -82,9 +98,12 @@ impl LoadedScenario {
         check_speeds(&self)?;
         let controllers = match study {
             Study::Trials => self.resolve_controllers()?,
-            Study::Channel => Vec::new(),
+            Study::Channel | Study::Channel3 => Vec::new(),
         };
-        let lattice = if s.flow.model == FlowModelKind::Lbm {
+        super::tank3d::check_3d_outputs(&self, study)?;
+        let lattice = if study == Study::Channel3 {
+            Some(super::tank3d::lattice_backend_3d(&self, backend)?)
+        } else if lbm {
             check_lattice_size(&self, host_available_bytes())?;
             Some(lattice_backend(&self, backend)?)
         } else {
@@ -99,6 +118,7 @@ impl LoadedScenario {
         match study {
             Study::Trials => checked.check_trials()?,
             Study::Channel => checked.check_channel()?,
+            Study::Channel3 => checked.check_channel3()?,
         }
         Ok(checked)
     }
@@ -428,7 +448,7 @@ fn check_lattice_size(
 }
 
 /// The memory this host has available (Linux: `MemAvailable` of /proc/meminfo), if known.
-fn host_available_bytes() -> Option<u64> {
+pub(super) fn host_available_bytes() -> Option<u64> {
     let text = std::fs::read_to_string("/proc/meminfo").ok()?;
     let line = text.lines().find(|l| l.starts_with("MemAvailable:"))?;
     let kib: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
@@ -542,7 +562,7 @@ fn sim_key(name: &str) -> String {
 }
 
 /// The scenario key of a channel-flow set-up error.
-fn lbm_key(e: &LbmError) -> String {
+pub(super) fn lbm_key(e: &LbmError) -> String {
     match e {
         LbmError::InvalidParameter { name, .. } => match *name {
             n if n.starts_with("obstacle.") => format!("flow.lbm.{n}"),

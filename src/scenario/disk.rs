@@ -42,6 +42,7 @@ impl CheckedScenario {
                 s.protocol.warmup.max_s + s.protocol.closed_loop_s,
             ),
             Study::Channel => (s.flow.speeds_cm_s.len() as u64, s.flow.lbm.duration_s),
+            Study::Channel3 => return self.snapshot_volume_3d(),
         };
         let frames = (duration_s * rate).floor() + 1.0;
         let lbm = &s.flow.lbm;
@@ -60,6 +61,60 @@ impl CheckedScenario {
             frames_per_run,
             cells,
             bytes,
+        })
+    }
+
+    /// The 3D tank's snapshots: its planes (eight float32 fields, 32 bytes a cell) at
+    /// `snapshot_rate_hz` and its whole fields at `volume_rate_hz` (32 bytes a cell in the
+    /// `.npy` stacks and as many in the `.vti` files), expressed in 16-byte cells per frame.
+    fn snapshot_volume_3d(&self) -> Option<SnapshotVolume> {
+        let s = self.scenario();
+        let lbm = &s.flow.lbm;
+        let o = &s.outputs;
+        let cells_of = |m: f64| {
+            let n = (m * lbm.cells_across as f64 / lbm.width_m).round();
+            (0.0..1e12).contains(&n).then_some(n as u64)
+        };
+        let (nx, ny, nz) = (
+            cells_of(lbm.length_m)?,
+            lbm.cells_across as u64,
+            cells_of(lbm.depth_m?)?,
+        );
+        let frames = |rate: f64| {
+            let f = (lbm.duration_s * rate).floor() + 1.0;
+            (rate > 0.0 && f.is_finite() && f < 1e15).then_some(f as u64)
+        };
+        let plane_frames = if o.mcap {
+            frames(o.snapshot_rate_hz)
+        } else {
+            None
+        }
+        .unwrap_or(0);
+        let volume_frames = frames(o.volume_rate_hz).unwrap_or(0);
+        if plane_frames + volume_frames == 0 {
+            return None;
+        }
+        let xy = o.planes_z_m.len().max(1) as u64;
+        let xz = o.planes_y_m.len().max(1) as u64;
+        let plane_cells = nx
+            .checked_mul(ny)?
+            .checked_mul(xy)?
+            .checked_add(nx.checked_mul(nz)?.checked_mul(xz)?)?;
+        let volume_cells = nx.checked_mul(ny)?.checked_mul(nz)?;
+        // 16-byte units: a plane cell is two (32 bytes), a volume cell four (npy and vti)
+        let per_run = plane_frames
+            .checked_mul(plane_cells)?
+            .checked_mul(2)?
+            .checked_add(volume_frames.checked_mul(volume_cells)?.checked_mul(4)?)?;
+        let runs = s.flow.speeds_cm_s.len() as u64;
+        let frames_per_run = plane_frames + volume_frames;
+        Some(SnapshotVolume {
+            runs,
+            frames_per_run,
+            cells: per_run / frames_per_run,
+            bytes: runs
+                .checked_mul(per_run)
+                .and_then(|n| n.checked_mul(SNAPSHOT_BYTES_PER_CELL)),
         })
     }
 

@@ -15,6 +15,7 @@ pub mod disk;
 pub mod locate;
 pub mod plant;
 pub mod protocol;
+pub mod tank3d;
 
 use serde::Deserialize;
 use std::path::Path;

@@ -79,6 +79,15 @@ pub struct OutputSpec {
     /// as much in the MCAP file before compression: mind the disk at long trials and fine
     /// lattices.
     pub snapshot_rate_hz: f64,
+    /// The 3D tank's horizontal snapshot planes, as heights above the floor [m] (at
+    /// `snapshot_rate_hz`; empty: one at mid-depth).
+    pub planes_z_m: Vec<f64>,
+    /// The 3D tank's vertical snapshot planes along the flow, as distances from the lower
+    /// side wall [m] (at `snapshot_rate_hz`; empty: one through the obstacle's centre).
+    pub planes_y_m: Vec<f64>,
+    /// Rate of the 3D tank's whole-field snapshots (`.vti` files in a ParaView `.pvd`
+    /// collection, `.npy` stacks) [Hz]; 0 (default): none. 32 bytes a cell a frame in each.
+    pub volume_rate_hz: f64,
 }
 
 impl Default for OutputSpec {
@@ -89,6 +98,9 @@ impl Default for OutputSpec {
             scene_rate_hz: 25.0,
             figures: true,
             snapshot_rate_hz: 10.0,
+            planes_z_m: Vec::new(),
+            planes_y_m: Vec::new(),
+            volume_rate_hz: 0.0,
         }
     }
 }

@@ -17,8 +17,9 @@ use super::lattice::{self, C as C3, OPP as OPP3, Q};
 use super::moments::{Fields3, fields_with};
 use super::obstacle::{ObstacleTables, Shape3};
 use super::open::OpenX;
+use super::sponge::SpongeLayers3;
 use super::storage::{Populations3, populations_bytes};
-use crate::lbm::domain::WallRule;
+use crate::lbm::domain::{Sponge, WallRule};
 use crate::lbm::storage::{Real, deterministic_sum};
 use rayon::prelude::*;
 
@@ -55,6 +56,8 @@ pub struct Lbm3<T: Real> {
     obstacles: Option<Box<ObstacleTables>>,
     /// The force on each obstacle over the last step.
     obstacle_forces: Vec<[f64; 3]>,
+    /// Absorbing layers at the open ends ([`Lbm3::set_sponge`]).
+    sponge: Option<SpongeLayers3>,
 }
 
 fn check_force(force: [f64; 3]) -> Result<(), Lbm3Error> {
@@ -179,6 +182,7 @@ impl<T: Real> Lbm3<T> {
             open: None,
             obstacles: None,
             obstacle_forces: Vec::new(),
+            sponge: None,
         };
         lbm.init_equilibrium(|_| (1.0, [0.0; 3]));
         Ok(lbm)
@@ -299,6 +303,36 @@ impl<T: Real> Lbm3<T> {
         self.obstacle_forces = vec![[0.0; 3]; t.len()];
         self.obstacles = Some(Box::new(t));
         Ok(())
+    }
+
+    /// Absorbing layers at the open ends ([`Sponge`], the 2D tank's): after each step the
+    /// post-collision populations of the layers' columns relax towards the inflow's
+    /// equilibrium ([`super::sponge`]). `None` removes them. Takes effect from the next step.
+    ///
+    /// # Errors
+    /// [`Lbm3Error::InvalidParameter`] naming `sponge` without open ends
+    /// ([`Self::set_open_x`] first: the layers relax towards the inflow), and the 2D
+    /// channel's checks of the strength and the widths.
+    pub fn set_sponge(&mut self, sponge: Option<Sponge>) -> Result<(), Lbm3Error> {
+        let Some(sponge) = sponge else {
+            self.sponge = None;
+            return Ok(());
+        };
+        if self.open.is_none() {
+            return Err(Lbm3Error::InvalidParameter {
+                name: "sponge",
+                value: 1.0,
+                expected: "open x ends (the layers relax towards the inflow; set them first)",
+            });
+        }
+        self.sponge = Some(SpongeLayers3::new(sponge, self.nx())?);
+        Ok(())
+    }
+
+    /// The absorbing layers, if any.
+    #[must_use]
+    pub fn sponge(&self) -> Option<Sponge> {
+        self.sponge.as_ref().map(|s| s.sponge)
     }
 
     /// The obstacles' tables (solid cells, cut links), if any.
@@ -458,6 +492,9 @@ impl<T: Real> Lbm3<T> {
                 };
                 self.obstacle_forces = with_collider(self.operator, self.force, sweep);
                 core::mem::swap(&mut self.f, scratch);
+                if let (Some(layers), Some(open)) = (&self.sponge, &self.open) {
+                    layers.relax(&mut self.f, open, self.steps, self.obstacles.as_deref());
+                }
             }
             None => {
                 let sweep = InPlace {

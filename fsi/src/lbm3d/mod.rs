@@ -23,6 +23,7 @@
 
 pub mod bench;
 pub mod boundaries;
+pub mod channel;
 pub mod collision;
 pub mod cpu;
 pub mod fields;
@@ -35,10 +36,12 @@ pub mod moments;
 pub mod obstacle;
 pub mod open;
 pub mod reference;
+pub mod sponge;
 pub mod storage;
 pub mod vti;
 
 pub use boundaries::{AxisBoundary, Wall, Walls3};
+pub use channel::{ChannelFlow3, FlowVolume, Obstacle3, PLANE_FIELDS, Plane3};
 pub use collision::Operator3;
 pub use cpu::{DEFAULT_MEMORY_LIMIT_BYTES, Lbm3, lattice_bytes};
 pub use in_place::Streaming;
@@ -123,6 +126,15 @@ pub enum Lbm3Error {
         len: usize,
         expected: usize,
     },
+    /// The 2D channel's checks of the shared keys (units: Mach, tau, resolution).
+    #[error(transparent)]
+    Units(#[from] crate::lbm::LbmError),
+    /// A population is no longer finite.
+    #[error(
+        "the 3D lattice diverged at t = {time_s} s (a population is not finite): raise the \
+         resolution, lower the lattice velocity, or use regularized-smagorinsky-bgk"
+    )]
+    Diverged { time_s: f64 },
     /// Writing an output failed.
     #[error("writing the VTK output failed: {0}")]
     Io(#[from] std::io::Error),

@@ -7,6 +7,7 @@
 
 mod campaign;
 mod channel;
+mod channel3d;
 
 use super::plumbing::output_dir;
 use crate::cli::RunArgs;
@@ -62,6 +63,7 @@ pub fn run(args: &RunArgs) -> anyhow::Result<ExitCode> {
             campaign::run(&campaign, args, &name, &out_dir, prior)
         }
         Study::Channel => channel::run(&checked, args, &name, &out_dir),
+        Study::Channel3 => channel3d::run(&checked, args, &name, &out_dir),
     }
 }
 

@@ -128,6 +128,14 @@ impl ChannelFlow {
             "> 0",
         )?;
         check("ramp_s", params.ramp_s, params.ramp_s >= 0.0, ">= 0")?;
+        if let Some(depth) = params.depth_m {
+            return Err(LbmError::InvalidParameter {
+                name: "depth_m",
+                value: depth,
+                expected: "absent for the 2D mid-plane (with a depth the tank is \
+                           three-dimensional: lbm3d::ChannelFlow3)",
+            });
+        }
         let dx = units.dx_m;
         let turbulence = match params.turbulence {
             None => None,
@@ -484,5 +492,11 @@ fn obstacle_shape(o: ObstacleSpec, dx: f64, p: &ChannelFlowParams) -> Result<Sha
                 radius: 0.5 * diameter_m / dx,
             })
         }
+        ObstacleSpec::Sphere { diameter_m, .. } => Err(LbmError::InvalidParameter {
+            name: "obstacle.shape",
+            value: diameter_m,
+            expected: "a plate or a circle in the 2D mid-plane (a sphere needs the 3D tank: \
+                       set flow.lbm.depth_m)",
+        }),
     }
 }

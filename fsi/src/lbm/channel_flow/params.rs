@@ -50,6 +50,14 @@ pub struct ChannelFlowParams {
     /// Where the lattice runs: `auto` (a hardware GPU if there is one), `cpu`, `gpu`
     /// (overridden by `--backend`).
     pub backend: BackendChoice,
+    /// The water's depth [m]: set, the tank is three-dimensional
+    /// ([`crate::lbm3d::ChannelFlow3`], the channel-flow study only); absent, the lattice is
+    /// the tank's horizontal mid-plane.
+    pub depth_m: Option<f64>,
+    /// The tank's floor in 3D (no-slip by default; periodic only with a periodic surface).
+    pub floor: WallChoice,
+    /// The free surface in 3D, as a lid (free-slip by default: no shear, no flux).
+    pub surface: WallChoice,
 }
 
 impl Default for ChannelFlowParams {
@@ -73,6 +81,9 @@ impl Default for ChannelFlowParams {
             sponge_m: [0.05, 0.2],
             sponge_strength: 0.1,
             backend: BackendChoice::Auto,
+            depth_m: None,
+            floor: WallChoice::NoSlip,
+            surface: WallChoice::FreeSlip,
         }
     }
 }
@@ -190,10 +201,17 @@ pub enum ObstacleSpec {
         #[serde(default)]
         angle_deg: f64,
     },
-    /// A circular cylinder.
+    /// A circular cylinder (in the 3D tank: vertical, from the floor to the surface).
     Circle {
         /// Centre [m].
         center_m: [f64; 2],
+        /// Diameter [m].
+        diameter_m: f64,
+    },
+    /// A sphere (the 3D tank only).
+    Sphere {
+        /// Centre from the inlet, the lower side wall and the floor [m].
+        center_m: [f64; 3],
         /// Diameter [m].
         diameter_m: f64,
     },

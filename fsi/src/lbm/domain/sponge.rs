@@ -30,7 +30,7 @@ impl Sponge {
     /// # Errors
     /// [`LbmError::InvalidParameter`] for a strength outside (0, 1] or layers that take half the
     /// channel's length or more.
-    pub(super) fn validate(&self, nx: usize) -> Result<(), LbmError> {
+    pub(crate) fn validate(&self, nx: usize) -> Result<(), LbmError> {
         if !(self.strength > 0.0 && self.strength <= 1.0) {
             return Err(LbmError::InvalidParameter {
                 name: "sponge.strength",
@@ -50,7 +50,7 @@ impl Sponge {
 
     /// The layers' columns of an `nx`-cell channel with their rates `strength s^2`, `s` the
     /// depth of the column centre into the layer (0 at its inner edge, 1 at the channel's end).
-    pub(super) fn columns(&self, nx: usize) -> Vec<(usize, f64)> {
+    pub(crate) fn columns(&self, nx: usize) -> Vec<(usize, f64)> {
         (0..self.inlet_cells)
             .map(|x| (x, 1.0 - (x as f64 + 0.5) / self.inlet_cells as f64))
             .chain((nx - self.outlet_cells..nx).map(|x| {
