@@ -341,3 +341,83 @@ fn the_3d_tank_refuses_what_it_does_not_have_by_key() {
     let e = flowtank_fsi::lbm::ChannelFlow::new(&tank(), 0.05, water).unwrap_err();
     assert!(e.to_string().contains("`depth_m`"), "{e}");
 }
+
+#[test]
+fn the_inflow_turbulence_enters_with_its_requested_intensity_and_the_same_seed_repeats() {
+    // a 12-cell box open in x, periodic across, fed with I = 0.1 at L = 4 cells: the cross
+    // components' rms in the first layer (half a cell behind the inlet plane, BGK tau 0.52 so
+    // that viscosity barely damps the modes on the way) is I U. Its sampling error: 32 x 32
+    // cells of plane hold ~16 patches of (2 L)^2, the field passes 0.05 x 1800 = 90 cells
+    // (~11 L) of itself, ~180 independent samples per seed: the variance to sqrt(2/180) =
+    // 11 %, the rms to ~5 %, the mean over three seeds to ~3 %; the bound is three of those.
+    let run = |seed: u64| {
+        let walls = Walls3 {
+            x: AxisBoundary::Periodic,
+            y: AxisBoundary::Periodic,
+            z: AxisBoundary::Periodic,
+        };
+        let mut lbm =
+            Lbm3::<f64>::new(12, 32, 32, Operator3::Bgk { tau: 0.52 }, walls, [0.0; 3]).unwrap();
+        lbm.set_open_x(OpenX {
+            inlet: InletProfile3::Uniform { u: U },
+            ramp_steps: 0,
+        })
+        .unwrap();
+        lbm.set_inflow_turbulence(Some(flowtank_fsi::lbm::Turbulence {
+            intensity: 0.1,
+            length_scale: 4.0,
+            seed,
+        }))
+        .unwrap();
+        lbm.init_equilibrium(|_| (1.0, [U, 0.0, 0.0]));
+        lbm.run(200);
+        let (mut sum2, mut n) = (0.0, 0);
+        let mut first = Vec::new();
+        for k in 0..180 {
+            lbm.run(10);
+            let f = lbm.macroscopic();
+            for z in 0..32 {
+                for y in 0..32 {
+                    let c = f.index(0, y, z);
+                    sum2 += f.uy[c] * f.uy[c] + f.uz[c] * f.uz[c];
+                    n += 2;
+                    if k == 0 {
+                        first.push(f.uy[c]);
+                    }
+                }
+            }
+        }
+        ((sum2 / f64::from(n)).sqrt(), first)
+    };
+    let (r5, a) = run(5);
+    let (_, b) = run(5);
+    let (r6, c) = run(6);
+    let (r7, _) = run(7);
+    let rms = (r5 + r6 + r7) / 3.0;
+    eprintln!(
+        "cross-stream rms in the first layer: seeds 5, 6, 7: {r5:.5}, {r6:.5}, {r7:.5}, mean \
+         {rms:.5}; requested 0.1 U = {:.5}",
+        0.1 * U
+    );
+    assert!((rms / (0.1 * U) - 1.0).abs() < 0.09, "{rms}");
+    assert_eq!(a, b, "the same seed gives the same inflow");
+    assert_ne!(a, c, "another seed another");
+    // without open ends there is no inlet to feed
+    let mut closed = Lbm3::<f64>::new(
+        8,
+        5,
+        5,
+        Operator3::Bgk { tau: 0.8 },
+        Walls3::default(),
+        [0.0; 3],
+    )
+    .unwrap();
+    let e = closed
+        .set_inflow_turbulence(Some(flowtank_fsi::lbm::Turbulence {
+            intensity: 0.1,
+            length_scale: 4.0,
+            seed: 0,
+        }))
+        .unwrap_err();
+    assert!(e.to_string().contains("`turbulence`"), "{e}");
+}

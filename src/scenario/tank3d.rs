@@ -81,6 +81,7 @@ fn lbm3_key(e: &Lbm3Error) -> String {
             "sponge.strength" => "flow.lbm.sponge_strength".to_owned(),
             "sponge width (cells)" => "flow.lbm.sponge_m".to_owned(),
             "inlet.u" => "flow.lbm.lattice_velocity".to_owned(),
+            n if n.starts_with("turbulence.") => "flow.lbm.turbulence".to_owned(),
             n if n.starts_with("obstacle.") => format!("flow.lbm.{n}"),
             n @ ("depth_m" | "floor" | "surface" | "operator" | "turbulence" | "outlet"
             | "precision" | "duration_s" | "ramp_s" | "sponge_m") => format!("flow.lbm.{n}"),

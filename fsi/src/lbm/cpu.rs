@@ -138,8 +138,8 @@ impl<T: Real> Lbm<T> {
         self.domain.as_deref_mut()
     }
 
-    /// The populations, mutable, and the step count (the GPU path's download).
-    #[cfg(feature = "gpu")]
+    /// The populations, mutable, and the step count (the GPU path's download, the in-place
+    /// benchmark).
     pub(crate) fn state_mut(&mut self) -> (&mut Populations<T>, &mut u64) {
         (&mut self.f, &mut self.steps)
     }

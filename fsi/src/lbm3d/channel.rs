@@ -12,8 +12,9 @@
 //!
 //! Units are the 2D channel's ([`ChannelFlowParams::lattice_units`]: `dx` from
 //! `cells_across`, `dt` from `lattice_velocity`), so that a 2D and a 3D run of one scenario
-//! share their lattice and differ only by the third dimension. Not yet in 3D, and refused by
-//! key: the inflow turbulence, the convective outlet, a rotated plate, `smagorinsky-bgk` (use
+//! share their lattice and differ only by the third dimension; the inflow turbulence is the 2D
+//! tank's generator in 3D ([`super::turbulence`]). Not yet in 3D, and refused by key: the
+//! convective outlet, a rotated plate, `smagorinsky-bgk` (use
 //! `regularized-smagorinsky-bgk`, the 3D lattice's high-Reynolds operator) and the GPU.
 
 use super::boundaries::{AxisBoundary, Wall, Walls3};
@@ -26,7 +27,7 @@ use crate::fluid::Water;
 use crate::lbm::channel_flow::{ChannelFlowParams, ObstacleSpec, OutletChoice, WallChoice};
 use crate::lbm::domain::{Sponge, WallRule};
 use crate::lbm::units::LatticeUnits;
-use crate::lbm::{Operator, Precision};
+use crate::lbm::{Operator, Precision, Turbulence};
 use std::io::Write;
 
 /// The lattice in its storage precision.
@@ -420,13 +421,6 @@ impl ChannelFlow3 {
         if !(params.ramp_s.is_finite() && params.ramp_s >= 0.0) {
             return Err(invalid("ramp_s", params.ramp_s, ">= 0"));
         }
-        if params.turbulence.is_some() {
-            return Err(invalid(
-                "turbulence",
-                1.0,
-                "absent in 3D (the seeded inflow turbulence is the 2D tank's only, yet)",
-            ));
-        }
         if params.outlet != OutletChoice::Pressure {
             return Err(invalid(
                 "outlet",
@@ -470,6 +464,23 @@ impl ChannelFlow3 {
             ramp_steps: units.steps_for(params.ramp_s),
         };
         let u0 = if params.ramp_s > 0.0 { 0.0 } else { u_in };
+        let turbulence = match params.turbulence {
+            None => None,
+            Some(t) => {
+                if !(t.length_scale_m.is_finite() && t.length_scale_m > 0.0) {
+                    return Err(invalid(
+                        "turbulence.length_scale_m",
+                        t.length_scale_m,
+                        "> 0",
+                    ));
+                }
+                Some(Turbulence {
+                    intensity: t.intensity,
+                    length_scale: t.length_scale_m / dx,
+                    seed: t.seed,
+                })
+            }
+        };
         let dims = [units.nx, units.ny, nz];
         macro_rules! build {
             ($t:ty) => {{
@@ -489,6 +500,7 @@ impl ChannelFlow3 {
                     l.set_obstacles(&[o.shape], WallRule::Bouzidi)?;
                 }
                 l.set_sponge(sponge)?;
+                l.set_inflow_turbulence(turbulence)?;
                 l
             }};
         }

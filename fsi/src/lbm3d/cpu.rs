@@ -16,9 +16,11 @@ use super::kernel::Extras;
 use super::lattice::{self, C as C3, OPP as OPP3, Q};
 use super::moments::{Fields3, fields_with};
 use super::obstacle::{ObstacleTables, Shape3};
-use super::open::OpenX;
+use super::open::{InletProfile3, OpenStep, OpenX};
 use super::sponge::SpongeLayers3;
 use super::storage::{Populations3, populations_bytes};
+use super::turbulence::InflowTurbulence3;
+use crate::lbm::Turbulence;
 use crate::lbm::domain::{Sponge, WallRule};
 use crate::lbm::storage::{Real, deterministic_sum};
 use rayon::prelude::*;
@@ -58,6 +60,10 @@ pub struct Lbm3<T: Real> {
     obstacle_forces: Vec<[f64; 3]>,
     /// Absorbing layers at the open ends ([`Lbm3::set_sponge`]).
     sponge: Option<SpongeLayers3>,
+    /// Seeded inflow turbulence ([`Lbm3::set_inflow_turbulence`]).
+    turbulence: Option<InflowTurbulence3>,
+    /// Its fluctuation on the inlet plane at the step being taken.
+    inflow_plane: Vec<[f64; 3]>,
 }
 
 fn check_force(force: [f64; 3]) -> Result<(), Lbm3Error> {
@@ -183,6 +189,8 @@ impl<T: Real> Lbm3<T> {
             obstacles: None,
             obstacle_forces: Vec::new(),
             sponge: None,
+            turbulence: None,
+            inflow_plane: Vec::new(),
         };
         lbm.init_equilibrium(|_| (1.0, [0.0; 3]));
         Ok(lbm)
@@ -348,12 +356,58 @@ impl<T: Real> Lbm3<T> {
         &self.obstacle_forces
     }
 
-    /// What the sweep adds to the bulk (open ends at the step being taken, obstacles).
-    fn extras(&self) -> Extras<'_> {
+    /// What the sweep adds to the bulk (open ends at the step being taken with the inflow's
+    /// fluctuation `plane` at that step, obstacles).
+    fn extras<'a>(&'a self, plane: Option<&'a [[f64; 3]]>) -> Extras<'a> {
         Extras {
-            open: self.open.as_ref().map(|o| (o, self.steps)),
+            open: self.open.as_ref().map(|open| OpenStep {
+                open,
+                step: self.steps,
+                fluctuation: plane,
+            }),
             obstacles: self.obstacles.as_deref(),
         }
+    }
+
+    /// Seeded turbulence on the inflow ([`super::turbulence`], the 2D tank's settings with
+    /// the length scale in cells), convected at the inlet's mean speed; `None` removes it.
+    /// Takes effect from the next step.
+    ///
+    /// # Errors
+    /// [`Lbm3Error::InvalidParameter`] naming `turbulence` without open ends
+    /// ([`Self::set_open_x`] first), and the generator's checks of the intensity and length.
+    pub fn set_inflow_turbulence(
+        &mut self,
+        turbulence: Option<Turbulence>,
+    ) -> Result<(), Lbm3Error> {
+        let Some(t) = turbulence else {
+            self.turbulence = None;
+            return Ok(());
+        };
+        let Some(open) = self.open else {
+            return Err(Lbm3Error::InvalidParameter {
+                name: "turbulence",
+                value: 1.0,
+                expected: "open x ends (the fluctuation enters through the inlet; set them first)",
+            });
+        };
+        let mean = match open.inlet {
+            InletProfile3::Uniform { u } => u,
+            InletProfile3::Duct { u_max } => 4.0 / 9.0 * u_max,
+        };
+        let state = InflowTurbulence3::new(t, mean, self.ny(), self.nz())?;
+        self.inflow_plane = vec![[0.0; 3]; self.ny() * self.nz()];
+        self.turbulence = Some(state);
+        Ok(())
+    }
+
+    /// The inflow's fluctuation at the step about to be taken (none without turbulence).
+    fn fluctuation_now(&self) -> Option<Vec<[f64; 3]>> {
+        self.turbulence.as_ref().map(|t| {
+            let mut plane = vec![[0.0; 3]; self.ny() * self.nz()];
+            t.plane(self.steps, &mut plane);
+            plane
+        })
     }
 
     /// The open x ends, if any.
@@ -480,8 +534,19 @@ impl<T: Real> Lbm3<T> {
         let natural = self.natural_layout();
         match self.scratch.as_mut() {
             Some(scratch) => {
+                if let Some(t) = &self.turbulence {
+                    t.plane(self.steps, &mut self.inflow_plane);
+                }
+                let plane = self
+                    .turbulence
+                    .as_ref()
+                    .map(|_| self.inflow_plane.as_slice());
                 let extras = Extras {
-                    open: self.open.as_ref().map(|o| (o, self.steps)),
+                    open: self.open.as_ref().map(|open| OpenStep {
+                        open,
+                        step: self.steps,
+                        fluctuation: plane,
+                    }),
                     obstacles: self.obstacles.as_deref(),
                 };
                 let sweep = Sweep {
@@ -493,7 +558,17 @@ impl<T: Real> Lbm3<T> {
                 self.obstacle_forces = with_collider(self.operator, self.force, sweep);
                 core::mem::swap(&mut self.f, scratch);
                 if let (Some(layers), Some(open)) = (&self.sponge, &self.open) {
-                    layers.relax(&mut self.f, open, self.steps, self.obstacles.as_deref());
+                    let plane = self
+                        .turbulence
+                        .as_ref()
+                        .map(|_| self.inflow_plane.as_slice());
+                    layers.relax(
+                        &mut self.f,
+                        open,
+                        self.steps,
+                        plane,
+                        self.obstacles.as_deref(),
+                    );
                 }
             }
             None => {
@@ -519,7 +594,8 @@ impl<T: Real> Lbm3<T> {
     #[must_use]
     pub fn macroscopic(&self) -> Fields3 {
         if self.natural_layout() {
-            let (f, walls, extras) = (&self.f, self.walls, self.extras());
+            let plane = self.fluctuation_now();
+            let (f, walls, extras) = (&self.f, self.walls, self.extras(plane.as_deref()));
             fields_with(self.dims(), self.force, |r| {
                 kernel::gather_extras(f, walls, extras, r)
             })

@@ -29,7 +29,7 @@ use super::boundaries::{RowSource, Walls3};
 use super::collision::Collide3;
 use super::lattice::{Q, W};
 use super::obstacle::{ObstacleTables, link_population};
-use super::open::{OpenX, correct_ends};
+use super::open::{OpenStep, correct_ends};
 use super::storage::Populations3;
 use crate::lbm::storage::{Real, split_planes};
 use rayon::prelude::*;
@@ -53,14 +53,14 @@ pub fn gather<T: Real>(src: &Populations3<T>, walls: Walls3, r: [usize; 3]) -> [
 pub fn gather_open<T: Real>(
     src: &Populations3<T>,
     walls: Walls3,
-    open: Option<(&OpenX, u64)>,
+    open: Option<OpenStep<'_>>,
     r: [usize; 3],
 ) -> [T; Q] {
     let g = gather(src, walls, r);
     match open {
-        Some((open, step)) if r[0] == 0 || r[0] + 1 == src.nx() => {
+        Some(open) if r[0] == 0 || r[0] + 1 == src.nx() => {
             let mut v = g.map(T::to_f64);
-            correct_ends(open, &src.planes(), &mut v, r, src.dims(), step);
+            correct_ends(open, &src.planes(), &mut v, r, src.dims());
             v.map(T::from_f64)
         }
         _ => g,
@@ -84,8 +84,8 @@ pub fn stream_collide<T: Real, C: Collide3<T>>(
 /// and obstacles ([`ObstacleTables`]).
 #[derive(Debug, Clone, Copy, Default)]
 pub struct Extras<'a> {
-    /// The open ends and the step being taken.
-    pub open: Option<(&'a OpenX, u64)>,
+    /// The open ends at the step being taken.
+    pub open: Option<OpenStep<'a>>,
     /// The obstacles.
     pub obstacles: Option<&'a ObstacleTables>,
 }
@@ -189,7 +189,7 @@ fn obstacle_layer<T: Real, C: Collide3<T>>(
     dst: &mut [&mut [T]; Q],
     z: usize,
     walls: Walls3,
-    open: Option<(&OpenX, u64)>,
+    open: Option<OpenStep<'_>>,
     t: &ObstacleTables,
     force: &mut [[f64; 3]],
 ) {
@@ -271,7 +271,7 @@ fn process_layer<T: Real, C: Collide3<T>>(
     z: usize,
     dims: [usize; 3],
     walls: Walls3,
-    open: Option<(&OpenX, u64)>,
+    open: Option<OpenStep<'_>>,
 ) {
     let [nx, ny, _] = dims;
     // the run (1, 1) ..= (nx - 2, ny - 2); its sources from those of its first cell, which is
@@ -302,10 +302,10 @@ fn process_layer<T: Real, C: Collide3<T>>(
             for (i, s) in sources.iter().enumerate() {
                 pre[i * m + 2 * y + e] = edge_source(src, *s, i, [x, y, z], dims, walls);
             }
-            if let Some((open, step)) = open {
+            if let Some(open) = open {
                 let k = 2 * y + e;
                 let mut g: [f64; Q] = core::array::from_fn(|i| pre[i * m + k].to_f64());
-                correct_ends(open, src, &mut g, [x, y, z], dims, step);
+                correct_ends(open, src, &mut g, [x, y, z], dims);
                 for (i, v) in g.into_iter().enumerate() {
                     pre[i * m + k] = T::from_f64(v);
                 }

@@ -38,6 +38,7 @@ pub mod open;
 pub mod reference;
 pub mod sponge;
 pub mod storage;
+pub mod turbulence;
 pub mod vti;
 
 pub use boundaries::{AxisBoundary, Wall, Walls3};

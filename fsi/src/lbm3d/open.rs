@@ -127,6 +127,18 @@ impl OpenX {
     }
 }
 
+/// The open ends at the step being taken, with the inflow's turbulent fluctuation on the
+/// inlet plane at that step (`[z * ny + y]`, lattice units, before the ramp), if any.
+#[derive(Debug, Clone, Copy)]
+pub struct OpenStep<'a> {
+    /// The ends.
+    pub open: &'a OpenX,
+    /// The step being taken.
+    pub step: u64,
+    /// The fluctuation on the inlet plane ([`super::turbulence`]).
+    pub fluctuation: Option<&'a [[f64; 3]]>,
+}
+
 /// Post-collision moments `(rho, j)` of cell index `c` of `src`.
 fn moments<T: Real>(src: &[&[T]; Q], c: usize) -> (f64, [f64; 3]) {
     let (mut rho, mut j) = (0.0, [0.0; 3]);
@@ -144,20 +156,28 @@ fn moments<T: Real>(src: &[&[T]; Q], c: usize) -> (f64, [f64; 3]) {
 /// corrected in `pre` from their bounced-back values (module documentation). `src` holds the
 /// post-collision populations of the step before, `step` the step being taken.
 pub(super) fn correct_ends<T: Real>(
-    open: &OpenX,
+    at: OpenStep<'_>,
     src: &[&[T]; Q],
     pre: &mut [f64; Q],
     r: [usize; 3],
     dims: [usize; 3],
-    step: u64,
 ) {
     let [nx, ny, _] = dims;
+    let (open, step) = (at.open, at.step);
     let index = |x: usize| (r[2] * ny + r[1]) * nx + x;
     if r[0] == 0 {
         let (rho, _) = moments(src, index(0));
+        // the moving wall's velocity: the mean profile where the link crosses the plane,
+        // plus the cell's fluctuation (both ramped)
+        let du = at.fluctuation.map_or([0.0; 3], |f| {
+            f[r[2] * ny + r[1]].map(|v| v * open.ramp(step))
+        });
         for i in (0..Q).filter(|&i| C[i][0] > 0) {
             let u = open.inflow_on_link(i, r[1], r[2], dims, step);
-            pre[i] += 6.0 * W[i] * rho * f64::from(C[i][0]) * u;
+            let cu = f64::from(C[i][0]) * (u + du[0])
+                + f64::from(C[i][1]) * du[1]
+                + f64::from(C[i][2]) * du[2];
+            pre[i] += 6.0 * W[i] * rho * cu;
         }
     }
     if r[0] == nx - 1 {

@@ -63,14 +63,23 @@ impl SpongeLayers3 {
         f: &mut Populations3<T>,
         open: &OpenX,
         step: u64,
+        fluctuation: Option<&[[f64; 3]]>,
         obstacles: Option<&ObstacleTables>,
     ) {
         let [nx, ny, nz] = f.dims();
         let ramp = open.ramp(step);
-        let uniform = matches!(open.inlet, super::InletProfile3::Uniform { .. });
+        let uniform =
+            matches!(open.inlet, super::InletProfile3::Uniform { .. }) && fluctuation.is_none();
+        // the row's inflow: the mean profile plus the inlet's fluctuation on it (as the 2D
+        // layers relax towards the row's turbulent inflow)
         let feq_at = |y: usize, z: usize| -> [T; Q] {
-            let u = ramp * open.inlet.at(y as f64, z as f64, ny, nz);
-            equilibrium(1.0, [u, 0.0, 0.0]).map(T::from_f64)
+            let du = fluctuation.map_or([0.0; 3], |p| p[z * ny + y]);
+            let u = [
+                ramp * (open.inlet.at(y as f64, z as f64, ny, nz) + du[0]),
+                ramp * du[1],
+                ramp * du[2],
+            ];
+            equilibrium(1.0, u).map(T::from_f64)
         };
         let feq_uniform = feq_at(0, 0);
         let rates: Vec<(usize, Vec<T>)> = self
