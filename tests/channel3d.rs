@@ -255,13 +255,4 @@ fn three_dimensional_keys_are_refused_where_they_do_not_belong_by_key_and_place(
         .replace("[outputs]\n", "[outputs]\nplanes_z_m = [0.02]\n");
     let e = refused(&flat_circle, "flat-planes");
     assert!(e.contains("`outputs.planes_z_m`"), "{e}");
-    // the convective outlet is the 2D tank's only
-    let e = refused(
-        &SCENARIO.replace(
-            "backend = \"cpu\"",
-            "backend = \"cpu\"\noutlet = \"convective\"",
-        ),
-        "convective",
-    );
-    assert!(e.contains("`flow.lbm.outlet`"), "{e}");
 }

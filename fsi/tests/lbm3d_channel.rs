@@ -39,6 +39,7 @@ fn a_uniform_stream_between_free_slip_walls_is_a_fixed_point_of_the_inlet_and_ou
         lbm.set_open_x(OpenX {
             inlet: InletProfile3::Uniform { u },
             ramp_steps: 0,
+            outlet: flowtank_fsi::lbm::Outlet::Pressure,
         })
         .unwrap();
         lbm.init_equilibrium(|_| (1.0, [u, 0.0, 0.0]));
@@ -75,6 +76,7 @@ fn duct(n: usize) -> (f64, f64, f64) {
     lbm.set_open_x(OpenX {
         inlet: InletProfile3::Duct { u_max },
         ramp_steps: 200,
+        outlet: flowtank_fsi::lbm::Outlet::Pressure,
     })
     .unwrap();
     // the slowest transients: cross-section diffusion, exp(-nu 2 pi^2 t / n^2), and the
@@ -149,6 +151,7 @@ fn open_ends_are_refused_in_place_on_short_lattices_and_beyond_the_mach_limit_by
     let open = OpenX {
         inlet: InletProfile3::Uniform { u: 0.05 },
         ramp_steps: 0,
+        outlet: flowtank_fsi::lbm::Outlet::Pressure,
     };
     let mut one = Lbm3::<f32>::with_streaming(
         [8, 6, 6],
@@ -178,6 +181,7 @@ fn open_ends_are_refused_in_place_on_short_lattices_and_beyond_the_mach_limit_by
             .set_open_x(OpenX {
                 inlet,
                 ramp_steps: 0,
+                outlet: flowtank_fsi::lbm::Outlet::Pressure,
             })
             .unwrap_err();
         assert!(e.to_string().contains(key), "{e}");

@@ -30,6 +30,7 @@ fn open_box(nx: usize, op: Operator3) -> Lbm3<f64> {
     lbm.set_open_x(OpenX {
         inlet: InletProfile3::Uniform { u: U },
         ramp_steps: 0,
+        outlet: flowtank_fsi::lbm::Outlet::Pressure,
     })
     .unwrap();
     lbm
@@ -286,13 +287,6 @@ fn the_3d_tank_refuses_what_it_does_not_have_by_key() {
     );
     refused(
         ChannelFlowParams {
-            outlet: OutletChoice::Convective,
-            ..tank()
-        },
-        "outlet",
-    );
-    refused(
-        ChannelFlowParams {
             precision: Precision::F16,
             ..tank()
         },
@@ -361,6 +355,7 @@ fn the_inflow_turbulence_enters_with_its_requested_intensity_and_the_same_seed_r
         lbm.set_open_x(OpenX {
             inlet: InletProfile3::Uniform { u: U },
             ramp_steps: 0,
+            outlet: flowtank_fsi::lbm::Outlet::Pressure,
         })
         .unwrap();
         lbm.set_inflow_turbulence(Some(flowtank_fsi::lbm::Turbulence {
@@ -420,4 +415,97 @@ fn the_inflow_turbulence_enters_with_its_requested_intensity_and_the_same_seed_r
         }))
         .unwrap_err();
     assert!(e.to_string().contains("`turbulence`"), "{e}");
+}
+
+/// A box open in x (80 x 40 x 4 cells, free-slip across, periodic in z) in a stream at U with
+/// the outlet `outlet`, started with a Gaussian vortex (axis along z, peak speed 0.2 U) at
+/// x = 50; returns the disturbance energy `sum |u - (U, 0, 0)|^2` at the start, and after
+/// `steps` upstream of x = 60 (where only what the outlet sent back can be once the vortex
+/// has left).
+fn vortex_left(outlet: flowtank_fsi::lbm::Outlet, steps: u64) -> (f64, f64) {
+    let walls = Walls3 {
+        x: AxisBoundary::Periodic,
+        y: AxisBoundary::FREE_SLIP,
+        z: AxisBoundary::Periodic,
+    };
+    let mut lbm = Lbm3::<f64>::new(
+        80,
+        40,
+        4,
+        Operator3::RegularizedBgk { tau: 0.52 },
+        walls,
+        [0.0; 3],
+    )
+    .unwrap();
+    lbm.set_open_x(OpenX {
+        inlet: InletProfile3::Uniform { u: U },
+        ramp_steps: 0,
+        outlet,
+    })
+    .unwrap();
+    let (x0, y0, r) = (50.0, 19.5, 5.0);
+    // stream function A exp(-d^2 / 2 r^2): peak speed A / (r sqrt e)
+    let a = 0.2 * U * r * 1.0_f64.exp().sqrt();
+    lbm.init_equilibrium(|[x, y, _]| {
+        let (dx, dy) = (x as f64 - x0, y as f64 - y0);
+        let e = a * (-(dx * dx + dy * dy) / (2.0 * r * r)).exp() / (r * r);
+        (1.0, [U - dy * e, dx * e, 0.0])
+    });
+    let energy = |lbm: &Lbm3<f64>, below_x: usize| {
+        let f = lbm.macroscopic();
+        (0..lbm.cells())
+            .filter(|c| c % 80 < below_x)
+            .map(|c| (f.ux[c] - U).powi(2) + f.uy[c].powi(2) + f.uz[c].powi(2))
+            .sum::<f64>()
+    };
+    let start = energy(&lbm, 80);
+    lbm.run(steps);
+    (start, energy(&lbm, 60))
+}
+
+#[test]
+fn a_vortex_leaves_through_the_convective_outlet_sending_back_far_less_than_the_pressure_outlet() {
+    use flowtank_fsi::lbm::Outlet;
+    // the vortex's centre reaches the outlet after 600 steps and is 45 cells past its start
+    // after 900: what is left upstream then is what the outlet reflected (measured: 1.1e-5
+    // with the pressure outlet, 1.6e-7 convective, of a start of 8.5e-2)
+    let (start, pressure) = vortex_left(Outlet::Pressure, 900);
+    let (_, convective) = vortex_left(Outlet::Convective, 900);
+    eprintln!(
+        "disturbance energy upstream after 900 steps, of {start:.3e} at the start: pressure \
+         outlet {pressure:.3e}, convective {convective:.3e}"
+    );
+    assert!(pressure < 1e-3 * start, "the vortex left");
+    assert!(
+        convective < 0.1 * pressure,
+        "{convective:e} against {pressure:e}"
+    );
+}
+
+#[test]
+fn a_uniform_stream_is_a_fixed_point_of_the_convective_outlet() {
+    let walls = Walls3 {
+        x: AxisBoundary::Periodic,
+        y: AxisBoundary::FREE_SLIP,
+        z: AxisBoundary::FREE_SLIP,
+    };
+    let mut lbm = Lbm3::<f64>::new(12, 6, 5, Operator3::trt(0.6), walls, [0.0; 3]).unwrap();
+    lbm.set_open_x(OpenX {
+        inlet: InletProfile3::Uniform { u: U },
+        ramp_steps: 0,
+        outlet: flowtank_fsi::lbm::Outlet::Convective,
+    })
+    .unwrap();
+    lbm.init_equilibrium(|_| (1.0, [U, 0.0, 0.0]));
+    lbm.run(300);
+    let f = lbm.macroscopic();
+    let worst = (0..lbm.cells())
+        .map(|c| {
+            (f.rho[c] - 1.0)
+                .abs()
+                .max((f.ux[c] - U).abs())
+                .max(f.uy[c].abs())
+        })
+        .fold(0.0, f64::max);
+    assert!(worst < 1e-13, "{worst:e}");
 }

@@ -13,8 +13,8 @@
 //! Units are the 2D channel's ([`ChannelFlowParams::lattice_units`]: `dx` from
 //! `cells_across`, `dt` from `lattice_velocity`), so that a 2D and a 3D run of one scenario
 //! share their lattice and differ only by the third dimension; the inflow turbulence is the 2D
-//! tank's generator in 3D ([`super::turbulence`]). Not yet in 3D, and refused by key: the
-//! convective outlet, a rotated plate, `smagorinsky-bgk` (use
+//! tank's generator in 3D ([`super::turbulence`]), and so is the convective outlet. Not yet in
+//! 3D, and refused by key: a rotated plate, `smagorinsky-bgk` (use
 //! `regularized-smagorinsky-bgk`, the 3D lattice's high-Reynolds operator) and the GPU.
 
 use super::boundaries::{AxisBoundary, Wall, Walls3};
@@ -27,7 +27,7 @@ use crate::fluid::Water;
 use crate::lbm::channel_flow::{ChannelFlowParams, ObstacleSpec, OutletChoice, WallChoice};
 use crate::lbm::domain::{Sponge, WallRule};
 use crate::lbm::units::LatticeUnits;
-use crate::lbm::{Operator, Precision, Turbulence};
+use crate::lbm::{Operator, Outlet, Precision, Turbulence};
 use std::io::Write;
 
 /// The lattice in its storage precision.
@@ -421,13 +421,6 @@ impl ChannelFlow3 {
         if !(params.ramp_s.is_finite() && params.ramp_s >= 0.0) {
             return Err(invalid("ramp_s", params.ramp_s, ">= 0"));
         }
-        if params.outlet != OutletChoice::Pressure {
-            return Err(invalid(
-                "outlet",
-                1.0,
-                "\"pressure\" in 3D (the convective outlet is the 2D tank's only, yet)",
-            ));
-        }
         let units = params.lattice_units(flow_speed_m_s, water)?;
         let operator = operator3(units.operator)?;
         let dx = units.dx_m;
@@ -462,6 +455,10 @@ impl ChannelFlow3 {
         let open = OpenX {
             inlet: InletProfile3::Uniform { u: u_in },
             ramp_steps: units.steps_for(params.ramp_s),
+            outlet: match params.outlet {
+                OutletChoice::Pressure => Outlet::Pressure,
+                OutletChoice::Convective => Outlet::Convective,
+            },
         };
         let u0 = if params.ramp_s > 0.0 { 0.0 } else { u_in };
         let turbulence = match params.turbulence {

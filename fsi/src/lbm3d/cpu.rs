@@ -16,13 +16,13 @@ use super::kernel::Extras;
 use super::lattice::{self, C as C3, OPP as OPP3, Q};
 use super::moments::{Fields3, fields_with};
 use super::obstacle::{ObstacleTables, Shape3};
-use super::open::{InletProfile3, OpenStep, OpenX};
+use super::open::{INCOMING_AT_OUTLET, InletProfile3, OpenStep, OpenX};
 use super::sponge::SpongeLayers3;
 use super::storage::{Populations3, populations_bytes};
 use super::turbulence::InflowTurbulence3;
-use crate::lbm::Turbulence;
 use crate::lbm::domain::{Sponge, WallRule};
 use crate::lbm::storage::{Real, deterministic_sum};
+use crate::lbm::{Outlet, Turbulence};
 use rayon::prelude::*;
 
 /// Cells per chunk of the deterministic mass reduction (the 2D lattice's).
@@ -64,6 +64,9 @@ pub struct Lbm3<T: Real> {
     turbulence: Option<InflowTurbulence3>,
     /// Its fluctuation on the inlet plane at the step being taken.
     inflow_plane: Vec<[f64; 3]>,
+    /// The convective outlet's incoming populations at the current time, `[z * ny + y]`
+    /// ([`super::open::OpenStep::outlet_memory`]); empty for a pressure outlet.
+    outlet_memory: Vec<[f64; 5]>,
 }
 
 fn check_force(force: [f64; 3]) -> Result<(), Lbm3Error> {
@@ -191,6 +194,7 @@ impl<T: Real> Lbm3<T> {
             sponge: None,
             turbulence: None,
             inflow_plane: Vec::new(),
+            outlet_memory: Vec::new(),
         };
         lbm.init_equilibrium(|_| (1.0, [0.0; 3]));
         Ok(lbm)
@@ -276,6 +280,15 @@ impl<T: Real> Lbm3<T> {
         }
         self.walls.x = super::AxisBoundary::NO_SLIP;
         self.open = Some(open);
+        // the convective outlet starts from the inflow's equilibrium (init_populations sets
+        // it from the initial state)
+        self.outlet_memory = if open.outlet == Outlet::Convective {
+            let u = open.ramp(self.steps) * open.inlet.max_speed();
+            let e = lattice::equilibrium(1.0, [u, 0.0, 0.0]);
+            vec![INCOMING_AT_OUTLET.map(|i| e[i]); self.ny() * self.nz()]
+        } else {
+            Vec::new()
+        };
         // the obstacles' links no longer wrap in x
         if let Some(t) = self.obstacles.take() {
             self.set_obstacles(&t.shapes, t.wall_rule)?;
@@ -364,6 +377,7 @@ impl<T: Real> Lbm3<T> {
                 open,
                 step: self.steps,
                 fluctuation: plane,
+                outlet_memory: self.memory(),
             }),
             obstacles: self.obstacles.as_deref(),
         }
@@ -399,6 +413,43 @@ impl<T: Real> Lbm3<T> {
         self.inflow_plane = vec![[0.0; 3]; self.ny() * self.nz()];
         self.turbulence = Some(state);
         Ok(())
+    }
+
+    /// The convective outlet's memory, if the outlet is convective.
+    fn memory(&self) -> Option<&[[f64; 5]]> {
+        (!self.outlet_memory.is_empty()).then_some(self.outlet_memory.as_slice())
+    }
+
+    /// The convective outlet's step (2D: `lbm::domain`): each incoming population of the last
+    /// layer at the step's end, `(f_i(N - 1, t) + U f_i(N - 2, t + 1)) / (1 + U)`, with
+    /// `f_i(N - 2, t + 1)` pulled from the post-collision populations `f` (walls included) and
+    /// `U` the inflow's mean speed; in parallel over z-layers, each cell on its own.
+    fn advance_outlet_memory(&mut self) {
+        let Some(open) = self.open else { return };
+        if self.outlet_memory.is_empty() {
+            return;
+        }
+        let lambda = match open.inlet {
+            InletProfile3::Uniform { u } => u,
+            InletProfile3::Duct { u_max } => 4.0 / 9.0 * u_max,
+        };
+        let dims = self.dims();
+        let [nx, ny, _] = dims;
+        let (f, walls) = (&self.f, self.walls);
+        self.outlet_memory
+            .par_chunks_mut(ny)
+            .enumerate()
+            .for_each(|(z, row)| {
+                for (y, m) in row.iter_mut().enumerate() {
+                    for (k, &i) in INCOMING_AT_OUTLET.iter().enumerate() {
+                        let s = walls.source(i, [nx - 2, y, z], dims);
+                        let nb = f
+                            .get(s.plane, f.index(s.cell[0], s.cell[1], s.cell[2]))
+                            .to_f64();
+                        m[k] = (m[k] + lambda * nb) / (1.0 + lambda);
+                    }
+                }
+            });
     }
 
     /// The inflow's fluctuation at the step about to be taken (none without turbulence).
@@ -489,6 +540,9 @@ impl<T: Real> Lbm3<T> {
                         let v = if through_end { g[OPP3[i]] } else { *gi };
                         self.f.set(s.plane, c, T::from_f64(v));
                     }
+                    if x + 1 == nx && !self.outlet_memory.is_empty() {
+                        self.outlet_memory[z * ny + y] = INCOMING_AT_OUTLET.map(|i| g[i]);
+                    }
                 }
             }
         }
@@ -532,11 +586,13 @@ impl<T: Real> Lbm3<T> {
             }
         }
         let natural = self.natural_layout();
+        // the open ends' state for this step (only two lattices have open ends)
+        if let Some(t) = &self.turbulence {
+            t.plane(self.steps, &mut self.inflow_plane);
+        }
+        self.advance_outlet_memory();
         match self.scratch.as_mut() {
             Some(scratch) => {
-                if let Some(t) = &self.turbulence {
-                    t.plane(self.steps, &mut self.inflow_plane);
-                }
                 let plane = self
                     .turbulence
                     .as_ref()
@@ -546,6 +602,8 @@ impl<T: Real> Lbm3<T> {
                         open,
                         step: self.steps,
                         fluctuation: plane,
+                        outlet_memory: (!self.outlet_memory.is_empty())
+                            .then_some(self.outlet_memory.as_slice()),
                     }),
                     obstacles: self.obstacles.as_deref(),
                 };

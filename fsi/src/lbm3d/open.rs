@@ -25,6 +25,7 @@
 
 use super::Lbm3Error;
 use super::lattice::{C, Q, W};
+use crate::lbm::Outlet;
 use crate::lbm::storage::Real;
 
 /// The inflow's profile over the inlet plane (lattice units; `y` and `z` measured in cells
@@ -71,7 +72,7 @@ impl InletProfile3 {
     }
 }
 
-/// A velocity inlet at the low x end and a pressure outlet at the high one.
+/// A velocity inlet at the low x end and an outlet (pressure or convective) at the high one.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct OpenX {
     /// The inflow.
@@ -79,6 +80,28 @@ pub struct OpenX {
     /// Steps over which the inflow ramps up from rest (`1 - cos`, 0 for none): an impulsive
     /// start sends a pressure wave the outlet reflects.
     pub ramp_steps: u64,
+    /// The outlet's rule: anti-bounce-back at density 1 (`Pressure`), or the 2D tank's
+    /// convective outflow at the mean inflow speed (`Convective`: the incoming populations
+    /// obey `df/dt + U df/dx = 0`, implicit upwind, so that vortices leave with less
+    /// reflection while the pressure level floats).
+    #[serde(default)]
+    pub outlet: Outlet,
+}
+
+/// The D3Q19 directions entering through the outlet plane (`c_x < 0`), in index order.
+pub const INCOMING_AT_OUTLET: [usize; 5] = incoming_at_outlet();
+
+const fn incoming_at_outlet() -> [usize; 5] {
+    let mut out = [0; 5];
+    let (mut i, mut k) = (0, 0);
+    while i < Q {
+        if C[i][0] < 0 {
+            out[k] = i;
+            k += 1;
+        }
+        i += 1;
+    }
+    out
 }
 
 /// The largest inflow speed accepted (lattice units): Mach `0.2 / c_s` = 0.35, where the
@@ -137,6 +160,9 @@ pub struct OpenStep<'a> {
     pub step: u64,
     /// The fluctuation on the inlet plane ([`super::turbulence`]).
     pub fluctuation: Option<&'a [[f64; 3]]>,
+    /// The convective outlet's incoming populations at the step's end, `[z * ny + y][k]` for
+    /// direction [`INCOMING_AT_OUTLET`]`[k]` (a pressure outlet has none).
+    pub outlet_memory: Option<&'a [[f64; 5]]>,
 }
 
 /// Post-collision moments `(rho, j)` of cell index `c` of `src`.
@@ -180,7 +206,14 @@ pub(super) fn correct_ends<T: Real>(
             pre[i] += 6.0 * W[i] * rho * cu;
         }
     }
-    if r[0] == nx - 1 {
+    if r[0] == nx - 1
+        && let Some(memory) = at.outlet_memory
+    {
+        let m = memory[r[2] * ny + r[1]];
+        for (k, &i) in INCOMING_AT_OUTLET.iter().enumerate() {
+            pre[i] = m[k];
+        }
+    } else if r[0] == nx - 1 {
         let (rho_a, ja) = moments(src, index(nx - 1));
         let (rho_b, jb) = moments(src, index(nx - 2));
         let u: [f64; 3] = core::array::from_fn(|a| 1.5 * ja[a] / rho_a - 0.5 * jb[a] / rho_b);

@@ -116,6 +116,7 @@ pub fn run_3d_1z(setup: Setup3d1z, max_steps: u64) -> Result<Run3d1z, Lbm3Error>
             u_max: setup.max_velocity_lattice,
         },
         ramp_steps: 10 * transit,
+        outlet: flowtank_fsi::lbm::Outlet::Pressure,
     })?;
     // physical x, y of the cylinder's axis at 5 D and 2 D from the inlet and bottom walls
     // (the walls half a cell below the first cells)
