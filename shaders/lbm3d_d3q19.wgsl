@@ -3,13 +3,16 @@
 // source lattice through the walls' rules, collides them and writes the destination lattice.
 // One invocation per cell, rows of 64-wide workgroups (coalesced along x).
 //
-// The Rust side (fsi/src/lbm3d/gpu.rs) prepends the lattice tables C, OPP, MIRROR (generated
-// from fsi/src/lbm3d/lattice.rs, so the two cannot disagree) and the specialisation constants
-// OPERATOR (0 BGK, 1 TRT, 2 recursive-regularised BGK, 3 the same with the Smagorinsky eddy
-// viscosity) and FORCED.
+// The Rust side (fsi/src/lbm3d/gpu/shader.rs) prepends the lattice tables C, OPP, MIRROR
+// (generated from fsi/src/lbm3d/lattice.rs, so the two cannot disagree), the specialisation
+// constants OPERATOR (0 BGK, 1 TRT, 2 recursive-regularised BGK, 3 the same with the
+// Smagorinsky eddy viscosity) and FORCED, and load / store calling the storage's functions
+// (load_f32 / store_f32 below, or those of lbm3d_storage_f16.wgsl, appended for f16).
 //
-// Storage: one buffer per lattice, plane i at [i * stride, i * stride + nx ny nz), cell index
-// (z ny + y) nx + x, as Populations3 on the host.
+// Storage: one buffer per lattice of u32 words, word plane k at [k * stride, k * stride +
+// nx ny nz), cell index (z ny + y) nx + x, as Populations3 on the host. f32: plane i holds the
+// bits of f_i; f16: ten planes of packed, shifted halves (lbm3d_storage_f16.wgsl). Either way
+// the collision sees f_i in f32.
 
 struct Params3 {
     nx: u32,
@@ -32,8 +35,8 @@ struct Params3 {
     les: vec4<f32>,
 }
 
-@group(0) @binding(0) var<storage, read> src: array<f32>;
-@group(0) @binding(1) var<storage, read_write> dst: array<f32>;
+@group(0) @binding(0) var<storage, read> src: array<u32>;
+@group(0) @binding(1) var<storage, read_write> dst: array<u32>;
 @group(0) @binding(2) var<uniform> P: Params3;
 
 const W0: f32 = 0.33333334;
@@ -48,7 +51,8 @@ const TWELFTH: f32 = 0.083333336;
 // Where population i of cell r comes from (Walls3::source): per axis, inside, wrapped
 // (periodic) or across a wall; any no-slip wall crossed bounces the population back from the
 // cell itself, free-slip walls mirror it (the wall-normal coordinate stays the cell's).
-fn source(i: u32, r: vec3<i32>) -> u32 {
+// Returns (plane, cell).
+fn source(i: u32, r: vec3<i32>) -> vec2<u32> {
     let n = vec3<i32>(i32(P.nx), i32(P.ny), i32(P.nz));
     let c = C[i];
     var cell = r;
@@ -71,7 +75,7 @@ fn source(i: u32, r: vec3<i32>) -> u32 {
         }
     }
     if (bounced) {
-        return OPP[i] * P.stride + u32((r.z * n.y + r.y) * n.x + r.x);
+        return vec2<u32>(OPP[i], u32((r.z * n.y + r.y) * n.x + r.x));
     }
     for (var a = 0; a < 3; a++) {
         if (mirrored[a]) {
@@ -79,7 +83,20 @@ fn source(i: u32, r: vec3<i32>) -> u32 {
             cell[a] = r[a];
         }
     }
-    return plane * P.stride + u32((cell.z * n.y + cell.y) * n.x + cell.x);
+    return vec2<u32>(plane, u32((cell.z * n.y + cell.y) * n.x + cell.x));
+}
+
+// f32 storage: f_i of the source lattice at (plane, cell), and the nineteen post-collision
+// populations of `cell` into the destination lattice (the composition's load / store call
+// these or the f16 ones of lbm3d_storage_f16.wgsl)
+fn load_f32(plane: u32, cell: u32) -> f32 {
+    return bitcast<f32>(src[plane * P.stride + cell]);
+}
+
+fn store_f32(cell: u32, f: ptr<function, array<f32, 19>>) {
+    for (var i = 0u; i < 19u; i++) {
+        dst[i * P.stride + cell] = bitcast<u32>((*f)[i]);
+    }
 }
 
 // c . v of the representatives of the nine opposite pairs (1, 2), (3, 4), ..., (17, 18):
@@ -313,7 +330,7 @@ fn stream_collide(@builtin(global_invocation_id) gid: vec3<u32>) {
     let r = vec3<i32>(i32(gid.x), i32(gid.y), i32(gid.z));
     var f: array<f32, 19>;
     for (var i = 0u; i < 19u; i++) {
-        f[i] = src[source(i, r)];
+        f[i] = load(source(i, r));
     }
     if (OPERATOR == 0u) {
         collide_bgk(&f);
@@ -322,8 +339,5 @@ fn stream_collide(@builtin(global_invocation_id) gid: vec3<u32>) {
     } else {
         collide_regularized(&f);
     }
-    let cell = (gid.z * P.ny + gid.y) * P.nx + gid.x;
-    for (var i = 0u; i < 19u; i++) {
-        dst[i * P.stride + cell] = f[i];
-    }
+    store((gid.z * P.ny + gid.y) * P.nx + gid.x, &f);
 }

@@ -52,19 +52,29 @@ fn run_gpu(
     ctx: &std::sync::Arc<flowtank_fsi::lbm::gpu::GpuContext>,
     steps: u64,
 ) -> anyhow::Result<ExitCode> {
-    use flowtank_fsi::lbm3d::gpu::bench::bench_gpu3;
+    use flowtank_fsi::lbm3d::gpu::DeviceStorage3;
+    use flowtank_fsi::lbm3d::gpu::bench::bench_gpu3_with_storage;
     let dims = if ctx.adapter().is_hardware() {
         LBM3_GPU_BENCH_DIMS
     } else {
         [32, 32, 32]
     };
-    let b = bench_gpu3(ctx, dims, &bench_operators(), steps)?;
-    let headline = b
-        .cases
-        .iter()
-        .find(|c| c.operator == "bgk")
-        .cloned()
-        .context("the BGK case ran")?;
+    let b = bench_gpu3_with_storage(
+        ctx,
+        dims,
+        &bench_operators(),
+        steps,
+        &[DeviceStorage3::F32, DeviceStorage3::F16],
+    )?;
+    let bgk = |storage: &str| {
+        b.cases
+            .iter()
+            .find(|c| c.operator == "bgk" && c.storage == storage)
+            .cloned()
+            .with_context(|| format!("the BGK {storage} case ran"))
+    };
+    let headline = bgk("f32")?;
+    let f16 = bgk("f16")?;
     let target = LBM3_TARGET_ROOFLINE_FRACTION;
     let [nx, ny, nz] = dims;
     let out = serde_json::json!({
@@ -83,6 +93,12 @@ fn run_gpu(
         "lattice": { "nx": nx, "ny": ny, "nz": nz, "model": "D3Q19", "precision": "f32" },
         "target_roofline_fraction": target,
         "meets_target": headline.roofline_fraction >= target,
+        "f16": {
+            "mlups": f16.mlups,
+            "bytes_per_cell": f16.bytes_per_cell,
+            "roofline_fraction": f16.roofline_fraction,
+            "speed_vs_f32": f16.mlups / headline.mlups,
+        },
         "cases": b.cases,
     });
     if args.json {
@@ -90,8 +106,13 @@ fn run_gpu(
     } else {
         for c in &b.cases {
             println!(
-                "  {} f32 {nx}x{ny}x{nz}: {:.0} MLUPS, {:.1} GB/s effective, roofline fraction {:.2}",
-                c.operator, c.mlups, c.effective_gb_s, c.roofline_fraction
+                "  {} {} ({} B/cell) {nx}x{ny}x{nz}: {:.0} MLUPS, {:.1} GB/s effective, roofline fraction {:.2}",
+                c.operator,
+                c.storage,
+                c.bytes_per_cell,
+                c.mlups,
+                c.effective_gb_s,
+                c.roofline_fraction
             );
         }
         println!(

@@ -1,9 +1,10 @@
 //! The device D3Q19 benchmark: MLUPS of the periodic step on the device and, in the same run,
 //! the device-to-device copy bandwidth it is judged against ([`copy_bandwidth_gb_s`], the 2D
-//! GPU benchmark's), counted as the CPU benchmark counts them: 2 x 19 x 4 = 152 B per update,
+//! GPU benchmark's), counted as the CPU benchmark counts them: 2 x 19 x 4 = 152 B per update
+//! in f32 storage, 2 x 10 x 4 = 80 B in f16 ([`DeviceStorage3::bytes_per_cell`]),
 //! `roofline_fraction = effective_gb_s / copy_gb_s`.
 
-use super::GpuLbm3;
+use super::{DeviceStorage3, GpuLbm3};
 use crate::lbm::gpu::bench::copy_bandwidth_gb_s;
 use crate::lbm::gpu::{AdapterSummary, GpuContext, GpuError};
 use crate::lbm3d::{Lbm3, Lbm3Error, Operator3, Streaming, Walls3};
@@ -28,13 +29,18 @@ pub struct Gpu3BenchCase {
     pub dims: [usize; 3],
     /// Operator name.
     pub operator: &'static str,
+    /// Population storage (`"f32"`, `"f16"`).
+    pub storage: &'static str,
+    /// Bytes per cell of the two device lattices (152 f32, 80 f16).
+    pub bytes_per_cell: usize,
     /// Timed steps.
     pub steps: u64,
     /// Wall time of the timed steps (s).
     pub seconds: f64,
     /// Million lattice updates per second.
     pub mlups: f64,
-    /// Bytes per update: 2 x 19 x 4.
+    /// Bytes per update: read and written once per step, `bytes_per_cell` (2 x 19 x 4 in
+    /// f32, 2 x 10 x 4 in f16).
     pub bytes_per_update: usize,
     /// `mlups * bytes_per_update / 1000` (GB/s).
     pub effective_gb_s: f64,
@@ -53,22 +59,40 @@ pub struct Gpu3Bench {
     pub cases: Vec<Gpu3BenchCase>,
 }
 
-/// Times each of `operators` on a periodic lattice of `dims`: a warm-up of one batch, then
-/// `steps` steps, quadrupled until they last 0.2 s (at most 64 x), waiting for the device at
-/// both ends. The CPU initialises the lattice in place (one host lattice) before upload.
+/// [`bench_gpu3_with_storage`] in f32 storage.
 ///
 /// # Errors
-/// The lattice's checks ([`Gpu3BenchError::Lattice`]), the adapter's limits
-/// ([`GpuError::Limit`]), device errors.
+/// As [`bench_gpu3_with_storage`].
 pub fn bench_gpu3(
     ctx: &Arc<GpuContext>,
     dims: [usize; 3],
     operators: &[Operator3],
     steps: u64,
 ) -> Result<Gpu3Bench, Gpu3BenchError> {
+    bench_gpu3_with_storage(ctx, dims, operators, steps, &[DeviceStorage3::F32])
+}
+
+/// Times each of `operators` in each of `storages` on a periodic lattice of `dims`: a warm-up
+/// of one batch, then `steps` steps, quadrupled until they last 0.2 s (at most 64 x), waiting
+/// for the device at both ends. The CPU initialises the lattice in place (one host lattice)
+/// before upload. Cases in the order of `storages`, then `operators`.
+///
+/// # Errors
+/// The lattice's checks ([`Gpu3BenchError::Lattice`]), the adapter's limits
+/// ([`GpuError::Limit`]), device errors.
+pub fn bench_gpu3_with_storage(
+    ctx: &Arc<GpuContext>,
+    dims: [usize; 3],
+    operators: &[Operator3],
+    steps: u64,
+    storages: &[DeviceStorage3],
+) -> Result<Gpu3Bench, Gpu3BenchError> {
     let copy_gb_s = copy_bandwidth_gb_s(ctx)?;
     let mut cases = Vec::new();
-    for &operator in operators {
+    let runs = storages
+        .iter()
+        .flat_map(|&s| operators.iter().map(move |&o| (s, o)));
+    for (storage, operator) in runs {
         let mut cpu = Lbm3::<f32>::with_streaming(
             dims,
             operator,
@@ -88,7 +112,7 @@ pub fn bench_gpu3(
                 ],
             )
         });
-        let mut gpu = GpuLbm3::from_cpu(ctx, &cpu)?;
+        let mut gpu = GpuLbm3::from_cpu_with_storage(ctx, &cpu, storage)?;
         drop(cpu);
         gpu.run(super::BATCH)?;
         gpu.wait()?;
@@ -105,11 +129,13 @@ pub fn bench_gpu3(
         };
         let cells = (dims[0] * dims[1] * dims[2]) as f64;
         let mlups = cells * done as f64 / seconds / 1e6;
-        let bytes_per_update = 2 * 19 * 4;
+        let bytes_per_update = storage.bytes_per_cell();
         let effective_gb_s = mlups * bytes_per_update as f64 / 1e3;
         cases.push(Gpu3BenchCase {
             dims,
             operator: operator.name(),
+            storage: storage.name(),
+            bytes_per_cell: storage.bytes_per_cell(),
             steps: done,
             seconds,
             mlups,

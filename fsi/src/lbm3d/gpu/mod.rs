@@ -1,26 +1,31 @@
 //! [`GpuLbm3`]: the D3Q19 lattice on the device (WGSL, `shaders/lbm3d_d3q19.wgsl`), the GPU
 //! twin of [`Lbm3`] with the CPU path as its oracle: the same operators (BGK, TRT,
-//! recursive-regularised BGK, Guo forcing), the same per-axis walls, f32 storage in the same
-//! layout (nineteen padded planes), two lattices, one dispatch per step, no host transfer
-//! between steps.
+//! recursive-regularised BGK, Guo forcing), the same per-axis walls, two lattices, one
+//! dispatch per step, no host transfer between steps. Storage ([`DeviceStorage3`]): f32 in the
+//! host's layout (nineteen padded planes), or packed f16 of the shifted populations (ten word
+//! planes, `storage.rs`); the collision is f32 either way.
 //!
 //! A lattice starts from a CPU lattice's state ([`GpuLbm3::from_cpu`]: the CPU initialises,
 //! so both paths start from the same populations) and hands its state back into one
 //! ([`GpuLbm3::to_cpu`]), where the CPU's read-out gives the fields: the device computes only
-//! the steps. `fsi/tests/lbm3d_gpu.rs` checks it against the CPU to f32 rounding.
+//! the steps. `fsi/tests/lbm3d_gpu.rs` checks it against the CPU to f32 rounding, and f16
+//! storage's cost against the analytic decay of a shear wave.
 //!
 //! - `shader.rs`: the WGSL composition (tables from [`super::lattice`], specialisation
 //!   constants) and the parameter block;
+//! - `storage.rs`: the storage choice and its host encoding (shift, f16 rounding, packing);
 //! - [`bench`](mod@bench): MLUPS against a device copy measured in the same run
 //!   (`flowtank bench lbm3d --backend gpu`).
 
 pub mod bench;
 mod shader;
+mod storage;
 
-pub use shader::{SHADER, compose};
+pub use shader::{SHADER, STORAGE_F16, compose};
+pub use storage::{DeviceStorage3, F16_PLANES, F16_SCALE};
 
-use super::lattice::Q;
 use super::{Lbm3, Operator3, Walls3};
+use crate::lbm::Real;
 use crate::lbm::gpu::GpuContext;
 use crate::lbm::gpu::GpuError;
 use crate::lbm::gpu::context::upload;
@@ -39,6 +44,7 @@ pub struct GpuLbm3 {
     walls: Walls3,
     operator: Operator3,
     force: [f64; 3],
+    storage: DeviceStorage3,
     buffers: [wgpu::Buffer; 2],
     groups: [wgpu::BindGroup; 2],
     pipeline: wgpu::ComputePipeline,
@@ -49,14 +55,28 @@ pub struct GpuLbm3 {
 
 impl GpuLbm3 {
     /// The device copy of `cpu`'s state (its operator, walls, force, populations and step
-    /// count). A lattice streaming in place must be in its natural layout (an even number of
-    /// steps).
+    /// count) in f32 storage: [`Self::from_cpu_with_storage`] with [`DeviceStorage3::F32`].
+    ///
+    /// # Errors
+    /// As [`Self::from_cpu_with_storage`].
+    pub fn from_cpu<T: Real>(ctx: &Arc<GpuContext>, cpu: &Lbm3<T>) -> Result<Self, GpuError> {
+        Self::from_cpu_with_storage(ctx, cpu, DeviceStorage3::F32)
+    }
+
+    /// The device copy of `cpu`'s state (its operator, walls, force, populations and step
+    /// count) in `storage`: f32 rounds the host's populations to f32, f16 stores
+    /// `2^15 (f_i - w_i)` rounded once from the host's value. A lattice streaming in place must
+    /// be in its natural layout (an even number of steps).
     ///
     /// # Errors
     /// [`GpuError::Limit`] when the lattice exceeds the adapter's buffer or dispatch limits;
     /// [`GpuError::Device`] for a device error (the shader's compilation included);
     /// [`GpuError::Lbm`] naming `steps` for an in-place lattice in its swapped layout.
-    pub fn from_cpu(ctx: &Arc<GpuContext>, cpu: &Lbm3<f32>) -> Result<Self, GpuError> {
+    pub fn from_cpu_with_storage<T: Real>(
+        ctx: &Arc<GpuContext>,
+        cpu: &Lbm3<T>,
+        storage: DeviceStorage3,
+    ) -> Result<Self, GpuError> {
         if !cpu.natural_layout() {
             return Err(GpuError::Lbm(crate::lbm::LbmError::InvalidParameter {
                 name: "steps",
@@ -72,9 +92,12 @@ impl GpuLbm3 {
             }));
         }
         let f = cpu.populations();
-        let (dims, stride) = (cpu.dims(), f.plane_stride());
-        let data = f.data();
-        let bytes = (data.len() * 4) as u64;
+        let dims = cpu.dims();
+        // an f32 host lattice's plane stride (its cells and pad, `Populations3`), whatever the
+        // host's type: f32 storage keeps that layout, f16 the same stride per word plane
+        let stride = f.cells() + crate::lbm3d::storage::PLANE_PAD_BYTES / 4;
+        // one buffer per lattice holds every plane, and is bound whole
+        let bytes = storage.planes() as u64 * stride as u64 * 4;
         let limits = ctx.limits();
         let adapter = ctx.adapter().name.clone();
         let checks = [
@@ -104,7 +127,7 @@ impl GpuLbm3 {
         let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("lbm3d_d3q19"),
             source: wgpu::ShaderSource::Wgsl(
-                compose(cpu.operator(), cpu.force() != [0.0; 3]).into(),
+                compose(cpu.operator(), cpu.force() != [0.0; 3], storage).into(),
             ),
         });
         let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
@@ -134,7 +157,9 @@ impl GpuLbm3 {
         });
         let p = params(dims, stride, cpu.operator(), cpu.walls(), cpu.force());
         upload(&ctx.queue, &params_buffer, 0, bytemuck::cast_slice(&p));
-        upload(&ctx.queue, &buffers[0], 0, bytemuck::cast_slice(data));
+        let words = storage::encode(storage, f, stride);
+        upload(&ctx.queue, &buffers[0], 0, bytemuck::cast_slice(&words));
+        drop(words);
         let layout = pipeline.get_bind_group_layout(0);
         let group = |from: usize| {
             device.create_bind_group(&wgpu::BindGroupDescriptor {
@@ -165,6 +190,7 @@ impl GpuLbm3 {
             walls: cpu.walls(),
             operator: cpu.operator(),
             force: cpu.force(),
+            storage,
             buffers,
             groups,
             pipeline,
@@ -177,6 +203,19 @@ impl GpuLbm3 {
     #[must_use]
     pub const fn dims(&self) -> [usize; 3] {
         self.dims
+    }
+
+    /// How the populations are stored.
+    #[must_use]
+    pub const fn storage(&self) -> DeviceStorage3 {
+        self.storage
+    }
+
+    /// Bytes per cell of the two device lattices (152 for f32, 80 for f16; the pads left
+    /// out).
+    #[must_use]
+    pub const fn bytes_per_cell(&self) -> usize {
+        self.storage.bytes_per_cell()
     }
 
     /// Steps taken (those of the CPU lattice it started from included).
@@ -226,11 +265,12 @@ impl GpuLbm3 {
 
     /// Writes the device state into `cpu` (a lattice of the same size, operator, walls and
     /// force, streaming with two lattices), which then reports the fields, mass and
-    /// populations at this step.
+    /// populations at this step. f16 storage is decoded exactly in f64 (`2^-15 h + w_i`) and
+    /// rounded once to the host's type.
     ///
     /// # Errors
     /// [`GpuError::Lbm`] naming what differs; [`GpuError::Device`].
-    pub fn to_cpu(&self, cpu: &mut Lbm3<f32>) -> Result<(), GpuError> {
+    pub fn to_cpu<T: Real>(&self, cpu: &mut Lbm3<T>) -> Result<(), GpuError> {
         let mismatch = |name, value: f64, expected| {
             Err(GpuError::Lbm(crate::lbm::LbmError::InvalidParameter {
                 name,
@@ -238,7 +278,7 @@ impl GpuLbm3 {
                 expected,
             }))
         };
-        if cpu.dims() != self.dims || cpu.populations().plane_stride() != self.stride {
+        if cpu.dims() != self.dims {
             return mismatch("cells", cpu.cells() as f64, "the device lattice's size");
         }
         if cpu.operator() != self.operator || cpu.walls() != self.walls || cpu.force() != self.force
@@ -252,12 +292,14 @@ impl GpuLbm3 {
         if cpu.streaming() != super::Streaming::TwoLattices {
             return mismatch("streaming", 1.0, "two lattices");
         }
-        let size = (Q * self.stride * 4) as u64;
+        let size = (self.storage.planes() * self.stride * 4) as u64;
         let bytes = self.ctx.read(&self.buffers[self.current], 0, size)?;
+        let words: Vec<u32> = bytes
+            .chunks_exact(4)
+            .map(|b| u32::from_ne_bytes([b[0], b[1], b[2], b[3]]))
+            .collect();
         let (f, steps) = cpu.state_mut();
-        for (v, b) in f.data_mut().iter_mut().zip(bytes.chunks_exact(4)) {
-            *v = f32::from_ne_bytes([b[0], b[1], b[2], b[3]]);
-        }
+        storage::decode(self.storage, &words, self.stride, f);
         *steps = self.steps;
         Ok(())
     }

@@ -1,20 +1,36 @@
 //! The WGSL of the device lattice: `shaders/lbm3d_d3q19.wgsl` with the lattice tables written
-//! from [`crate::lbm3d::lattice`] and the operator and forcing as specialisation constants,
-//! and the parameter block the kernel reads.
+//! from [`crate::lbm3d::lattice`], the operator, forcing and storage as specialisation
+//! constants and the f16 storage functions appended, and the parameter block the kernel reads.
 
+use super::DeviceStorage3;
 use crate::lbm3d::lattice::{C, MIRROR, OPP};
 use crate::lbm3d::{AxisBoundary, Operator3, Wall, Walls3};
 
 /// The kernel file.
 pub const SHADER: &str = include_str!("../../../../shaders/lbm3d_d3q19.wgsl");
 
+/// The f16 storage functions (`load_f16`, `store_f16`), appended to an f16 composition (WGSL
+/// has no includes); the f32 ones are in [`SHADER`].
+pub const STORAGE_F16: &str = include_str!("../../../../shaders/lbm3d_storage_f16.wgsl");
+
 /// Bytes of the parameter block (`Params3` in the shader).
 pub(super) const PARAMS_BYTES: usize = 112;
 
 /// The shader with its tables and specialisation constants: `C`, `OPP` and `MIRROR` written
-/// from [`super::lattice`], `OPERATOR` (0 BGK, 1 TRT, 2 regularised, 3 regularised Smagorinsky) and `FORCED`.
+/// from [`crate::lbm3d::lattice`], `OPERATOR` (0 BGK, 1 TRT, 2 regularised, 3 regularised
+/// Smagorinsky) and `FORCED`, the kernel's `load` / `store` bound to the storage's functions,
+/// and for f16 [`STORAGE_F16`] appended (only an f16 kernel needs the `pack2x16float`
+/// capability).
 #[must_use]
-pub fn compose(operator: Operator3, forced: bool) -> String {
+pub fn compose(operator: Operator3, forced: bool, storage: DeviceStorage3) -> String {
+    let (name, snippet) = match storage {
+        DeviceStorage3::F32 => ("f32", ""),
+        DeviceStorage3::F16 => ("f16", STORAGE_F16),
+    };
+    let glue = format!(
+        "fn load(s: vec2<u32>) -> f32 {{ return load_{name}(s.x, s.y); }}\n\
+         fn store(cell: u32, f: ptr<function, array<f32, 19>>) {{ store_{name}(cell, f); }}\n"
+    );
     let code = match operator {
         Operator3::Bgk { .. } => 0,
         Operator3::Trt { .. } => 1,
@@ -40,11 +56,11 @@ pub fn compose(operator: Operator3, forced: bool) -> String {
             .collect::<Vec<_>>(),
     );
     format!(
-        "const OPERATOR: u32 = {code}u;\nconst FORCED: bool = {forced};\n\
+        "const OPERATOR: u32 = {code}u;\nconst FORCED: bool = {forced};\n{glue}\
          var<private> C: array<vec3<i32>, 19> = array<vec3<i32>, 19>({c});\n\
          var<private> OPP: array<u32, 19> = array<u32, 19>({opp});\n\
          var<private> MIRROR: array<array<u32, 19>, 3> = array<array<u32, 19>, 3>({mirror});\n\
-         {SHADER}"
+         {SHADER}\n{snippet}"
     )
 }
 
