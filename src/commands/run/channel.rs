@@ -10,15 +10,14 @@
 //! ([`SpeedOutputs`]), the lattice stepped in blocks up to the next event ([`step`]), and the
 //! statistics taken over the finite samples after the start-up transient ([`result`]).
 
-use super::super::plumbing::{bar_style, cancel_on_ctrl_c, requested_threads};
-use super::super::print_json;
+use super::speeds::{SnapshotClock, SpeedOutcome, force_stride, progress_bar, run_speeds};
 use crate::cli::RunArgs;
 use anyhow::Context;
 use flowtank::analysis::forces::{ForceSample, ForceStatistics, statistics};
 use flowtank::record::snapshots::{SnapshotGrid, SnapshotWriter};
 use flowtank::scenario::{CheckedScenario, speed_m_s};
 use flowtank_fsi::lbm::ChannelFlow;
-use indicatif::{ProgressBar, ProgressDrawTarget};
+use indicatif::ProgressBar;
 use serde::Serialize;
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -63,55 +62,25 @@ pub fn run(
     name: &str,
     out_dir: &Path,
 ) -> anyhow::Result<ExitCode> {
-    let lattice = checked
+    checked
         .lattice
         .as_ref()
         .context("a channel-flow study runs on the lattice")?;
-    let record_dir = out_dir.join("recordings");
-    super::super::plumbing::writable_dir(&record_dir)?;
-    std::fs::create_dir_all(&record_dir)
-        .with_context(|| format!("cannot create the output folder {}", record_dir.display()))?;
-    let cancel = cancel_on_ctrl_c();
-    let threads = requested_threads(args.threads);
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .context("cannot start the worker threads")?;
-    let mut results = Vec::new();
-    for &v in &checked.scenario().flow.speeds_cm_s {
-        if cancel.load(Ordering::Relaxed) {
-            break;
-        }
-        let r = pool.install(|| run_speed(checked, args, v, out_dir, &record_dir, &cancel))?;
-        results.push(r);
+    run_speeds(
+        checked,
+        args,
+        name,
+        out_dir,
+        "lbm-channel",
+        |v, record_dir, cancel| run_speed(checked, args, v, out_dir, record_dir, cancel),
+        print_table,
+    )
+}
+
+impl SpeedOutcome for SpeedResult {
+    fn failed(&self) -> bool {
+        self.status == "failed"
     }
-    let cancelled = cancel.load(Ordering::Relaxed);
-    let summary = serde_json::json!({
-        "scenario": name,
-        "kind": "lbm-channel",
-        "incomplete": cancelled,
-        "threads": threads,
-        "backend": lattice.description,
-        "adapter": lattice.adapter,
-        "speeds": results,
-    });
-    let summary_path = out_dir.join("summary.json");
-    std::fs::write(&summary_path, serde_json::to_string_pretty(&summary)?)
-        .with_context(|| format!("cannot write {}", summary_path.display()))?;
-    if args.json {
-        print_json(&summary)?;
-    } else {
-        print_table(&results);
-        println!("outputs in {}", out_dir.display());
-    }
-    let failed = results.iter().any(|r| r.status == "failed");
-    Ok(if cancelled {
-        ExitCode::from(130)
-    } else if failed {
-        ExitCode::from(1)
-    } else {
-        ExitCode::SUCCESS
-    })
 }
 
 fn print_table(results: &[SpeedResult]) {
@@ -148,7 +117,7 @@ fn run_speed(
     cancel: &AtomicBool,
 ) -> anyhow::Result<SpeedResult> {
     let mut flow = checked.channel(speed_m_s(speed_cm_s))?;
-    let bar = progress_bar(args.json, speed_cm_s, flow.total_steps());
+    let bar = progress_bar(args.json, format!("{speed_cm_s} cm/s"), flow.total_steps());
     let tag = format!("{speed_cm_s:.1}cm_s");
     let mut outputs = SpeedOutputs::create(checked, &flow, &tag, out_dir, record_dir)?;
     let started = std::time::Instant::now();
@@ -164,19 +133,6 @@ fn run_speed(
     Ok(result(checked, &flow, speed_cm_s, end, samples, files))
 }
 
-fn progress_bar(hidden: bool, speed_cm_s: f64, total_steps: u64) -> ProgressBar {
-    let bar = if hidden {
-        ProgressBar::with_draw_target(Some(total_steps), ProgressDrawTarget::hidden())
-    } else {
-        ProgressBar::new(total_steps)
-    };
-    bar.set_style(bar_style(
-        "{prefix:>10} [{bar:40}] {percent:>3}%  {elapsed_precise} (ETA {eta})  {msg}",
-    ));
-    bar.set_prefix(format!("{speed_cm_s} cm/s"));
-    bar
-}
-
 /// What one speed writes while it runs: the forces' CSV (and its samples, for the
 /// statistics) at `outputs.signal_rate_hz`, the snapshots at `outputs.snapshot_rate_hz`.
 struct SpeedOutputs {
@@ -186,9 +142,7 @@ struct SpeedOutputs {
     force_every: u64,
     samples: Vec<ForceSample>,
     snapshots: Option<SnapshotWriter>,
-    /// Snapshots on the clock `k / rate`, so that their times do not drift with dt's rounding.
-    snapshot_period_s: f64,
-    next_snapshot: u64,
+    clock: SnapshotClock,
     dt_s: f64,
 }
 
@@ -208,16 +162,7 @@ impl SpeedOutputs {
                 .with_context(|| format!("cannot create {}", forces_path.display()))?,
         );
         writeln!(forces_csv, "t_s,fx_n_per_m,fy_n_per_m,c_d,c_l")?;
-        let force_every = if outputs.signal_rate_hz > 0.0 {
-            ((1.0 / (outputs.signal_rate_hz * u.dt_s)).round() as u64).max(1)
-        } else {
-            u64::MAX
-        };
-        let snapshot_period_s = if outputs.snapshot_rate_hz > 0.0 {
-            1.0 / outputs.snapshot_rate_hz
-        } else {
-            f64::INFINITY
-        };
+        let force_every = force_stride(outputs.signal_rate_hz, u.dt_s);
         let snapshots = if outputs.mcap && outputs.snapshot_rate_hz > 0.0 {
             Some(SnapshotWriter::create(
                 record_dir,
@@ -239,25 +184,14 @@ impl SpeedOutputs {
             force_every,
             samples: Vec::new(),
             snapshots,
-            snapshot_period_s,
-            next_snapshot: 1,
+            clock: SnapshotClock::new(outputs.snapshot_rate_hz, u.dt_s),
             dt_s: u.dt_s,
         })
     }
 
-    /// The step of snapshot `k` (the first step at or after `k / rate`).
-    fn snapshot_step(&self, k: u64) -> u64 {
-        let t = k as f64 * self.snapshot_period_s - 0.5 * self.dt_s;
-        if t.is_finite() {
-            (t / self.dt_s).ceil().max(1.0) as u64
-        } else {
-            u64::MAX
-        }
-    }
-
     /// The step of the next snapshot.
     fn next_snapshot_step(&self) -> u64 {
-        self.snapshot_step(self.next_snapshot)
+        self.clock.next_step()
     }
 
     fn snapshot(&mut self, flow: &mut ChannelFlow) -> anyhow::Result<()> {
@@ -346,7 +280,7 @@ fn step(
         }
         if n >= outputs.next_snapshot_step() {
             outputs.snapshot(flow)?;
-            outputs.next_snapshot += 1;
+            outputs.clock.next += 1;
         }
     }
     Ok(("completed", None))

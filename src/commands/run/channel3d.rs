@@ -15,8 +15,7 @@
 //! (`outputs.planes_z_m`, `outputs.planes_y_m`). A diverging run ends with its time and cause
 //! while the other speeds go on; Ctrl-C closes every file and marks the summary incomplete.
 
-use super::super::plumbing::{bar_style, cancel_on_ctrl_c, requested_threads};
-use super::super::print_json;
+use super::speeds::{SnapshotClock, SpeedOutcome, force_stride, progress_bar, run_speeds};
 use crate::cli::RunArgs;
 use anyhow::Context;
 use flowtank::analysis::forces::{ForceSample, ForceStatistics, statistics};
@@ -25,7 +24,7 @@ use flowtank::record::snapshots::{GridPose, SnapshotGrid, SnapshotWriter};
 use flowtank::scenario::{CheckedScenario, speed_m_s};
 use flowtank_fsi::lbm3d::vti::{VtiOptions, write_pvd};
 use flowtank_fsi::lbm3d::{ChannelFlow3, FlowVolume, PLANE_FIELDS, Plane3};
-use indicatif::{ProgressBar, ProgressDrawTarget};
+use indicatif::ProgressBar;
 use serde::Serialize;
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -70,50 +69,21 @@ pub fn run(
     name: &str,
     out_dir: &Path,
 ) -> anyhow::Result<ExitCode> {
-    let record_dir = out_dir.join("recordings");
-    super::super::plumbing::writable_dir(&record_dir)?;
-    std::fs::create_dir_all(&record_dir)
-        .with_context(|| format!("cannot create the output folder {}", record_dir.display()))?;
-    let cancel = cancel_on_ctrl_c();
-    let threads = requested_threads(args.threads);
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .context("cannot start the worker threads")?;
-    let mut results = Vec::new();
-    for &v in &checked.scenario().flow.speeds_cm_s {
-        if cancel.load(Ordering::Relaxed) {
-            break;
-        }
-        let r = pool.install(|| run_speed(checked, args, v, out_dir, &record_dir, &cancel))?;
-        results.push(r);
+    run_speeds(
+        checked,
+        args,
+        name,
+        out_dir,
+        "lbm-channel-3d",
+        |v, record_dir, cancel| run_speed(checked, args, v, out_dir, record_dir, cancel),
+        print_table,
+    )
+}
+
+impl SpeedOutcome for SpeedResult {
+    fn failed(&self) -> bool {
+        self.status == "failed"
     }
-    let cancelled = cancel.load(Ordering::Relaxed);
-    let summary = serde_json::json!({
-        "scenario": name,
-        "kind": "lbm-channel-3d",
-        "incomplete": cancelled,
-        "threads": threads,
-        "backend": checked.lattice.as_ref().map(|l| l.description.clone()),
-        "speeds": results,
-    });
-    let summary_path = out_dir.join("summary.json");
-    std::fs::write(&summary_path, serde_json::to_string_pretty(&summary)?)
-        .with_context(|| format!("cannot write {}", summary_path.display()))?;
-    if args.json {
-        print_json(&summary)?;
-    } else {
-        print_table(&results);
-        println!("outputs in {}", out_dir.display());
-    }
-    let failed = results.iter().any(|r| r.status == "failed");
-    Ok(if cancelled {
-        ExitCode::from(130)
-    } else if failed {
-        ExitCode::from(1)
-    } else {
-        ExitCode::SUCCESS
-    })
 }
 
 fn print_table(results: &[SpeedResult]) {
@@ -151,7 +121,11 @@ fn run_speed(
     cancel: &AtomicBool,
 ) -> anyhow::Result<SpeedResult> {
     let mut flow = checked.channel3(speed_m_s(speed_cm_s))?;
-    let bar = progress_bar(args.json, speed_cm_s, flow.total_steps());
+    let bar = progress_bar(
+        args.json,
+        format!("{speed_cm_s} cm/s (3D)"),
+        flow.total_steps(),
+    );
     let tag = format!("{speed_cm_s:.1}cm_s");
     let mut outputs = Outputs3::create(checked, &flow, &tag, out_dir, record_dir)?;
     let started = std::time::Instant::now();
@@ -204,50 +178,6 @@ fn run_speed(
     })
 }
 
-fn progress_bar(hidden: bool, speed_cm_s: f64, total_steps: u64) -> ProgressBar {
-    let bar = if hidden {
-        ProgressBar::with_draw_target(Some(total_steps), ProgressDrawTarget::hidden())
-    } else {
-        ProgressBar::new(total_steps)
-    };
-    bar.set_style(bar_style(
-        "{prefix:>10} [{bar:40}] {percent:>3}%  {elapsed_precise} (ETA {eta})  {msg}",
-    ));
-    bar.set_prefix(format!("{speed_cm_s} cm/s (3D)"));
-    bar
-}
-
-/// A snapshot clock: frame `k` at the first step at or after `k / rate`.
-#[derive(Debug, Clone, Copy)]
-struct Clock {
-    period_s: f64,
-    next: u64,
-    dt_s: f64,
-}
-
-impl Clock {
-    fn new(rate_hz: f64, dt_s: f64) -> Self {
-        Self {
-            period_s: if rate_hz > 0.0 {
-                1.0 / rate_hz
-            } else {
-                f64::INFINITY
-            },
-            next: 1,
-            dt_s,
-        }
-    }
-
-    fn next_step(&self) -> u64 {
-        let t = self.next as f64 * self.period_s - 0.5 * self.dt_s;
-        if t.is_finite() {
-            (t / self.dt_s).ceil().max(1.0) as u64
-        } else {
-            u64::MAX
-        }
-    }
-}
-
 /// The whole-field snapshots: `.vti` files with their `.pvd` collection and `.npy` stacks.
 struct Volumes {
     dir: PathBuf,
@@ -296,17 +226,7 @@ impl Volumes {
         v.write_vti(&mut w, VtiOptions::default())?;
         w.flush()
             .with_context(|| format!("cannot write {}", file.display()))?;
-        let scalars = [
-            &v.velocity_m_s[0],
-            &v.velocity_m_s[1],
-            &v.velocity_m_s[2],
-            &v.pressure_pa,
-            &v.vorticity_1_s[0],
-            &v.vorticity_1_s[1],
-            &v.vorticity_1_s[2],
-            &v.q_criterion_1_s2,
-        ];
-        for (stack, field) in self.stacks.iter_mut().zip(scalars) {
+        for (stack, field) in self.stacks.iter_mut().zip(v.scalars()) {
             stack.append_f64(field)?;
         }
         self.times.append_f64(&[v.time_s])?;
@@ -358,8 +278,8 @@ struct Outputs3 {
     c_z: Vec<f64>,
     planes: Vec<(Plane3, SnapshotWriter)>,
     volumes: Option<Volumes>,
-    plane_clock: Clock,
-    volume_clock: Clock,
+    plane_clock: SnapshotClock,
+    volume_clock: SnapshotClock,
     dt_s: f64,
 }
 
@@ -379,11 +299,7 @@ impl Outputs3 {
                 .with_context(|| format!("cannot create {}", forces_path.display()))?,
         );
         writeln!(forces_csv, "t_s,fx_n,fy_n,fz_n,c_d,c_l,c_z")?;
-        let force_every = if outputs.signal_rate_hz > 0.0 {
-            ((1.0 / (outputs.signal_rate_hz * u.dt_s)).round() as u64).max(1)
-        } else {
-            u64::MAX
-        };
+        let force_every = force_stride(outputs.signal_rate_hz, u.dt_s);
         let stem = format!("channel-{tag}");
         let [nx, ny, nz] = flow.dims();
         let dx = u.dx_m;
@@ -422,8 +338,8 @@ impl Outputs3 {
             c_z: Vec::new(),
             planes,
             volumes,
-            plane_clock: Clock::new(outputs.snapshot_rate_hz, u.dt_s),
-            volume_clock: Clock::new(outputs.volume_rate_hz, u.dt_s),
+            plane_clock: SnapshotClock::new(outputs.snapshot_rate_hz, u.dt_s),
+            volume_clock: SnapshotClock::new(outputs.volume_rate_hz, u.dt_s),
             dt_s: u.dt_s,
         })
     }

@@ -8,6 +8,7 @@
 mod campaign;
 mod channel;
 mod channel3d;
+mod speeds;
 
 use super::plumbing::output_dir;
 use crate::cli::RunArgs;
