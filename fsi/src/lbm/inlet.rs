@@ -74,6 +74,32 @@ pub struct Turbulence {
     pub seed: u64,
 }
 
+impl Turbulence {
+    /// Checks the intensity (in [0, 0.5]) and the length scale (at least 2 cells), for the
+    /// 2D and the 3D inlet alike.
+    ///
+    /// # Errors
+    /// [`LbmError::InvalidParameter`] naming `turbulence.intensity` or
+    /// `turbulence.length_scale (cells)`.
+    pub fn validate(&self) -> Result<(), LbmError> {
+        if !self.intensity.is_finite() || !(0.0..=0.5).contains(&self.intensity) {
+            return Err(LbmError::InvalidParameter {
+                name: "turbulence.intensity",
+                value: self.intensity,
+                expected: "in [0, 0.5]",
+            });
+        }
+        if !self.length_scale.is_finite() || self.length_scale < 2.0 {
+            return Err(LbmError::InvalidParameter {
+                name: "turbulence.length_scale (cells)",
+                value: self.length_scale,
+                expected: "at least 2 cells (refine the grid or raise the length scale)",
+            });
+        }
+        Ok(())
+    }
+}
+
 /// The velocity inlet at the left edge of the channel.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Inlet {
@@ -133,20 +159,7 @@ impl InletState {
         }
         let mut modes = Vec::new();
         if let Some(t) = inlet.turbulence {
-            if !t.intensity.is_finite() || !(0.0..=0.5).contains(&t.intensity) {
-                return Err(LbmError::InvalidParameter {
-                    name: "turbulence.intensity",
-                    value: t.intensity,
-                    expected: "in [0, 0.5]",
-                });
-            }
-            if !t.length_scale.is_finite() || t.length_scale < 2.0 {
-                return Err(LbmError::InvalidParameter {
-                    name: "turbulence.length_scale (cells)",
-                    value: t.length_scale,
-                    expected: "at least 2 cells (refine the grid or raise the length scale)",
-                });
-            }
+            t.validate()?;
             modes = draw_modes(t, inlet.profile.mean());
         }
         Ok(Self {

@@ -109,8 +109,9 @@ pub const PLANE_FIELDS: [&str; 8] = [
 ];
 
 impl FlowVolume {
-    /// The scalar fields in [`PLANE_FIELDS`]' order.
-    fn scalars(&self) -> [&[f64]; 8] {
+    /// The scalar fields in [`PLANE_FIELDS`]' order (the vectors by component).
+    #[must_use]
+    pub fn scalars(&self) -> [&[f64]; 8] {
         let [u, v, w] = &self.velocity_m_s;
         let [a, b, c] = &self.vorticity_1_s;
         [u, v, w, &self.pressure_pa, a, b, c, &self.q_criterion_1_s2]

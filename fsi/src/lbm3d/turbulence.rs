@@ -50,8 +50,7 @@ impl InflowTurbulence3 {
     /// `mean_velocity` (lattice units).
     ///
     /// # Errors
-    /// [`Lbm3Error::InvalidParameter`] naming `turbulence.intensity` outside [0, 0.5] and
-    /// `turbulence.length_scale (cells)` below 2 cells, as the 2D inlet refuses them.
+    /// [`Turbulence::validate`]'s (as [`Lbm3Error::Units`]): the 2D inlet's checks.
     pub fn new(
         turbulence: Turbulence,
         mean_velocity: f64,
@@ -59,20 +58,7 @@ impl InflowTurbulence3 {
         nz: usize,
     ) -> Result<Self, Lbm3Error> {
         let t = turbulence;
-        if !t.intensity.is_finite() || !(0.0..=0.5).contains(&t.intensity) {
-            return Err(Lbm3Error::InvalidParameter {
-                name: "turbulence.intensity",
-                value: t.intensity,
-                expected: "in [0, 0.5]",
-            });
-        }
-        if !t.length_scale.is_finite() || t.length_scale < 2.0 {
-            return Err(Lbm3Error::InvalidParameter {
-                name: "turbulence.length_scale (cells)",
-                value: t.length_scale,
-                expected: "at least 2 cells (refine the grid or raise the length scale)",
-            });
-        }
+        t.validate()?;
         let modes = draw_modes(t, mean_velocity);
         let points = ny * nz;
         let (mut sin, mut cos) = (
