@@ -19,7 +19,7 @@
 
 use super::boundaries::{AxisBoundary, Wall, Walls3};
 use super::collision::Operator3;
-use super::fields::{q_criterion, vorticity};
+use super::fields::vorticity_and_q;
 use super::moments::Fields3;
 use super::vti::{Field, FieldData, ImageGeometry, VtiOptions, write_vti};
 use super::{InletProfile3, Lbm3, Lbm3Error, OpenX, Shape3, Streaming};
@@ -653,8 +653,7 @@ impl ChannelFlow3 {
     pub fn volume(&self) -> FlowVolume {
         let fields = self.fields();
         let walls = each!(&self.lattice, l => l.walls());
-        let omega = vorticity(&fields, walls);
-        let q = q_criterion(&fields, walls);
+        let (omega, q) = vorticity_and_q(&fields, walls);
         let (dx, dt) = (self.units.dx_m, self.units.dt_s);
         let v = dx / dt;
         let p_scale = super::lattice::CS2 * self.water.density_kg_m3 * v * v;

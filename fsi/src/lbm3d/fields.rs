@@ -10,6 +10,7 @@
 
 use super::boundaries::Walls3;
 use super::moments::Fields3;
+use rayon::prelude::*;
 
 /// `d v / d axis` at cell `r` of the field `v` (`x` fastest) of `dims` cells.
 fn derivative(v: &[f64], dims: [usize; 3], periodic: bool, axis: usize, r: [usize; 3]) -> f64 {
@@ -32,60 +33,86 @@ fn derivative(v: &[f64], dims: [usize; 3], periodic: bool, axis: usize, r: [usiz
     }
 }
 
-/// The velocity gradient `g[a][b] = d u_a / d x_b` of every cell.
+/// The velocity gradient `g[a][b] = d u_a / d x_b` at cell `c` (linear index).
+fn gradient_at(fields: &Fields3, periodic: [bool; 3], c: usize) -> [[f64; 3]; 3] {
+    let dims = fields.dims();
+    let comps = [&fields.ux, &fields.uy, &fields.uz];
+    let r = [
+        c % dims[0],
+        (c / dims[0]) % dims[1],
+        c / (dims[0] * dims[1]),
+    ];
+    core::array::from_fn(|a| {
+        core::array::from_fn(|b| derivative(comps[a], dims, periodic[b], b, r))
+    })
+}
+
+fn periodic_axes(walls: Walls3) -> [bool; 3] {
+    walls
+        .axes()
+        .map(super::boundaries::AxisBoundary::is_periodic)
+}
+
+/// `curl u` from the gradient.
+fn curl(g: &[[f64; 3]; 3]) -> [f64; 3] {
+    [g[2][1] - g[1][2], g[0][2] - g[2][0], g[1][0] - g[0][1]]
+}
+
+/// `(|Omega|^2 - |S|^2) / 2` from the gradient.
+fn q_of(g: &[[f64; 3]; 3]) -> f64 {
+    let q: f64 = (0..9)
+        .map(|k| {
+            let (a, b) = (k / 3, k % 3);
+            let s = 0.5 * (g[a][b] + g[b][a]);
+            let w = 0.5 * (g[a][b] - g[b][a]);
+            w * w - s * s
+        })
+        .sum();
+    0.5 * q
+}
+
+/// The velocity gradient `g[a][b] = d u_a / d x_b` of every cell (in parallel over cells,
+/// each on its own: the same values for any thread count).
 ///
 /// # Panics
 /// If a walled axis has fewer than 3 cells (the lattice refuses those).
 #[must_use]
 pub fn velocity_gradient(fields: &Fields3, walls: Walls3) -> Vec<[[f64; 3]; 3]> {
-    let dims = fields.dims();
-    let periodic = walls
-        .axes()
-        .map(super::boundaries::AxisBoundary::is_periodic);
-    let comps = [&fields.ux, &fields.uy, &fields.uz];
+    let periodic = periodic_axes(walls);
     (0..fields.cells())
-        .map(|c| {
-            let r = [
-                c % dims[0],
-                (c / dims[0]) % dims[1],
-                c / (dims[0] * dims[1]),
-            ];
-            core::array::from_fn(|a| {
-                core::array::from_fn(|b| derivative(comps[a], dims, periodic[b], b, r))
-            })
-        })
+        .into_par_iter()
+        .map(|c| gradient_at(fields, periodic, c))
         .collect()
 }
 
 /// Vorticity `curl u` of every cell, as its three components.
 #[must_use]
 pub fn vorticity(fields: &Fields3, walls: Walls3) -> [Vec<f64>; 3] {
-    let g = velocity_gradient(fields, walls);
-    [
-        g.iter().map(|g| g[2][1] - g[1][2]).collect(),
-        g.iter().map(|g| g[0][2] - g[2][0]).collect(),
-        g.iter().map(|g| g[1][0] - g[0][1]).collect(),
-    ]
+    vorticity_and_q(fields, walls).0
 }
 
 /// The Q-criterion of every cell: `Q = (|Omega|^2 - |S|^2) / 2` with `S`, `Omega` the
 /// symmetric and antisymmetric parts of the velocity gradient (Frobenius norms).
 #[must_use]
 pub fn q_criterion(fields: &Fields3, walls: Walls3) -> Vec<f64> {
-    velocity_gradient(fields, walls)
-        .iter()
-        .map(|g| {
-            let q: f64 = (0..9)
-                .map(|k| {
-                    let (a, b) = (k / 3, k % 3);
-                    let s = 0.5 * (g[a][b] + g[b][a]);
-                    let w = 0.5 * (g[a][b] - g[b][a]);
-                    w * w - s * s
-                })
-                .sum();
-            0.5 * q
+    vorticity_and_q(fields, walls).1
+}
+
+/// [`vorticity`] and [`q_criterion`] from one pass over the gradient (in parallel over cells,
+/// without storing the gradient: what a snapshot needs).
+#[must_use]
+pub fn vorticity_and_q(fields: &Fields3, walls: Walls3) -> ([Vec<f64>; 3], Vec<f64>) {
+    let periodic = periodic_axes(walls);
+    let per_cell: Vec<([f64; 3], f64)> = (0..fields.cells())
+        .into_par_iter()
+        .map(|c| {
+            let g = gradient_at(fields, periodic, c);
+            (curl(&g), q_of(&g))
         })
-        .collect()
+        .collect();
+    let omega = [0, 1, 2].map(|a| per_cell.iter().map(|(w, _)| w[a]).collect());
+    let q = per_cell.iter().map(|(_, q)| *q).collect();
+    (omega, q)
 }
 
 #[cfg(test)]

@@ -18,7 +18,7 @@
 
 use super::Lbm3Error;
 use super::boundaries::Walls3;
-use super::fields::{q_criterion, vorticity};
+use super::fields::vorticity_and_q;
 use super::moments::Fields3;
 use std::io::Write;
 
@@ -366,8 +366,7 @@ pub fn write_flow_vti<W: Write>(
     walls: Walls3,
     options: VtiOptions,
 ) -> Result<(), Lbm3Error> {
-    let omega = vorticity(fields, walls);
-    let q = q_criterion(fields, walls);
+    let (omega, q) = vorticity_and_q(fields, walls);
     let data = [
         Field {
             name: "density",
