@@ -22,6 +22,7 @@ pub mod coupling;
 pub mod flow;
 pub mod fluid;
 pub mod ibm;
+pub mod ibm3d;
 pub mod lbm;
 pub mod lbm3d;
 pub mod profile;

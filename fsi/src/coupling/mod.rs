@@ -2,11 +2,13 @@
 //!
 //! - [`immersed`]: one lattice step with an immersed boundary of prescribed marker velocities
 //!   (multi-direct forcing of [`crate::ibm`], spread as the lattice's local force densities);
+//! - [`immersed3`]: the same step on the D3Q19 lattice with an immersed surface ([`crate::ibm3d`]);
 //! - [`rod`]: a rod's nodes as markers (midline or section contour), the force per length
 //!   back to the nodes under the strip assumption, sub-cycled lattice steps per body step;
 //! - [`tank`]: the fish in the lattice-Boltzmann tank as a [`crate::FlowModel`].
 
 pub mod immersed;
+pub mod immersed3;
 pub mod rod;
 pub mod tank;
 

@@ -44,6 +44,16 @@ pub enum IbmError {
         nx: usize,
         ny: usize,
     },
+    /// A surface marker outside the fluid along a closed axis of the 3D box.
+    #[error(
+        "surface marker {index} at {position:?} (lattice units) lies outside the fluid of the \
+         {dims:?} box: along a closed axis it must lie within [0, n]"
+    )]
+    MarkerOutsideGrid3 {
+        index: usize,
+        position: [f64; 3],
+        dims: [usize; 3],
+    },
     /// Resampling would create more markers than [`super::MAX_MARKERS`].
     #[error(
         "resampling the midline (arc length {length}) at spacing {spacing} would need {count} \

@@ -14,6 +14,7 @@ use super::in_place::{self, Streaming};
 use super::kernel;
 use super::kernel::Extras;
 use super::lattice::{self, C as C3, OPP as OPP3, Q};
+use super::local_force;
 use super::moments::{Fields3, fields_with};
 use super::obstacle::{ObstacleTables, Shape3};
 use super::open::{INCOMING_AT_OUTLET, InletProfile3, OpenStep, OpenX};
@@ -45,17 +46,17 @@ pub fn lattice_bytes<T>(nx: usize, ny: usize, nz: usize, streaming: Streaming) -
 /// A D3Q19 lattice-Boltzmann simulation on the CPU.
 #[derive(Debug, Clone)]
 pub struct Lbm3<T: Real> {
-    f: Populations3<T>,
+    pub(super) f: Populations3<T>,
     /// The second lattice of two-lattice streaming (`None` in place).
-    scratch: Option<Populations3<T>>,
-    operator: Operator3,
-    walls: Walls3,
-    force: [f64; 3],
+    pub(super) scratch: Option<Populations3<T>>,
+    pub(super) operator: Operator3,
+    pub(super) walls: Walls3,
+    pub(super) force: [f64; 3],
     steps: u64,
     /// A velocity inlet and a pressure outlet at the x ends ([`Lbm3::set_open_x`]).
     open: Option<OpenX>,
     /// Fixed obstacles ([`Lbm3::set_obstacles`]).
-    obstacles: Option<Box<ObstacleTables>>,
+    pub(super) obstacles: Option<Box<ObstacleTables>>,
     /// The force on each obstacle over the last step.
     obstacle_forces: Vec<[f64; 3]>,
     /// Absorbing layers at the open ends ([`Lbm3::set_sponge`]).
@@ -67,6 +68,8 @@ pub struct Lbm3<T: Real> {
     /// The convective outlet's incoming populations at the current time, `[z * ny + y]`
     /// ([`super::open::OpenStep::outlet_memory`]); empty for a pressure outlet.
     outlet_memory: Vec<[f64; 5]>,
+    /// Local force densities by cell, ascending ([`Lbm3::set_local_forces`]).
+    pub(super) local_force: Vec<(usize, [f64; 3])>,
 }
 
 fn check_force(force: [f64; 3]) -> Result<(), Lbm3Error> {
@@ -195,6 +198,7 @@ impl<T: Real> Lbm3<T> {
             turbulence: None,
             inflow_plane: Vec::new(),
             outlet_memory: Vec::new(),
+            local_force: Vec::new(),
         };
         lbm.init_equilibrium(|_| (1.0, [0.0; 3]));
         Ok(lbm)
@@ -371,7 +375,7 @@ impl<T: Real> Lbm3<T> {
 
     /// What the sweep adds to the bulk (open ends at the step being taken with the inflow's
     /// fluctuation `plane` at that step, obstacles).
-    fn extras<'a>(&'a self, plane: Option<&'a [[f64; 3]]>) -> Extras<'a> {
+    pub(super) fn extras<'a>(&'a self, plane: Option<&'a [[f64; 3]]>) -> Extras<'a> {
         Extras {
             open: self.open.as_ref().map(|open| OpenStep {
                 open,
@@ -453,7 +457,7 @@ impl<T: Real> Lbm3<T> {
     }
 
     /// The inflow's fluctuation at the step about to be taken (none without turbulence).
-    fn fluctuation_now(&self) -> Option<Vec<[f64; 3]>> {
+    pub(super) fn fluctuation_now(&self) -> Option<Vec<[f64; 3]>> {
         self.turbulence.as_ref().map(|t| {
             let mut plane = vec![[0.0; 3]; self.ny() * self.nz()];
             t.plane(self.steps, &mut plane);
@@ -614,6 +618,15 @@ impl<T: Real> Lbm3<T> {
                     extras,
                 };
                 self.obstacle_forces = with_collider(self.operator, self.force, sweep);
+                local_force::recollide(
+                    &self.f,
+                    scratch,
+                    self.walls,
+                    extras,
+                    self.operator,
+                    self.force,
+                    &self.local_force,
+                );
                 core::mem::swap(&mut self.f, scratch);
                 if let (Some(layers), Some(open)) = (&self.sponge, &self.open) {
                     let plane = self
@@ -654,9 +667,11 @@ impl<T: Real> Lbm3<T> {
         if self.natural_layout() {
             let plane = self.fluctuation_now();
             let (f, walls, extras) = (&self.f, self.walls, self.extras(plane.as_deref()));
-            fields_with(self.dims(), self.force, |r| {
+            let mut fields = fields_with(self.dims(), self.force, |r| {
                 kernel::gather_extras(f, walls, extras, r)
-            })
+            });
+            self.add_local_half_force(&mut fields);
+            fields
         } else {
             let (f, walls) = (&self.f, self.walls);
             fields_with(self.dims(), self.force, |r| {

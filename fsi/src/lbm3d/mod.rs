@@ -32,6 +32,7 @@ pub mod gpu;
 pub mod in_place;
 pub mod kernel;
 pub mod lattice;
+mod local_force;
 pub mod moments;
 pub mod obstacle;
 pub mod open;
