@@ -18,6 +18,7 @@ pub mod forcing;
 pub mod grid;
 pub mod kernel;
 pub mod markers;
+pub(crate) mod stencils;
 pub mod transfer;
 
 pub use error::IbmError;

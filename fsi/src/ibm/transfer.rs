@@ -10,6 +10,7 @@
 //! interpolation is exact for linear fields, away from closed edges (see
 //! [`GridEdge::Closed`](super::GridEdge::Closed)).
 
+use super::stencils::Stencils;
 use super::{DeltaKernel, Grid, IbmError, Markers};
 
 /// Cells one marker talks to (at most 4 x 4).
@@ -26,12 +27,8 @@ pub struct Transfer {
     kernel: DeltaKernel,
     grid: Grid,
     ds: f64,
-    /// Distinct grid cells (row-major indices) any marker touches, ascending.
-    cells: Vec<usize>,
-    /// Per marker: the number of stencil entries kept.
-    counts: Vec<u8>,
-    /// Per marker, `MAX_STENCIL` slots: index into `cells` and weight `delta_h`.
-    slots: Vec<(u32, f64)>,
+    /// Per marker: the kept (touched cell, weight `delta_h`) pairs.
+    stencils: Stencils<MAX_STENCIL>,
 }
 
 impl Transfer {
@@ -72,48 +69,30 @@ impl Transfer {
             }
             counts.push(count);
         }
-        let mut cells: Vec<usize> = raw.iter().map(|&(c, _)| c).collect();
-        cells.sort_unstable();
-        cells.dedup();
-        if u32::try_from(cells.len()).is_err() {
-            return Err(IbmError::TooManyMarkers {
-                length: markers.length(),
-                spacing: markers.spacing(),
-                count: markers.len() as f64,
-                max: super::MAX_MARKERS,
-            });
-        }
-        let mut slots = vec![(0_u32, 0.0); markers.len() * MAX_STENCIL];
-        let mut next = raw.iter();
-        for (k, &count) in counts.iter().enumerate() {
-            for slot in &mut slots[k * MAX_STENCIL..k * MAX_STENCIL + usize::from(count)] {
-                if let Some(&(cell, w)) = next.next() {
-                    // the cell is in `cells` by construction; the index fits u32 (checked above)
-                    let local = cells.binary_search(&cell).unwrap_or(0);
-                    *slot = (local as u32, w);
-                }
-            }
-        }
+        let stencils = Stencils::pack(&raw, counts).ok_or(IbmError::TooManyMarkers {
+            length: markers.length(),
+            spacing: markers.spacing(),
+            count: markers.len() as f64,
+            max: super::MAX_MARKERS,
+        })?;
         Ok(Self {
             kernel,
             grid,
             ds: markers.ds(),
-            cells,
-            counts,
-            slots,
+            stencils,
         })
     }
 
     /// Number of markers.
     #[must_use]
     pub fn len(&self) -> usize {
-        self.counts.len()
+        self.stencils.len()
     }
 
     /// Whether there are no markers.
     #[must_use]
     pub fn is_empty(&self) -> bool {
-        self.counts.is_empty()
+        self.stencils.len() == 0
     }
 
     /// The kernel.
@@ -137,7 +116,7 @@ impl Transfer {
     /// The distinct grid cells (row-major indices) the markers touch, ascending.
     #[must_use]
     pub fn cells(&self) -> &[usize] {
-        &self.cells
+        self.stencils.cells()
     }
 
     /// The kernel weight marker `k` keeps in the fluid: 1 away from closed edges, less where
@@ -149,8 +128,7 @@ impl Transfer {
 
     /// The kept stencil of marker `k`: (index into [`Transfer::cells`], weight).
     pub(crate) fn stencil(&self, k: usize) -> impl Iterator<Item = &(u32, f64)> {
-        let count = self.counts.get(k).map_or(0, |&c| usize::from(c));
-        self.slots.iter().skip(k * MAX_STENCIL).take(count)
+        self.stencils.stencil(k)
     }
 
     /// Interpolates a scalar given on the touched cells (`values[i]` at `cells()[i]`).
@@ -180,7 +158,7 @@ impl Transfer {
         Ok((0..self.len())
             .map(|k| {
                 self.stencil(k).fold([0.0; 2], |[a, b], &(c, w)| {
-                    let cell = self.cells[c as usize];
+                    let cell = self.stencils.cells()[c as usize];
                     [a + w * ux[cell], b + w * uy[cell]]
                 })
             })
@@ -196,7 +174,7 @@ impl Transfer {
         Ok((0..self.len())
             .map(|k| {
                 self.stencil(k)
-                    .map(|&(c, w)| w * field[self.cells[c as usize]])
+                    .map(|&(c, w)| w * field[self.stencils.cells()[c as usize]])
                     .sum()
             })
             .collect())
@@ -223,7 +201,7 @@ impl Transfer {
         self.check_field("force density", force_density.len())?;
         for (k, f) in force_per_length.iter().enumerate() {
             for &(c, w) in self.stencil(k) {
-                let cell = &mut force_density[self.cells[c as usize]];
+                let cell = &mut force_density[self.stencils.cells()[c as usize]];
                 cell[0] += w * f[0] * self.ds;
                 cell[1] += w * f[1] * self.ds;
             }

@@ -12,6 +12,7 @@
 //! [`crate::ibm::Transfer`]'s rules, per axis).
 
 use super::{Grid3, Surface};
+use crate::ibm::stencils::Stencils;
 use crate::ibm::{DeltaKernel, IbmError, grid::Grid};
 
 /// Cells one marker talks to (at most 4 x 4 x 4).
@@ -25,12 +26,8 @@ pub struct Transfer3 {
     kernel: DeltaKernel,
     grid: Grid3,
     areas: Vec<f64>,
-    /// Distinct cells (linear indices) any marker touches, ascending.
-    cells: Vec<usize>,
-    /// Per marker: the number of stencil entries kept.
-    counts: Vec<u8>,
-    /// Per marker, `MAX_STENCIL` slots: index into `cells` and weight `delta_h`.
-    slots: Vec<(u32, f64)>,
+    /// Per marker: the kept (touched cell, weight `delta_h`) pairs.
+    stencils: Stencils<MAX_STENCIL>,
 }
 
 impl Transfer3 {
@@ -78,48 +75,30 @@ impl Transfer3 {
             }
             counts.push(count);
         }
-        let mut cells: Vec<usize> = raw.iter().map(|&(c, _)| c).collect();
-        cells.sort_unstable();
-        cells.dedup();
-        if u32::try_from(cells.len()).is_err() {
-            return Err(IbmError::TooManyMarkers {
-                length: f64::NAN,
-                spacing: f64::NAN,
-                count: surface.len() as f64,
-                max: super::surface::MAX_SURFACE_MARKERS,
-            });
-        }
-        let mut slots = vec![(0_u32, 0.0); surface.len() * MAX_STENCIL];
-        let mut next = raw.iter();
-        for (k, &count) in counts.iter().enumerate() {
-            for slot in &mut slots[k * MAX_STENCIL..k * MAX_STENCIL + usize::from(count)] {
-                if let Some(&(cell, w)) = next.next() {
-                    // the cell is in `cells` by construction; the index fits u32 (checked above)
-                    let local = cells.binary_search(&cell).unwrap_or(0);
-                    *slot = (local as u32, w);
-                }
-            }
-        }
+        let stencils = Stencils::pack(&raw, counts).ok_or(IbmError::TooManyMarkers {
+            length: f64::NAN,
+            spacing: f64::NAN,
+            count: surface.len() as f64,
+            max: super::surface::MAX_SURFACE_MARKERS,
+        })?;
         Ok(Self {
             kernel,
             grid,
             areas: surface.areas().to_vec(),
-            cells,
-            counts,
-            slots,
+            stencils,
         })
     }
 
     /// Number of markers.
     #[must_use]
     pub fn len(&self) -> usize {
-        self.counts.len()
+        self.stencils.len()
     }
 
     /// Whether there are no markers.
     #[must_use]
     pub fn is_empty(&self) -> bool {
-        self.counts.is_empty()
+        self.stencils.len() == 0
     }
 
     /// The kernel.
@@ -143,13 +122,12 @@ impl Transfer3 {
     /// The distinct cells (linear indices) the markers touch, ascending.
     #[must_use]
     pub fn cells(&self) -> &[usize] {
-        &self.cells
+        self.stencils.cells()
     }
 
     /// The kept stencil of marker `k`: (index into [`Transfer3::cells`], weight).
     pub(crate) fn stencil(&self, k: usize) -> impl Iterator<Item = &(u32, f64)> {
-        let count = self.counts.get(k).map_or(0, |&c| usize::from(c));
-        self.slots.iter().skip(k * MAX_STENCIL).take(count)
+        self.stencils.stencil(k)
     }
 
     /// The kernel weight marker `k` keeps in the fluid: 1 away from closed faces.
@@ -184,7 +162,7 @@ impl Transfer3 {
                 actual: field.len(),
             });
         }
-        let local: Vec<[f64; 3]> = self.cells.iter().map(|&c| field[c]).collect();
+        let local: Vec<[f64; 3]> = self.stencils.cells().iter().map(|&c| field[c]).collect();
         Ok((0..self.len())
             .map(|k| self.interpolate_local(&local, k))
             .collect())
@@ -217,7 +195,7 @@ impl Transfer3 {
                 actual: force_per_area.len(),
             });
         }
-        let mut out = vec![[0.0; 3]; self.cells.len()];
+        let mut out = vec![[0.0; 3]; self.stencils.cells().len()];
         self.spread_local(force_per_area, &mut out);
         Ok(out)
     }
