@@ -10,7 +10,8 @@
 //! ```
 //!
 //! An optional third argument sets the markers `INSET_CELLS` inside the plate's or disk's
-//! edge (the diffuse interface reaches beyond its last marker).
+//! edge (the diffuse interface reaches beyond its last marker), a fourth the relaxation time
+//! (default 0.502).
 //!
 //! - `strip`: a flat plate of half-width `a` in the 2D lattice (exact potential-flow added
 //!   mass `rho pi a^2` per unit depth); `quasi2d`: the same plate through the periodic depth
@@ -95,9 +96,9 @@ fn run(
     Ok(fit(&samples))
 }
 
-fn strip_2d(a: f64, inset: f64) -> Result<(f64, f64), Box<dyn Error>> {
+fn strip_2d(a: f64, inset: f64, tau: f64) -> Result<(f64, f64), Box<dyn Error>> {
     let n = (16.0 * a).round() as usize;
-    let op = Operator::RegularizedBgk { tau: 0.502 };
+    let op = Operator::RegularizedBgk { tau };
     let mut lbm = Lbm::<f32>::new(n, n, op, Boundaries::FreeSlipWalls, [0.0; 2])?;
     let c = n as f64 / 2.0;
     let heave = Heave {
@@ -119,7 +120,7 @@ fn strip_2d(a: f64, inset: f64) -> Result<(f64, f64), Box<dyn Error>> {
     })
 }
 
-fn sheet_3d(a: f64, disk: bool, inset: f64) -> Result<(f64, f64), Box<dyn Error>> {
+fn sheet_3d(a: f64, disk: bool, inset: f64, tau: f64) -> Result<(f64, f64), Box<dyn Error>> {
     let n = (16.0 * a).round() as usize;
     let nz = if disk { n } else { 4 };
     let walls = Walls3 {
@@ -127,7 +128,7 @@ fn sheet_3d(a: f64, disk: bool, inset: f64) -> Result<(f64, f64), Box<dyn Error>
         y: SLIP,
         z: if disk { SLIP } else { AxisBoundary::Periodic },
     };
-    let op = Operator3::RegularizedBgk { tau: 0.502 };
+    let op = Operator3::RegularizedBgk { tau };
     let mut lbm = Lbm3::<f32>::new(n, n, nz, op, walls, [0.0; 3])?;
     let centre = [n as f64 / 2.0, n as f64 / 2.0, nz as f64 / 2.0];
     let base = if disk {
@@ -286,34 +287,36 @@ fn fish(dx_mm: f64, margin_m: f64) -> Result<(), Box<dyn Error>> {
 
 fn main() -> Result<(), Box<dyn Error>> {
     let args: Vec<String> = std::env::args().skip(1).collect();
-    let (case, value, inset) = match args.as_slice() {
-        [case, value] => (case.as_str(), value.parse::<f64>()?, 0.0),
-        [case, value, inset] => (case.as_str(), value.parse::<f64>()?, inset.parse::<f64>()?),
+    let number = |s: &String| s.parse::<f64>();
+    let (case, value, inset, tau) = match args.as_slice() {
+        [case, value] => (case.as_str(), number(value)?, 0.0, 0.502),
+        [case, value, inset] => (case.as_str(), number(value)?, number(inset)?, 0.502),
+        [case, value, inset, tau] => (case.as_str(), number(value)?, number(inset)?, number(tau)?),
         _ => {
             return Err(
-                "usage: lateral_force_2d_3d strip|quasi2d|disk A_CELLS [INSET_CELLS] | fish DX_MM [MARGIN_M]"
+                "usage: lateral_force_2d_3d strip|quasi2d|disk A_CELLS [INSET_CELLS [TAU]] | fish DX_MM [MARGIN_M]"
                     .into(),
             );
         }
     };
     let (m, c, exact) = match case {
         "strip" => {
-            let (m, c) = strip_2d(value, inset)?;
+            let (m, c) = strip_2d(value, inset, tau)?;
             (m, c, PI * value * value)
         }
         "quasi2d" => {
-            let (m, c) = sheet_3d(value, false, inset)?;
+            let (m, c) = sheet_3d(value, false, inset, tau)?;
             (m, c, PI * value * value)
         }
         "disk" => {
-            let (m, c) = sheet_3d(value, true, inset)?;
+            let (m, c) = sheet_3d(value, true, inset, tau)?;
             (m, c, 8.0 / 3.0 * value.powi(3))
         }
         "fish" => return fish(value, if args.len() == 3 { inset } else { 0.05 }),
         other => return Err(format!("unknown case `{other}`").into()),
     };
     println!(
-        "{case} a = {value}, markers inset {inset} cells: added mass {m:.3} (lattice units), exact {exact:.3}, ratio {:.4}; \
+        "{case} a = {value}, markers inset {inset} cells, tau {tau}: added mass {m:.3} (lattice units), exact {exact:.3}, ratio {:.4}; \
          damping {c:.4}",
         m / exact
     );

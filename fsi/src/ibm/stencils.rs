@@ -17,18 +17,30 @@ impl<const MAX: usize> Stencils<MAX> {
     /// Packs `raw` (every marker's kept (cell, weight) pairs, marker after marker, `counts[k]`
     /// of them for marker `k`); `None` when the distinct cells do not fit 32-bit indices.
     pub(crate) fn pack(raw: &[(usize, f64)], counts: Vec<u8>) -> Option<Self> {
-        let mut cells: Vec<usize> = raw.iter().map(|&(c, _)| c).collect();
-        cells.sort_unstable();
-        cells.dedup();
-        u32::try_from(cells.len()).ok()?;
+        // the distinct cells ascending and each one's position among them, through a dense
+        // map over the range of touched cells (linear in that range; a sort of the pairs cost
+        // a fifth of a 3D coupled step: the fish's sheet touches 70 000 pairs at 4 mm)
+        let (lo, hi) = raw
+            .iter()
+            .fold((usize::MAX, 0), |(lo, hi), &(c, _)| (lo.min(c), hi.max(c)));
+        let span = if raw.is_empty() { 0 } else { hi - lo + 1 };
+        let mut local = vec![u32::MAX; span];
+        for &(c, _) in raw {
+            local[c - lo] = 0;
+        }
+        let mut cells = Vec::new();
+        for (offset, slot) in local.iter_mut().enumerate() {
+            if *slot != u32::MAX {
+                *slot = u32::try_from(cells.len()).ok()?;
+                cells.push(lo + offset);
+            }
+        }
         let mut slots = vec![(0_u32, 0.0); counts.len() * MAX];
         let mut next = raw.iter();
         for (k, &count) in counts.iter().enumerate() {
             for slot in &mut slots[k * MAX..k * MAX + usize::from(count)] {
                 if let Some(&(cell, w)) = next.next() {
-                    // the cell is in `cells` by construction; the index fits u32 (checked above)
-                    let local = cells.binary_search(&cell).unwrap_or(0);
-                    *slot = (local as u32, w);
+                    *slot = (local[cell - lo], w);
                 }
             }
         }
