@@ -166,6 +166,102 @@ fn rectangle_and_disk_patches_add_up_to_their_areas() {
     }
 }
 
+#[test]
+fn a_quadrilaterals_patches_add_up_to_its_area() {
+    // a trapezoid (a swept fin lobe) tilted out of the axes' planes: area from the shoelace
+    // formula in its own plane, (root + tip) / 2 x height
+    let (root, tip, height, sweep) = (9.0, 3.0, 7.0, 4.0);
+    let (e1, e2) = ([0.8, 0.6, 0.0], [0.0, 0.0, 1.0]);
+    let point =
+        |x: f64, z: f64| -> [f64; 3] { core::array::from_fn(|k| 20.0 + x * e1[k] + z * e2[k]) };
+    let corners = [
+        point(0.0, 0.0),
+        point(root, 0.0),
+        point(sweep + tip, height),
+        point(sweep, height),
+    ];
+    let q = Surface::quadrilateral(corners, 0.7).unwrap();
+    let exact = 0.5 * (root + tip) * height;
+    assert!(
+        (q.area() - exact).abs() < 1e-12 * exact,
+        "{} vs {exact}",
+        q.area()
+    );
+    // every marker on the trapezoid: in its plane, between its edges
+    for p in q.positions() {
+        let r: [f64; 3] = core::array::from_fn(|k| p[k] - 20.0);
+        let (x, z) = (r[0] * 0.8 + r[1] * 0.6, r[2]);
+        assert!((r[0] * 0.6 - r[1] * 0.8).abs() < 1e-12);
+        assert!(z > 0.0 && z < height);
+        let (lead, trail) = (sweep * z / height, root + (sweep + tip - root) * z / height);
+        assert!(
+            x > lead && x < trail,
+            "{x} outside [{lead}, {trail}] at z {z}"
+        );
+    }
+    // a bow-tie (corners out of order) is refused
+    let bow_tie = [corners[0], corners[2], corners[1], corners[3]];
+    assert!(Surface::quadrilateral(bow_tie, 0.7).is_err());
+}
+
+/// The perimeter of an ellipse by the complete elliptic integral, `4 a E(e)`, integrated
+/// with 20 000 midpoint steps (independent of the swept surface's closed form).
+fn ellipse_perimeter_by_quadrature(a: f64, b: f64) -> f64 {
+    let e2 = 1.0 - (b / a).powi(2);
+    let n = 20_000;
+    let h = core::f64::consts::FRAC_PI_2 / n as f64;
+    4.0 * a
+        * (0..n)
+            .map(|k| (1.0 - e2 * ((k as f64 + 0.5) * h).sin().powi(2)).sqrt() * h)
+            .sum::<f64>()
+}
+
+#[test]
+fn a_swept_body_lies_on_its_sections_and_moves_with_them() {
+    use flowtank_fsi::ibm3d::BodySection;
+    let (a, b, length) = (3.0, 1.2, 20.0);
+    let omega = 0.01;
+    let sections: Vec<BodySection> = (0..11)
+        .map(|k| BodySection {
+            centre: [10.0 + 2.0 * k as f64, 15.0, 15.0],
+            frame: [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+            half_width: a,
+            half_height: b,
+            velocity: [0.0, 0.02, 0.0],
+            angular_velocity: [omega, 0.0, 0.0],
+        })
+        .collect();
+    let s = Surface::swept(&sections, 0.7).unwrap();
+    let exact = ellipse_perimeter_by_quadrature(a, b) * length;
+    assert!(
+        (s.area() / exact - 1.0).abs() < 4e-5,
+        "{} vs {exact}",
+        s.area()
+    );
+    for (p, v) in s.positions().iter().zip(s.velocities()) {
+        let (y, z) = (p[1] - 15.0, p[2] - 15.0);
+        assert!(((y / a).powi(2) + (z / b).powi(2) - 1.0).abs() < 1e-12);
+        // a rigid section spinning about the tangent: v = v_c + omega x r
+        assert!((v[1] - (0.02 - omega * z)).abs() < 1e-15 && (v[2] - omega * y).abs() < 1e-15);
+    }
+    // about `spacing` apart around each ring
+    let rings = 10.0;
+    let per_ring = s.len() as f64 / rings;
+    let perimeter = ellipse_perimeter_by_quadrature(a, b);
+    assert!(per_ring >= perimeter / 0.7 && per_ring < perimeter / 0.7 + 1.0);
+    // refusals
+    let mut skew = sections.clone();
+    skew[3].frame[1] = [0.1, 1.0, 0.0];
+    assert!(Surface::swept(&skew, 0.7).is_err());
+    assert!(Surface::swept(&sections[..1], 0.7).is_err());
+    let mut same = sections.clone();
+    same[1].centre = same[0].centre;
+    assert!(Surface::swept(&same, 0.7).is_err());
+    let mut flat = sections;
+    flat[2].half_height = 0.0;
+    assert!(Surface::swept(&flat, 0.7).is_err());
+}
+
 /// Total momentum `sum f_i c_i` of the populations (f64).
 fn momentum(lbm: &Lbm3<f64>) -> [f64; 3] {
     use flowtank_fsi::lbm3d::lattice::C;

@@ -5,6 +5,7 @@
 //! (`flowtank-cosim`) plugs in: this crate knows nothing of flow solvers.
 
 pub mod error;
+pub mod fin_planform;
 pub mod fish;
 pub mod plant;
 pub mod pneumatics;

@@ -10,7 +10,9 @@
 //! [`crate::lbm3d`].
 //!
 //! - [`grid`]: the box's shape and its periodic or closed faces;
-//! - [`surface`]: markers with their area weights (a rectangle, a disk, any list of patches);
+//! - [`surface`]: markers with their area weights (a rectangle, a quadrilateral such as a fin
+//!   lobe, a disk, any list of patches);
+//! - [`swept`]: a body's surface swept by elliptic cross-sections along its midline;
 //! - [`transfer`]: interpolation and spreading (adjoint, conservative);
 //! - [`forcing`]: multi-direct forcing with Guo's half-force velocity.
 //!
@@ -19,9 +21,11 @@
 pub mod forcing;
 pub mod grid;
 pub mod surface;
+pub mod swept;
 pub mod transfer;
 
 pub use forcing::{DirectForcing3, multi_direct_forcing3};
 pub use grid::Grid3;
 pub use surface::Surface;
+pub use swept::BodySection;
 pub use transfer::Transfer3;

@@ -150,6 +150,90 @@ impl Surface {
         Self::new(positions, vec![area; total])
     }
 
+    /// A flat quadrilateral with corners `corners` in order around it (lattice units; planar,
+    /// convex): the bilinear map of the unit square onto it, split into `n_u x n_v` patches
+    /// (`n` from the longer of each pair of opposite edges over `spacing`), each marker at its
+    /// patch's midpoint with the area `|r_u x r_v| du dv` there. For a planar quadrilateral
+    /// `|r_u x r_v|` is linear in `u` and `v`, so the midpoint areas add up to the
+    /// quadrilateral's exactly (a fin lobe's trapezoid, [`Surface::rectangle`]'s rectangles).
+    ///
+    /// # Errors
+    /// [`IbmError::InvalidParameter`] for a non-positive spacing or a non-finite or degenerate
+    /// quadrilateral; as [`Surface::new`].
+    pub fn quadrilateral(corners: [[f64; 3]; 4], spacing: f64) -> Result<Self, IbmError> {
+        check_spacing(spacing)?;
+        if let Some(bad) = corners.iter().flatten().find(|v| !v.is_finite()) {
+            return Err(IbmError::InvalidParameter {
+                name: "quadrilateral corner",
+                value: *bad,
+                expected: "finite (lattice units)",
+            });
+        }
+        let edge =
+            |a: usize, b: usize| norm(core::array::from_fn(|k| corners[b][k] - corners[a][k]));
+        let nu = count_along(edge(0, 1).max(edge(3, 2)), spacing)?;
+        let nv = count_along(edge(1, 2).max(edge(0, 3)), spacing)?;
+        let total = nu
+            .checked_mul(nv)
+            .filter(|&n| n <= MAX_SURFACE_MARKERS)
+            .ok_or(IbmError::TooManyMarkers {
+                length: edge(0, 1).max(edge(1, 2)),
+                spacing,
+                count: nu as f64 * nv as f64,
+                max: MAX_SURFACE_MARKERS,
+            })?;
+        let [p0, p1, p2, p3] = corners;
+        // r(u, v) = (1-u)(1-v) p0 + u (1-v) p1 + u v p2 + (1-u) v p3
+        let at = |u: f64, v: f64| -> [f64; 3] {
+            core::array::from_fn(|k| {
+                (1.0 - u) * (1.0 - v) * p0[k]
+                    + u * (1.0 - v) * p1[k]
+                    + u * v * p2[k]
+                    + (1.0 - u) * v * p3[k]
+            })
+        };
+        let jacobian = |u: f64, v: f64| {
+            let ru: [f64; 3] =
+                core::array::from_fn(|k| (1.0 - v) * (p1[k] - p0[k]) + v * (p2[k] - p3[k]));
+            let rv: [f64; 3] =
+                core::array::from_fn(|k| (1.0 - u) * (p3[k] - p0[k]) + u * (p2[k] - p1[k]));
+            [
+                ru[1] * rv[2] - ru[2] * rv[1],
+                ru[2] * rv[0] - ru[0] * rv[2],
+                ru[0] * rv[1] - ru[1] * rv[0],
+            ]
+        };
+        // the orientation the whole quadrilateral must keep (a fold or a bow-tie flips it)
+        let d02: [f64; 3] = core::array::from_fn(|k| p2[k] - p0[k]);
+        let d13: [f64; 3] = core::array::from_fn(|k| p3[k] - p1[k]);
+        let normal = [
+            d02[1] * d13[2] - d02[2] * d13[1],
+            d02[2] * d13[0] - d02[0] * d13[2],
+            d02[0] * d13[1] - d02[1] * d13[0],
+        ];
+        let (du, dv) = (1.0 / nu as f64, 1.0 / nv as f64);
+        let mut positions = Vec::with_capacity(total);
+        let mut areas = Vec::with_capacity(total);
+        for j in 0..nv {
+            let v = (j as f64 + 0.5) * dv;
+            for i in 0..nu {
+                let u = (i as f64 + 0.5) * du;
+                let j = jacobian(u, v);
+                let same_side = (0..3).map(|k| j[k] * normal[k]).sum::<f64>() > 0.0;
+                positions.push(at(u, v));
+                areas.push(if same_side { norm(j) * du * dv } else { 0.0 });
+            }
+        }
+        if areas.iter().any(|a| a.is_nan() || *a <= 0.0) {
+            return Err(IbmError::InvalidParameter {
+                name: "quadrilateral area",
+                value: areas.iter().sum(),
+                expected: "a convex, non-degenerate quadrilateral (corners in order around it)",
+            });
+        }
+        Self::new(positions, areas)
+    }
+
     /// A flat disk of `radius` centred at `centre` with unit-free `normal`: rings of equal
     /// width `radius / n` (`n = ceil(radius / spacing)`), each split into patches about
     /// `spacing` long, every marker at its patch's centroid radius; the areas add up to

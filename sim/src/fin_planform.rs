@@ -1,0 +1,245 @@
+//! The caudal fin's planform (issue 20): two lobes joined at the fin's root chord on the body's
+//! axis, the upper lobe reaching `upper_lobe_m` above the axis and the lower `lower_lobe_m`
+//! below it, each a trapezoid from the root chord to its tip chord, its leading edge swept back
+//! by `sweep_deg` from the vertical. The two parameters of the paper's Strouhal programme
+//! follow from it (its section "Shape-driven Strouhal-number modulation"):
+//!
+//! - the aspect ratio `AR = s^2 / A_fin`, span `s` = upper + lower lobe, `A_fin` the area;
+//! - the heterocercal asymmetry `eps = (upper - lower) / (upper + lower)`: 0 for a symmetric
+//!   (homocercal) fin, positive when the upper lobe is the longer (heterocercal, as in sharks),
+//!   negative when the lower is (hypocercal, as in the ichthyosaurs of Sprumont et al. 2024).
+//!   The paper names the asymmetry but does not define it; this lobe-length ratio is the
+//!   definition used here.
+//!
+//! Coordinates of [`FinPlanform::lobes`]: `x` along the body from the root chord's leading
+//! edge (downstream positive), `z` up from the body's axis, metres.
+
+use crate::SimError;
+
+/// A two-lobed caudal fin planform.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FinPlanform {
+    /// Chord at the body's axis (m).
+    pub root_chord_m: f64,
+    /// Height of the upper lobe's tip above the axis (m).
+    pub upper_lobe_m: f64,
+    /// Depth of the lower lobe's tip below the axis (m).
+    pub lower_lobe_m: f64,
+    /// Chord at the upper lobe's tip (m; 0 for a pointed lobe).
+    pub upper_tip_chord_m: f64,
+    /// Chord at the lower lobe's tip (m).
+    pub lower_tip_chord_m: f64,
+    /// Leading-edge sweep of both lobes, back from the vertical (degrees, in [0, 75]).
+    pub sweep_deg: f64,
+}
+
+/// The preset family's taper (tip chord over root chord) and sweep.
+pub const PRESET_TAPER: f64 = 0.3;
+/// The preset family's leading-edge sweep (degrees).
+pub const PRESET_SWEEP_DEG: f64 = 30.0;
+
+/// The presets' aspect ratios, from a paddle to a lunate fin.
+pub const PRESET_ASPECT_RATIOS: [f64; 3] = [1.0, 2.0, 4.0];
+/// The presets' asymmetries, from homocercal to strongly hypocercal.
+pub const PRESET_ASYMMETRIES: [f64; 3] = [0.0, -0.25, -0.5];
+
+impl FinPlanform {
+    /// The fin of aspect ratio `aspect_ratio` and asymmetry `asymmetry` in the preset family:
+    /// area `area_m2` (the default fish's fin, 0.10 m x 0.06 m, is 0.006 m²), span
+    /// `sqrt(AR A)` split between the lobes as `(1 + eps) / 2` and `(1 - eps) / 2`, both
+    /// lobes tapered by [`PRESET_TAPER`] and swept by [`PRESET_SWEEP_DEG`], the root chord
+    /// whatever makes the area: `c_r = 2 A / ((1 + taper) s)`.
+    ///
+    /// # Errors
+    /// [`SimError::InvalidParameter`] naming `fin.aspect_ratio`, `fin.asymmetry` or
+    /// `fin.area_m2` outside their ranges, or as [`FinPlanform::validate`].
+    pub fn preset(aspect_ratio: f64, asymmetry: f64, area_m2: f64) -> Result<Self, SimError> {
+        for (name, v, ok) in [
+            (
+                "fin.aspect_ratio",
+                aspect_ratio,
+                aspect_ratio > 0.0 && aspect_ratio <= 20.0,
+            ),
+            ("fin.asymmetry", asymmetry, asymmetry.abs() < 1.0),
+            ("fin.area_m2", area_m2, area_m2 > 0.0 && area_m2 < 1.0),
+        ] {
+            if !(v.is_finite() && ok) {
+                return Err(SimError::invalid(
+                    name,
+                    v,
+                    "aspect ratio in (0, 20], asymmetry in (-1, 1), area in (0, 1) m²",
+                ));
+            }
+        }
+        let span = (aspect_ratio * area_m2).sqrt();
+        let root = 2.0 * area_m2 / ((1.0 + PRESET_TAPER) * span);
+        let fin = Self {
+            root_chord_m: root,
+            upper_lobe_m: span * (1.0 + asymmetry) / 2.0,
+            lower_lobe_m: span * (1.0 - asymmetry) / 2.0,
+            upper_tip_chord_m: PRESET_TAPER * root,
+            lower_tip_chord_m: PRESET_TAPER * root,
+            sweep_deg: PRESET_SWEEP_DEG,
+        };
+        fin.validate()?;
+        Ok(fin)
+    }
+
+    /// Checks every length (positive, finite; tip chords may be 0) and the sweep.
+    ///
+    /// # Errors
+    /// [`SimError::InvalidParameter`] naming the key.
+    pub fn validate(&self) -> Result<(), SimError> {
+        let length = |v: f64| v > 0.0 && v < 10.0;
+        let chord = |v: f64| (0.0..10.0).contains(&v);
+        for (name, v, ok) in [
+            (
+                "fin.root_chord_m",
+                self.root_chord_m,
+                length(self.root_chord_m),
+            ),
+            (
+                "fin.upper_lobe_m",
+                self.upper_lobe_m,
+                length(self.upper_lobe_m),
+            ),
+            (
+                "fin.lower_lobe_m",
+                self.lower_lobe_m,
+                length(self.lower_lobe_m),
+            ),
+            (
+                "fin.upper_tip_chord_m",
+                self.upper_tip_chord_m,
+                chord(self.upper_tip_chord_m),
+            ),
+            (
+                "fin.lower_tip_chord_m",
+                self.lower_tip_chord_m,
+                chord(self.lower_tip_chord_m),
+            ),
+            (
+                "fin.sweep_deg",
+                self.sweep_deg,
+                (0.0..=75.0).contains(&self.sweep_deg),
+            ),
+        ] {
+            if !(v.is_finite() && ok) {
+                return Err(SimError::invalid(
+                    name,
+                    v,
+                    "lengths positive (tip chords non-negative) and below 10 m, the sweep in \
+                     [0, 75] degrees",
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// Span `s`, tip to tip (m).
+    #[must_use]
+    pub fn span_m(&self) -> f64 {
+        self.upper_lobe_m + self.lower_lobe_m
+    }
+
+    /// Planform area (m²): the two trapezoids.
+    #[must_use]
+    pub fn area_m2(&self) -> f64 {
+        0.5 * (self.root_chord_m + self.upper_tip_chord_m) * self.upper_lobe_m
+            + 0.5 * (self.root_chord_m + self.lower_tip_chord_m) * self.lower_lobe_m
+    }
+
+    /// `AR = s^2 / A`.
+    #[must_use]
+    pub fn aspect_ratio(&self) -> f64 {
+        self.span_m().powi(2) / self.area_m2()
+    }
+
+    /// `eps = (upper - lower) / (upper + lower)`.
+    #[must_use]
+    pub fn asymmetry(&self) -> f64 {
+        (self.upper_lobe_m - self.lower_lobe_m) / self.span_m()
+    }
+
+    /// The two lobes as quadrilaterals `[x, z]` (m): upper then lower, each with its corners
+    /// in order root leading edge, root trailing edge, tip trailing edge, tip leading edge.
+    #[must_use]
+    pub fn lobes(&self) -> [[[f64; 2]; 4]; 2] {
+        let back = self.sweep_deg.to_radians().tan();
+        let lobe = |height: f64, tip: f64, up: f64| {
+            let le = back * height;
+            [
+                [0.0, 0.0],
+                [self.root_chord_m, 0.0],
+                [le + tip, up * height],
+                [le, up * height],
+            ]
+        };
+        [
+            lobe(self.upper_lobe_m, self.upper_tip_chord_m, 1.0),
+            lobe(self.lower_lobe_m, self.lower_tip_chord_m, -1.0),
+        ]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The shoelace area of a simple polygon.
+    fn shoelace(p: &[[f64; 2]]) -> f64 {
+        let n = p.len();
+        (0..n)
+            .map(|i| p[i][0] * p[(i + 1) % n][1] - p[(i + 1) % n][0] * p[i][1])
+            .sum::<f64>()
+            .abs()
+            / 2.0
+    }
+
+    #[test]
+    fn every_preset_has_the_aspect_ratio_asymmetry_and_area_it_names() {
+        for ar in PRESET_ASPECT_RATIOS {
+            for eps in PRESET_ASYMMETRIES {
+                let fin = FinPlanform::preset(ar, eps, 0.006).unwrap();
+                assert!((fin.aspect_ratio() - ar).abs() < 1e-12, "{ar} {eps}");
+                assert!((fin.asymmetry() - eps).abs() < 1e-12);
+                assert!((fin.area_m2() - 0.006).abs() < 1e-15);
+                // the lobes' polygons enclose the same area
+                let [up, down] = fin.lobes();
+                let polygons = shoelace(&up) + shoelace(&down);
+                assert!((polygons - 0.006).abs() < 1e-15, "{polygons}");
+                // the tips lie at the lobes' heights
+                assert!((up[2][1] - fin.upper_lobe_m).abs() < 1e-15);
+                assert!((down[2][1] + fin.lower_lobe_m).abs() < 1e-15);
+            }
+        }
+    }
+
+    #[test]
+    fn bad_planforms_are_refused_by_key() {
+        let good = FinPlanform::preset(2.0, 0.0, 0.006).unwrap();
+        let name = |e: SimError| match e {
+            SimError::InvalidParameter { name, .. } => name,
+            other => panic!("unexpected {other}"),
+        };
+        let name = |e: SimError| -> String { name(e) };
+        let mut bad = good;
+        bad.lower_lobe_m = 0.0;
+        assert_eq!(name(bad.validate().unwrap_err()), "fin.lower_lobe_m");
+        let mut bad = good;
+        bad.sweep_deg = 80.0;
+        assert_eq!(name(bad.validate().unwrap_err()), "fin.sweep_deg");
+        let mut bad = good;
+        bad.upper_tip_chord_m = f64::NAN;
+        assert_eq!(name(bad.validate().unwrap_err()), "fin.upper_tip_chord_m");
+        assert_eq!(
+            name(FinPlanform::preset(2.0, 1.0, 0.006).unwrap_err()),
+            "fin.asymmetry"
+        );
+        assert_eq!(
+            name(FinPlanform::preset(0.0, 0.0, 0.006).unwrap_err()),
+            "fin.aspect_ratio"
+        );
+    }
+}
