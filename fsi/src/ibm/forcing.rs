@@ -104,30 +104,11 @@ pub fn multi_direct_forcing(
             actual: body_velocity.len(),
         });
     }
-    if let Some(bad) = body_velocity.iter().flatten().find(|v| !v.is_finite()) {
-        return Err(IbmError::InvalidParameter {
-            name: "body velocity",
-            value: *bad,
-            expected: "finite (lattice units)",
-        });
-    }
-    if iterations > MAX_ITERATIONS {
-        return Err(IbmError::InvalidParameter {
-            name: "iterations",
-            value: iterations as f64,
-            expected: "at most MAX_ITERATIONS (a few suffice)",
-        });
-    }
-    let stable = 2.0 / transfer.kernel().sum_of_squares();
-    if let ForcingScheme::MultiDirect { relaxation } = scheme
-        && !(relaxation > 0.0 && relaxation < stable)
-    {
-        return Err(IbmError::InvalidParameter {
-            name: "relaxation",
-            value: relaxation,
-            expected: "in (0, 2 / C) (C: the kernel's sum of squares; 1 is Wang et al.'s)",
-        });
-    }
+    let relaxation = match scheme {
+        ForcingScheme::MultiDirect { relaxation } => Some(relaxation),
+        ForcingScheme::ConjugateResidual => None,
+    };
+    check_forcing(body_velocity, iterations, transfer.kernel(), relaxation)?;
     if let Density::Field(field) = density {
         transfer.check_field("density", field.len())?;
     }
@@ -174,6 +155,42 @@ pub fn multi_direct_forcing(
         no_slip_error: max_errors,
         no_slip_error_rms: rms_errors,
     })
+}
+
+/// The checks the 2D and the 3D forcing share, in this order: finite body velocities, at
+/// most [`MAX_ITERATIONS`] iterations, and a multi-direct relaxation (where the scheme has one)
+/// inside its stable range `(0, 2 / C)`.
+pub(crate) fn check_forcing<const D: usize>(
+    body_velocity: &[[f64; D]],
+    iterations: usize,
+    kernel: super::DeltaKernel,
+    relaxation: Option<f64>,
+) -> Result<(), IbmError> {
+    if let Some(bad) = body_velocity.iter().flatten().find(|v| !v.is_finite()) {
+        return Err(IbmError::InvalidParameter {
+            name: "body velocity",
+            value: *bad,
+            expected: "finite (lattice units)",
+        });
+    }
+    if iterations > MAX_ITERATIONS {
+        return Err(IbmError::InvalidParameter {
+            name: "iterations",
+            value: iterations as f64,
+            expected: "at most MAX_ITERATIONS (a few suffice)",
+        });
+    }
+    let stable = 2.0 / kernel.sum_of_squares();
+    if let Some(relaxation) = relaxation
+        && !(relaxation > 0.0 && relaxation < stable)
+    {
+        return Err(IbmError::InvalidParameter {
+            name: "relaxation",
+            value: relaxation,
+            expected: "in (0, 2 / C) (C: the kernel's sum of squares; 1 is Wang et al.'s)",
+        });
+    }
+    Ok(())
 }
 
 /// The forcing's working set, on the touched cells only.

@@ -11,7 +11,8 @@
 //! a 2D midline, and it is stable for `0 < omega < 2 / C`.
 
 use super::Transfer3;
-use crate::ibm::{IbmError, MAX_ITERATIONS};
+use crate::ibm::IbmError;
+use crate::ibm::forcing::check_forcing;
 
 /// What the forcing found.
 #[derive(Debug, Clone, PartialEq)]
@@ -37,7 +38,7 @@ pub struct DirectForcing3 {
 /// # Errors
 /// [`IbmError::LengthMismatch`] for slices of the wrong length; [`IbmError::InvalidParameter`]
 /// for a density that is not positive and finite, a non-finite body velocity, a relaxation
-/// outside `(0, 2 / C)` or more than [`MAX_ITERATIONS`] iterations.
+/// outside `(0, 2 / C)` or more than [`crate::ibm::MAX_ITERATIONS`] iterations.
 pub fn multi_direct_forcing3(
     transfer: &Transfer3,
     moments: &[[f64; 4]],
@@ -58,28 +59,12 @@ pub fn multi_direct_forcing3(
             });
         }
     }
-    if let Some(bad) = body_velocity.iter().flatten().find(|v| !v.is_finite()) {
-        return Err(IbmError::InvalidParameter {
-            name: "body velocity",
-            value: *bad,
-            expected: "finite (lattice units)",
-        });
-    }
-    if iterations > MAX_ITERATIONS {
-        return Err(IbmError::InvalidParameter {
-            name: "iterations",
-            value: iterations as f64,
-            expected: "at most MAX_ITERATIONS (a few suffice)",
-        });
-    }
-    let stable = 2.0 / transfer.kernel().sum_of_squares();
-    if !(relaxation > 0.0 && relaxation < stable) {
-        return Err(IbmError::InvalidParameter {
-            name: "relaxation",
-            value: relaxation,
-            expected: "in (0, 2 / C) (C: the kernel's sum of squares; 1 is Wang et al.'s)",
-        });
-    }
+    check_forcing(
+        body_velocity,
+        iterations,
+        transfer.kernel(),
+        Some(relaxation),
+    )?;
     if let Some(m) = moments.iter().find(|m| !(m[0].is_finite() && m[0] > 0.0)) {
         return Err(IbmError::InvalidParameter {
             name: "rho",

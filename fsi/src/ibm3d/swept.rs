@@ -77,11 +77,12 @@ fn check(k: usize, s: &BodySection) -> Result<(), IbmError> {
         (0..3).map(|i| n[i] * b[i]).sum::<f64>(),
     ];
     let units = [norm(t) - 1.0, norm(n) - 1.0, norm(b) - 1.0];
-    if let Some(bad) = dots.iter().chain(&units).find(|v| v.abs() > 1e-9) {
+    if dots.iter().chain(&units).any(|v| v.abs() > 1e-9) {
         return Err(IbmError::InvalidParameter {
             name: "section frame",
-            value: (k as f64) + bad.abs().min(0.5),
-            expected: "orthonormal columns [tangent, lateral, vertical] (value: section index)",
+            value: k as f64,
+            expected: "orthonormal columns [tangent, lateral, vertical] (value: the section's \
+                       index)",
         });
     }
     Ok(())
