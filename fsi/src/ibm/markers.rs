@@ -197,20 +197,7 @@ impl Markers {
     /// [`IbmError::LengthMismatch`] unless there is one velocity per marker,
     /// [`IbmError::InvalidParameter`] for a non-finite one.
     pub fn set_velocities(&mut self, velocities: &[[f64; 2]]) -> Result<(), IbmError> {
-        if velocities.len() != self.len() {
-            return Err(IbmError::LengthMismatch {
-                what: "marker velocities",
-                expected: self.len(),
-                actual: velocities.len(),
-            });
-        }
-        if let Some(bad) = velocities.iter().flatten().find(|v| !v.is_finite()) {
-            return Err(IbmError::InvalidParameter {
-                name: "marker velocity",
-                value: *bad,
-                expected: "finite (lattice units)",
-            });
-        }
+        check_marker_velocities(velocities, self.len())?;
         self.velocities.copy_from_slice(velocities);
         Ok(())
     }
@@ -250,4 +237,27 @@ fn polyline_length(midline: &[[f64; 2]]) -> Result<f64, IbmError> {
         });
     }
     Ok(length)
+}
+
+/// The checks of a marker velocity slice, shared by the 2D markers and the 3D surface: one
+/// velocity per marker (`markers` of them), every component finite.
+pub(crate) fn check_marker_velocities<const D: usize>(
+    velocities: &[[f64; D]],
+    markers: usize,
+) -> Result<(), IbmError> {
+    if velocities.len() != markers {
+        return Err(IbmError::LengthMismatch {
+            what: "marker velocities",
+            expected: markers,
+            actual: velocities.len(),
+        });
+    }
+    if let Some(bad) = velocities.iter().flatten().find(|v| !v.is_finite()) {
+        return Err(IbmError::InvalidParameter {
+            name: "marker velocity",
+            value: *bad,
+            expected: "finite (lattice units)",
+        });
+    }
+    Ok(())
 }

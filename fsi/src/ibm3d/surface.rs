@@ -6,6 +6,7 @@
 //! the 4-point kernel's width, as along the 2D midline ([`crate::ibm::Markers`]).
 
 use crate::ibm::IbmError;
+use crate::ibm::markers::check_marker_velocities;
 
 /// The most markers one surface may carry (a 2 mm-cell fish and fin need a few thousand).
 pub const MAX_SURFACE_MARKERS: usize = 1 << 22;
@@ -377,20 +378,7 @@ impl Surface {
     /// [`IbmError::LengthMismatch`] for a slice of the wrong length;
     /// [`IbmError::InvalidParameter`] for a non-finite component.
     pub fn set_velocities(&mut self, velocities: &[[f64; 3]]) -> Result<(), IbmError> {
-        if velocities.len() != self.len() {
-            return Err(IbmError::LengthMismatch {
-                what: "marker velocities",
-                expected: self.len(),
-                actual: velocities.len(),
-            });
-        }
-        if let Some(bad) = velocities.iter().flatten().find(|v| !v.is_finite()) {
-            return Err(IbmError::InvalidParameter {
-                name: "marker velocity",
-                value: *bad,
-                expected: "finite (lattice units)",
-            });
-        }
+        check_marker_velocities(velocities, self.len())?;
         self.velocities.copy_from_slice(velocities);
         Ok(())
     }
