@@ -10,8 +10,10 @@ use crate::error::TrialError;
 use flowtank_controller::valves::ValvePattern;
 use flowtank_fsi::FlowModel;
 use flowtank_fsi::profile::{self, Part};
-use flowtank_seam::{BodyView, Loads};
+use flowtank_seam::{BodyView, ElementFrame, Loads};
 use flowtank_sim::plant::FishPlant;
+use flowtank_sim::rod::math::mat_vec;
+use flowtank_sim::rod::model::column;
 
 /// The fixed multi-rate pattern of a trial.
 #[derive(Debug, Clone)]
@@ -104,11 +106,27 @@ pub fn apply_flow_loads(
 ) -> Result<(), flowtank_fsi::FlowError> {
     {
         let state = plant.body().rod().state();
+        // the elements' directors and spin in world components (the rod keeps the spin in
+        // the material frame, Gazzola et al. 2018 eq. 2.5): a 3D tank moves its surface with
+        // them
+        let frames: Vec<ElementFrame> = state
+            .orientations
+            .iter()
+            .zip(&state.angular_velocities_rad_s)
+            .map(|(q, w)| {
+                let m = q.to_matrix();
+                ElementFrame {
+                    directors: [column(&m, 0), column(&m, 1), column(&m, 2)],
+                    angular_velocity_rad_s: mat_vec(&m, *w),
+                }
+            })
+            .collect();
         let view = BodyView {
             time_s,
             positions_m: &state.positions_m,
             velocities_m_s: &state.velocities_m_s,
             heights_m: plant.node_heights_m(),
+            frames: Some(&frames),
         };
         flow.compute_loads(&view, loads)?;
     }

@@ -2,7 +2,7 @@
 //! (`flowtank-seam`: [`BodyView`], [`Loads`], [`FieldFrame`]; its frame: x downstream, y
 //! lateral, z up). The body is a chain of midline nodes.
 
-pub use flowtank_seam::{BodyView, FieldFrame, Loads, Vec3};
+pub use flowtank_seam::{BodyView, ElementFrame, ElementSection, FieldFrame, Loads, Vec3};
 
 /// Why a flow model could not produce loads.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

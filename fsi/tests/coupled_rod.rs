@@ -69,6 +69,7 @@ fn run(
             positions_m: &p,
             velocities_m_s: &v,
             heights_m: &heights,
+            frames: None,
         };
         let report = rod.advance(lattice, &view, per_step).unwrap();
         let interval = per_step as f64 * DT_M;

@@ -38,6 +38,7 @@ fn a_body_at_rest_in_still_water_feels_no_force() {
             positions_m: &x,
             velocities_m_s: &v,
             heights_m: &h,
+            frames: None,
         };
         rom.compute_loads(&body, &mut f).unwrap();
     }
@@ -60,6 +61,7 @@ fn an_aligned_plate_feels_blasius_skin_friction_only() {
         positions_m: &x,
         velocities_m_s: &v,
         heights_m: &heights,
+        frames: None,
     };
     rom.compute_loads(&body, &mut f).unwrap();
     let re = u * LENGTH_M / water.kinematic_viscosity_m2_s;
@@ -104,6 +106,7 @@ fn accelerating_plate(added_mass_in_body: bool) -> (Vec3, f64, f64) {
             positions_m: &x,
             velocities_m_s: &v,
             heights_m: &heights,
+            frames: None,
         };
         rom.compute_loads(&body, &mut f).unwrap();
         last = total(&f.force_n);
@@ -165,6 +168,7 @@ fn a_travelling_wave_gives_lighthills_small_amplitude_mean_thrust() {
             positions_m: &x,
             velocities_m_s: &v,
             heights_m: &heights,
+            frames: None,
         };
         rom.compute_loads(&body, &mut f).unwrap();
         if n >= 2000 {

@@ -13,6 +13,20 @@ pub struct BodyView<'a> {
     pub velocities_m_s: &'a [Vec3],
     /// Local body height (span in z) at each node [m].
     pub heights_m: &'a [f64],
+    /// Each element's orientation and spin, where the body has them (a Cosserat rod): a flow
+    /// model that moves a surface with the body's sections (the 3D tank) needs the twist,
+    /// which the midline alone does not carry. `None`: a midline-only body.
+    pub frames: Option<&'a [ElementFrame]>,
+}
+
+/// One element's orientation and angular velocity, world components.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ElementFrame {
+    /// The directors `[d1, d2, d3]`: lateral (the bending direction at rest), vertical (the
+    /// section's height), tangent (along the body, head to tail); orthonormal.
+    pub directors: [Vec3; 3],
+    /// Angular velocity [rad/s].
+    pub angular_velocity_rad_s: Vec3,
 }
 
 impl BodyView<'_> {

@@ -531,6 +531,7 @@ mod tests {
             positions_m: &p,
             velocities_m_s: &v,
             heights_m: &h,
+            frames: None,
         };
         match t.compute_loads(&view, &mut f) {
             Err(FlowError::BadBody(m)) => assert!(m.contains("mount_m"), "{m}"),
@@ -550,6 +551,7 @@ mod tests {
             positions_m: &p,
             velocities_m_s: &v,
             heights_m: &h,
+            frames: None,
         };
         t.compute_loads(&view, &mut f).unwrap();
         let first = f.clone();

@@ -96,6 +96,44 @@ pub fn ellipse_perimeter(a: f64, b: f64) -> f64 {
     core::f64::consts::PI * (a + b) * (1.0 + 3.0 * h / (10.0 + (4.0 - 3.0 * h).sqrt()))
 }
 
+/// Points about `spacing` apart around an ellipse of semi-axes `a` (first coordinate) and `b`
+/// (second), at least three, each with the arc of the perimeter it stands for: equal steps of
+/// the angle, each point weighted by its own chord, the chords rescaled to sum to the
+/// ellipse's perimeter (exact in the limit).
+///
+/// # Errors
+/// [`IbmError::TooManyMarkers`] above [`super::surface::MAX_SURFACE_MARKERS`].
+pub(crate) fn ellipse_ring(a: f64, b: f64, spacing: f64) -> Result<Vec<([f64; 2], f64)>, IbmError> {
+    let perimeter = ellipse_perimeter(a, b);
+    let count = (perimeter / spacing).ceil().max(3.0);
+    if count.is_nan() || count > super::surface::MAX_SURFACE_MARKERS as f64 {
+        return Err(IbmError::TooManyMarkers {
+            length: perimeter,
+            spacing,
+            count,
+            max: super::surface::MAX_SURFACE_MARKERS,
+        });
+    }
+    let count = count as usize;
+    let point = |phi: f64| {
+        let (s, co) = phi.sin_cos();
+        [a * co, b * s]
+    };
+    let angle = |j: f64| core::f64::consts::TAU * j / count as f64;
+    let arcs: Vec<f64> = (0..count)
+        .map(|j| {
+            let (p, q) = (point(angle(j as f64)), point(angle(j as f64 + 1.0)));
+            (q[0] - p[0]).hypot(q[1] - p[1])
+        })
+        .collect();
+    let scale = perimeter / arcs.iter().sum::<f64>();
+    Ok(arcs
+        .iter()
+        .enumerate()
+        .map(|(j, arc)| (point(angle(j as f64 + 0.5)), arc * scale))
+        .collect())
+}
+
 impl Surface {
     /// The surface swept by elliptic `sections` (at least two, in order along the midline),
     /// markers about `spacing` apart around each segment's midpoint section. The ends stay
@@ -150,40 +188,12 @@ impl Surface {
             let up = cross(t, n);
             let v = mix(s0.velocity, s1.velocity, 0.5);
             let w = mix(s0.angular_velocity, s1.angular_velocity, 0.5);
-            let perimeter = ellipse_perimeter(a, b);
-            let count = (perimeter / spacing).ceil().max(3.0);
-            if count.is_nan() || count > super::surface::MAX_SURFACE_MARKERS as f64 {
-                return Err(IbmError::TooManyMarkers {
-                    length: perimeter,
-                    spacing,
-                    count,
-                    max: super::surface::MAX_SURFACE_MARKERS,
-                });
-            }
-            let count = count as usize;
-            // equal steps of the angle, each marker weighted by its own arc (exact in the
-            // limit; the arcs sum to the polygon's perimeter, rescaled to the ellipse's)
-            let point = |phi: f64| {
-                let (s, co) = phi.sin_cos();
-                [a * co, b * s]
-            };
-            let arcs: Vec<f64> = (0..count)
-                .map(|j| {
-                    let (p, q) = (
-                        point(core::f64::consts::TAU * j as f64 / count as f64),
-                        point(core::f64::consts::TAU * (j + 1) as f64 / count as f64),
-                    );
-                    (q[0] - p[0]).hypot(q[1] - p[1])
-                })
-                .collect();
-            let scale = perimeter / arcs.iter().sum::<f64>();
-            for (j, arc) in arcs.iter().enumerate() {
-                let [y, z] = point(core::f64::consts::TAU * (j as f64 + 0.5) / count as f64);
+            for ([y, z], arc) in ellipse_ring(a, b, spacing)? {
                 let x: [f64; 3] = core::array::from_fn(|i| c[i] + y * n[i] + z * up[i]);
                 let r: [f64; 3] = core::array::from_fn(|i| x[i] - c[i]);
                 let spin = cross(w, r);
                 positions.push(x);
-                areas.push(arc * scale * length);
+                areas.push(arc * length);
                 velocities.push(core::array::from_fn(|i| v[i] + spin[i]));
             }
         }

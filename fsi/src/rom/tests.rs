@@ -41,6 +41,7 @@ impl StaticBody {
             positions_m: &self.positions_m,
             velocities_m_s: &self.velocities_m_s,
             heights_m: &self.heights_m,
+            frames: None,
         };
         rom.compute_loads(&view, &mut loads).unwrap();
         loads

@@ -238,6 +238,7 @@ pub fn run(
             positions_m: &x,
             velocities_m_s: &v,
             heights_m: &motion.heights_m,
+            frames: None,
         };
         let clock = Instant::now();
         lbm.compute_loads(&body, &mut loads)?;

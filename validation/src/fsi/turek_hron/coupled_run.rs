@@ -204,6 +204,7 @@ impl Pass<'_> {
             positions_m: &start.positions_m,
             velocities_m_s: velocities,
             heights_m: self.heights,
+            frames: None,
         };
         let report = self
             .immersed
