@@ -2,7 +2,9 @@
 //! (`flowtank-seam`: [`BodyView`], [`Loads`], [`FieldFrame`]; its frame: x downstream, y
 //! lateral, z up). The body is a chain of midline nodes.
 
-pub use flowtank_seam::{BodyView, ElementFrame, ElementSection, FieldFrame, Loads, Vec3};
+pub use flowtank_seam::{
+    BodyView, ElementFrame, ElementSection, FieldChannel, FieldFrame, FieldGrid, Loads, Vec3,
+};
 
 /// Why a flow model could not produce loads.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -20,6 +22,10 @@ pub enum FlowError {
     /// The model produced a non-finite load at `time_s`.
     #[error("the flow model diverged at t = {time_s} s: {cause}")]
     Diverged { time_s: f64, cause: String },
+    /// The model could not be set up (a lattice over the memory limit, units that fail their
+    /// checks).
+    #[error("the flow model could not be set up: {0}")]
+    Setup(String),
     /// The model's free stream is fixed for its whole run ([`FlowModel::set_free_stream_m_s`]).
     #[error("the {model} flow model cannot change its speed during a run: {why}")]
     FixedSpeed {

@@ -162,6 +162,52 @@ impl FinPlanform {
         (self.upper_lobe_m - self.lower_lobe_m) / self.span_m()
     }
 
+    /// The fin's length along the body (m): from the root chord's leading edge to its
+    /// aftmost point (a swept lobe's tip may reach behind the root chord).
+    #[must_use]
+    pub fn length_m(&self) -> f64 {
+        self.lobes()
+            .iter()
+            .flatten()
+            .map(|c| c[0])
+            .fold(0.0, f64::max)
+    }
+
+    /// The fin's vertical extent at `x_m` behind the root chord's leading edge, as intervals
+    /// `[z_low, z_high]` (m, up from the axis), low first: one interval where the root chord
+    /// joins the lobes, one per lobe behind it (a forked fin), none outside the planform. Each
+    /// lobe is convex, so a vertical line crosses it in one interval.
+    #[must_use]
+    pub fn extent_at(&self, x_m: f64) -> Vec<[f64; 2]> {
+        let lobe_extent = |corners: &[[f64; 2]; 4]| -> Option<[f64; 2]> {
+            let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+            for k in 0..4 {
+                let (a, b) = (corners[k], corners[(k + 1) % 4]);
+                let (x0, x1) = (a[0].min(b[0]), a[0].max(b[0]));
+                if x_m < x0 || x_m > x1 {
+                    continue;
+                }
+                let zs = if x1 > x0 {
+                    let t = (x_m - a[0]) / (b[0] - a[0]);
+                    [a[1] + t * (b[1] - a[1]); 2]
+                } else {
+                    [a[1], b[1]]
+                };
+                for z in zs {
+                    lo = lo.min(z);
+                    hi = hi.max(z);
+                }
+            }
+            (hi > lo).then_some([lo, hi])
+        };
+        let [upper, lower] = self.lobes();
+        match (lobe_extent(&lower), lobe_extent(&upper)) {
+            // both lobes reach the axis here: one sheet across it
+            (Some(l), Some(u)) if l[1] >= 0.0 && u[0] <= 0.0 => vec![[l[0], u[1]]],
+            (l, u) => l.into_iter().chain(u).collect(),
+        }
+    }
+
     /// The two lobes as quadrilaterals `[x, z]` (m): upper then lower, each with its corners
     /// in order root leading edge, root trailing edge, tip trailing edge, tip leading edge.
     #[must_use]
@@ -241,5 +287,36 @@ mod tests {
             name(FinPlanform::preset(0.0, 0.0, 0.006).unwrap_err()),
             "fin.aspect_ratio"
         );
+    }
+
+    #[test]
+    fn the_vertical_extent_integrates_to_the_planforms_area() {
+        for ar in PRESET_ASPECT_RATIOS {
+            for eps in PRESET_ASYMMETRIES {
+                let f = FinPlanform::preset(ar, eps, 0.006).expect("a preset");
+                let n = 20_000;
+                let dx = f.length_m() / n as f64;
+                let area: f64 = (0..n)
+                    .flat_map(|k| f.extent_at((k as f64 + 0.5) * dx))
+                    .map(|[lo, hi]| (hi - lo) * dx)
+                    .sum();
+                // the midpoint rule on a piecewise-linear extent: O(dx^2) per kink
+                assert!(
+                    (area - f.area_m2()).abs() < 1e-6 * f.area_m2(),
+                    "AR {ar} eps {eps}"
+                );
+                // the lobes reach their lengths above and below the axis
+                let top = (0..n)
+                    .flat_map(|k| f.extent_at((k as f64 + 0.5) * dx))
+                    .map(|e| e[1])
+                    .fold(f64::NEG_INFINITY, f64::max);
+                assert!((top - f.upper_lobe_m).abs() < 1e-3 * f.upper_lobe_m);
+            }
+        }
+        let f = FinPlanform::preset(2.0, 0.0, 0.006).expect("a preset");
+        assert!(f.extent_at(-1e-3).is_empty());
+        assert!(f.extent_at(f.length_m() + 1e-3).is_empty());
+        // on the root chord both lobes meet the axis: one sheet
+        assert_eq!(f.extent_at(0.5 * f.root_chord_m).len(), 1);
     }
 }

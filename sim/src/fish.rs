@@ -123,6 +123,18 @@ pub struct FishBodyParams {
     /// the lattice-Boltzmann coupling sets its `flow.immersed.added_mass_factor` here (the
     /// body's share of the explicit coupling's stabilisation, `fsi::coupling::rod`).
     pub hydrodynamic_added_mass_factor: f64,
+    /// The caudal fin's planform for a flow model that resolves the body's surface (the 3D
+    /// tank, issue 20): its lobes must fit the fin's length along the body
+    /// ([`crate::fish_sections`]). `None`: a rectangular fin of `fin_height_m` centred on the
+    /// axis. The 2D tank's strips and the reduced-order flow see `fin_height_m` either way.
+    pub fin_planform: Option<crate::fin_planform::FinPlanform>,
+    /// Thickness of water the body's sheets carry in pitch when `hydrodynamic_added_mass` is
+    /// set [m]: a diffuse immersed boundary drags the water within its kernel's width along a
+    /// sheet moving in its own plane, so a tall sheet pitching about the lateral axis turns
+    /// about `rho e h^3 / 12` per length of water, tens of times its own inertia (the 3D tank
+    /// sets `e` to its kernel's width, 4 cells; a fin whose lobe reaches 8 cm below the axis
+    /// diverged axially within 30 ms without it). 0: none (every other flow model).
+    pub hydrodynamic_pitch_entrainment_m: f64,
 }
 
 impl Default for FishBodyParams {
@@ -162,6 +174,8 @@ impl Default for FishBodyParams {
             newton_tolerance: 1e-6,
             hydrodynamic_added_mass: false,
             hydrodynamic_added_mass_factor: 1.0,
+            fin_planform: None,
+            hydrodynamic_pitch_entrainment_m: 0.0,
         }
     }
 }
@@ -227,6 +241,10 @@ impl FishBodyParams {
             ("water_density_kg_m3", self.water_density_kg_m3),
             ("gravity_m_s2", self.gravity_m_s2),
             ("damping_time_s", self.damping_time_s),
+            (
+                "hydrodynamic_pitch_entrainment_m",
+                self.hydrodynamic_pitch_entrainment_m,
+            ),
         ] {
             if !(v.is_finite() && v >= 0.0) {
                 return Err(SimError::invalid(name, v, "finite and >= 0"));
@@ -310,7 +328,7 @@ impl FishBodyParams {
                 front.plus(&water(w)),
                 active.plus(&water(w)),
                 tail.plus(&water(w)),
-                fin.plus(&water(self.fin_height_m)),
+                fin.plus(&self.fin_water()),
             ]
         } else {
             [front, active, tail, fin]
@@ -320,7 +338,8 @@ impl FishBodyParams {
     /// The water a flat strip of height `height_m` entrains when it moves broadside: mass
     /// m_a = rho pi h^2 / 4 per unit length (the added mass of a flat plate, Lighthill 1960),
     /// rotary inertia rho pi h^4 / 128 about the tangent (the plate's added moment of inertia in
-    /// roll, Newman 1977 Table 4.2), none about the other axes, no stiffness, and a displaced
+    /// roll, Newman 1977 Table 4.2), `rho e h^3 / 12` in pitch for the entrainment thickness `e`
+    /// ([`Self::hydrodynamic_pitch_entrainment_m`]), none in yaw, no stiffness, and a displaced
     /// volume m_a / rho so that its weight and buoyancy cancel. The rod's mass is isotropic, so
     /// this inertia also acts along the tangent and the vertical, where the clamped,
     /// inextensible, vertically stiff body barely moves.
@@ -332,13 +351,24 @@ impl FishBodyParams {
             mass_per_length_kg_m: mass,
             displaced_area_m2: mass / rho,
             mass_moment_per_length_kg_m: [
-                0.0,
+                rho * self.hydrodynamic_pitch_entrainment_m * height_m.powi(3) / 12.0,
                 0.0,
                 rho * std::f64::consts::PI * height_m.powi(4) / 128.0,
             ],
             bending_stiffness_n_m2: [0.0; 3],
             shear_stiffness_n: [0.0; 3],
         }
+    }
+
+    /// The fin's entrained water as a section: [`Self::entrained_water_section`] of the
+    /// fin's strip height, with the roll inertia of its planform where it has one
+    /// ([`Self::fin_entrained_water`]).
+    fn fin_water(&self) -> SectionProperties {
+        let fin = self.fin_entrained_water();
+        let mut s = self.entrained_water_section(fin.strip_height_m);
+        s.mass_moment_per_length_kg_m[0] = fin.pitch_inertia_kg_m;
+        s.mass_moment_per_length_kg_m[2] = fin.roll_inertia_kg_m;
+        s
     }
 
     /// The rod layout of the body, clamped at the front cuff (the mast).

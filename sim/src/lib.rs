@@ -7,6 +7,7 @@
 pub mod error;
 pub mod fin_planform;
 pub mod fish;
+pub mod fish_sections;
 pub mod plant;
 pub mod pneumatics;
 pub mod rigid;

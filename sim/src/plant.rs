@@ -83,10 +83,13 @@ impl FishPlant {
             .segment_span_m(FIN)
             .map_or(f64::INFINITY, |(s0, _)| s0);
         let width = params.body.foil_width_m();
+        // the fin's strips: its height, or with a planform the strip whose added mass the
+        // body carries for it
+        let fin_strip_height_m = params.body.fin_entrained_water().strip_height_m;
         let node_heights_m = (0..=body.rod().element_count())
             .map(|i| {
                 if body.rod().node_arc_length_m(i) > fin_start + 1e-12 {
-                    params.body.fin_height_m
+                    fin_strip_height_m
                 } else {
                     width
                 }

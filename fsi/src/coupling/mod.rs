@@ -7,13 +7,15 @@
 //!   back to the nodes under the strip assumption, sub-cycled lattice steps per body step;
 //! - [`rod3d`]: a rod as an immersed surface in the D3Q19 tank (sheets and hulls along the
 //!   deforming midline with the elements' frames), force and couple back to each element;
-//! - [`tank`]: the fish in the lattice-Boltzmann tank as a [`crate::FlowModel`].
+//! - [`tank`]: the fish in the lattice-Boltzmann tank as a [`crate::FlowModel`];
+//! - [`tank3d`]: the fish in the 3D tank as a [`crate::FlowModel`].
 
 pub mod immersed;
 pub mod immersed3;
 pub mod rod;
 pub mod rod3d;
 pub mod tank;
+pub mod tank3d;
 
 pub use immersed::{
     CouplingError, ImmersedBody, ImmersedScratch, ImmersedStep, step_with_body, step_with_body_in,
@@ -27,3 +29,4 @@ pub use rod3d::{
     LatticeFrame3,
 };
 pub use tank::{LbmTank, TankParams};
+pub use tank3d::{LbmTank3, Tank3Params, TankBody3};

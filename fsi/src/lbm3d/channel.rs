@@ -30,6 +30,15 @@ use crate::lbm::units::LatticeUnits;
 use crate::lbm::{Operator, Outlet, Precision, Turbulence};
 use std::io::Write;
 
+/// The tank's lattice in its precision, to step it from outside.
+#[derive(Debug)]
+pub enum LatticeMut3<'a> {
+    /// f32 populations.
+    F32(&'a mut Lbm3<f32>),
+    /// f64 populations.
+    F64(&'a mut Lbm3<f64>),
+}
+
 /// The lattice in its storage precision.
 #[derive(Debug, Clone)]
 enum Lattice3 {
@@ -391,6 +400,27 @@ fn obstacle3(
     }
 }
 
+/// The keys the tank checks before its units: the depth (returned), the speed, the duration
+/// and the ramp.
+fn check_keys(params: &ChannelFlowParams, flow_speed_m_s: f64) -> Result<f64, Lbm3Error> {
+    let depth_m = params
+        .depth_m
+        .ok_or_else(|| invalid("depth_m", f64::NAN, "set for the 3D tank"))?;
+    if !(depth_m.is_finite() && depth_m > 0.0) {
+        return Err(invalid("depth_m", depth_m, "finite and > 0"));
+    }
+    if !(flow_speed_m_s.is_finite() && flow_speed_m_s >= 0.0) {
+        return Err(invalid("flow speed [m/s]", flow_speed_m_s, ">= 0"));
+    }
+    if !(params.duration_s.is_finite() && params.duration_s > 0.0) {
+        return Err(invalid("duration_s", params.duration_s, "> 0"));
+    }
+    if !(params.ramp_s.is_finite() && params.ramp_s >= 0.0) {
+        return Err(invalid("ramp_s", params.ramp_s, ">= 0"));
+    }
+    Ok(depth_m)
+}
+
 impl ChannelFlow3 {
     /// Sets the tank up for one flow speed on the CPU in `params.precision`, its two
     /// population lattices within `memory_limit_bytes`, starting in uniform flow (or at rest,
@@ -407,22 +437,24 @@ impl ChannelFlow3 {
         water: Water,
         memory_limit_bytes: u64,
     ) -> Result<Self, Lbm3Error> {
-        let depth_m = params
-            .depth_m
-            .ok_or_else(|| invalid("depth_m", f64::NAN, "set for the 3D tank"))?;
-        if !(depth_m.is_finite() && depth_m > 0.0) {
-            return Err(invalid("depth_m", depth_m, "finite and > 0"));
-        }
-        if !(flow_speed_m_s.is_finite() && flow_speed_m_s >= 0.0) {
-            return Err(invalid("flow speed [m/s]", flow_speed_m_s, ">= 0"));
-        }
-        if !(params.duration_s.is_finite() && params.duration_s > 0.0) {
-            return Err(invalid("duration_s", params.duration_s, "> 0"));
-        }
-        if !(params.ramp_s.is_finite() && params.ramp_s >= 0.0) {
-            return Err(invalid("ramp_s", params.ramp_s, ">= 0"));
-        }
+        check_keys(params, flow_speed_m_s)?;
         let units = params.lattice_units(flow_speed_m_s, water)?;
+        Self::with_units(params, units, flow_speed_m_s, water, memory_limit_bytes)
+    }
+
+    /// [`Self::new`] on lattice units decided by the caller (the fish tank ties the lattice
+    /// step to the body step, [`crate::coupling::tank3d`]).
+    ///
+    /// # Errors
+    /// As [`Self::new`].
+    pub fn with_units(
+        params: &ChannelFlowParams,
+        units: LatticeUnits,
+        flow_speed_m_s: f64,
+        water: Water,
+        memory_limit_bytes: u64,
+    ) -> Result<Self, Lbm3Error> {
+        let depth_m = check_keys(params, flow_speed_m_s)?;
         let operator = operator3(units.operator)?;
         let dx = units.dx_m;
         let nz_f = (depth_m / dx).round();
@@ -612,6 +644,14 @@ impl ChannelFlow3 {
             out.push(mean.map(|v| v * scale));
         }
         out
+    }
+
+    /// The lattice itself, in its precision (the fish tank steps it with the body's surface).
+    pub fn lattice_mut(&mut self) -> LatticeMut3<'_> {
+        match &mut self.lattice {
+            Lattice3::F32(l) => LatticeMut3::F32(l),
+            Lattice3::F64(l) => LatticeMut3::F64(l),
+        }
     }
 
     /// Refuses a lattice that has diverged.

@@ -43,7 +43,7 @@ pub mod turbulence;
 pub mod vti;
 
 pub use boundaries::{AxisBoundary, Wall, Walls3};
-pub use channel::{ChannelFlow3, FlowVolume, Obstacle3, PLANE_FIELDS, Plane3};
+pub use channel::{ChannelFlow3, FlowVolume, LatticeMut3, Obstacle3, PLANE_FIELDS, Plane3};
 pub use collision::Operator3;
 pub use cpu::{DEFAULT_MEMORY_LIMIT_BYTES, Lbm3, lattice_bytes};
 pub use in_place::Streaming;

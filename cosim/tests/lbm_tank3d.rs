@@ -1,0 +1,148 @@
+//! The fish in the 3D lattice-Boltzmann tank (issue 20): the rod's surface (foil, chambers,
+//! cuffs, fin) in a D3Q19 tank through the co-simulation's loads, on the CPU path.
+
+#![allow(clippy::unwrap_used)] // tests may panic on what they check
+
+use flowtank_controller::valves::ValveRhythm;
+use flowtank_cosim::apply_flow_loads;
+use flowtank_fsi::coupling::{LbmTank3, Tank3Params, TankBody3};
+use flowtank_fsi::lbm::ChannelFlowParams;
+use flowtank_fsi::lbm::channel_flow::OperatorChoice;
+use flowtank_fsi::{FlowError, Water};
+use flowtank_seam::Loads;
+use flowtank_sim::plant::{FishPlant, FishPlantParams};
+
+/// A 0.6 x 0.3 x 0.2 m tank at 6 mm cells (100 x 50 x 33).
+fn tank() -> ChannelFlowParams {
+    ChannelFlowParams {
+        length_m: 0.6,
+        width_m: 0.3,
+        cells_across: 50,
+        depth_m: Some(0.2),
+        operator: OperatorChoice::RegularizedSmagorinskyBgk,
+        sponge_m: [0.03, 0.1],
+        ..ChannelFlowParams::default()
+    }
+}
+
+fn plant(tank_params: &Tank3Params, dx_m: f64) -> FishPlant {
+    let mut params = FishPlantParams::default();
+    params.body.time_step_s = 1e-3;
+    params.body.hydrodynamic_added_mass = tank_params.added_mass_stabilisation;
+    params.body.hydrodynamic_added_mass_factor = tank_params.added_mass_factor;
+    params.body.hydrodynamic_pitch_entrainment_m = 4.0 * dx_m;
+    FishPlant::new(&params).unwrap()
+}
+
+#[test]
+fn the_flapping_fish_in_the_3d_tank_gets_back_the_impulse_the_water_gave_up() {
+    let tank_params = Tank3Params {
+        mount_m: Some([0.2, 0.15, 0.1]),
+        ..Tank3Params::default()
+    };
+    let mut plant = plant(&tank_params, 0.006);
+    let body = plant.body();
+    let mut flow = LbmTank3::new(
+        &tank(),
+        tank_params,
+        TankBody3 {
+            sections: body.element_sections().unwrap(),
+            rotary_added_inertia_kg_m: body.rotary_added_inertia_kg_m(),
+        },
+        0.0,
+        Water::default(),
+        1e-3,
+        1 << 30,
+    )
+    .unwrap();
+    assert_eq!(flow.channel_flow().dims(), [100, 50, 33]);
+    let rhythm = ValveRhythm::paper();
+    let mut loads = Loads::zeros(plant.body().rod().element_count());
+    let mut peak_force = 0.0_f64;
+    for k in 0..150 {
+        let t = k as f64 * 1e-3;
+        plant
+            .step_pneumatics(1e-3, 1.0, rhythm.pattern_at(t))
+            .unwrap();
+        apply_flow_loads(&mut plant, &mut flow, t, &mut loads).unwrap();
+        plant.step_body().unwrap();
+        let report = flow.last_report().unwrap();
+        peak_force = peak_force.max(report.force_n.iter().map(|f| f.abs()).fold(0.0, f64::max));
+        // Newton's third law between the markers and the lattice, every lattice step: spreading
+        // conserves the total force; only round-off of a few thousand terms remains (the body
+        // keeps clear of the closed walls, which would cut its kernels)
+        assert!(
+            report.momentum_balance_error < 1e-10,
+            "step {k}: momentum balance {:e}",
+            report.momentum_balance_error
+        );
+    }
+    // the chambers have started to bend the body against the water
+    assert!(peak_force > 1e-3, "peak hydrodynamic force {peak_force} N");
+    assert!(plant.body().rod().tip_displacement_m()[1].abs() > 1e-4);
+}
+
+#[test]
+fn the_3d_tank_refuses_bad_settings_by_key() {
+    let tank_params = Tank3Params::default();
+    let p = plant(&tank_params, 0.006);
+    let sections = p.body().element_sections().unwrap();
+    let rotary = p.body().rotary_added_inertia_kg_m();
+    let build = |channel: ChannelFlowParams, tank: Tank3Params, dt: f64| {
+        LbmTank3::new(
+            &channel,
+            tank,
+            TankBody3 {
+                sections: sections.clone(),
+                rotary_added_inertia_kg_m: rotary.clone(),
+            },
+            0.0,
+            Water::default(),
+            dt,
+            1 << 30,
+        )
+    };
+    let key = |r: Result<LbmTank3, FlowError>| match r {
+        Err(FlowError::InvalidParameter { name, .. }) => name,
+        other => panic!("expected a refusal by key, got {other:?}"),
+    };
+    assert_eq!(key(build(tank(), tank_params, 2e-3)), "body.time_step_s");
+    let outside = Tank3Params {
+        mount_m: Some([0.2, 0.15, 0.25]),
+        ..tank_params
+    };
+    assert_eq!(
+        key(build(tank(), outside, 1e-3)),
+        "flow.immersed.mount_m[2]"
+    );
+    let flat = ChannelFlowParams {
+        depth_m: None,
+        ..tank()
+    };
+    assert_eq!(key(build(flat, tank_params, 1e-3)), "depth_m");
+    let factor = Tank3Params {
+        added_mass_factor: 0.0,
+        ..tank_params
+    };
+    assert_eq!(
+        key(build(tank(), factor, 1e-3)),
+        "flow.immersed.added_mass_factor"
+    );
+    // a tank too large for its memory limit is refused before anything is allocated
+    let huge = LbmTank3::new(
+        &ChannelFlowParams {
+            cells_across: 2000,
+            ..tank()
+        },
+        tank_params,
+        TankBody3 {
+            sections,
+            rotary_added_inertia_kg_m: rotary,
+        },
+        0.0,
+        Water::default(),
+        1e-3,
+        1 << 30,
+    );
+    assert!(matches!(huge, Err(FlowError::Setup(_))), "{huge:?}");
+}
