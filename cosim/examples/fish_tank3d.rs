@@ -3,11 +3,12 @@
 //! surface (foil, chambers, cuffs, caudal fin) immersed in a D3Q19 tank, the loads back to the
 //! rod as force and couple per element. Prints, over the last whole flap period: the tail's
 //! lateral amplitude, the body's twist (the torsion angle from the head clamp to the tip, the
-//! integral of the rod's twist curvature), the mean thrust and the lateral force amplitude on
-//! the body, the mast's pitch torque, the coupling's no-slip and momentum-balance errors.
+//! integral of the rod's twist curvature), the mean thrust and the RMS lateral force the lattice
+//! puts on the body, the pitch moment the body puts on the mast (before the F/T sensor), the
+//! coupling's no-slip and momentum-balance errors.
 //!
 //! ```text
-//! cargo run --release -p flowtank-cosim --example fish_tank3d -- FIN SPEED_M_S SECONDS DX_MM COMMAND
+//! cargo run --release -p flowtank-cosim --example fish_tank3d -- FIN SPEED_M_S SECONDS DX_MM COMMAND [PRINT_EVERY [BODY_DT_MS]]
 //! ```
 //!
 //! `FIN`: `rect` (the default body's 0.10 x 0.06 m fin) or `AR,EPS` (the preset of that
@@ -38,13 +39,14 @@ fn main() -> Result<(), Box<dyn Error>> {
     let dx_mm: f64 = arg(3, "4").parse()?;
     let command: f64 = arg(4, "1").parse()?;
     let print_every: usize = arg(5, "100").parse()?;
+    let body_dt_s: f64 = arg(6, "1").parse::<f64>()? * 1e-3;
 
     let tank_params = Tank3Params {
         mount_m: Some([0.2, 0.15, 0.1]),
         ..Tank3Params::default()
     };
     let mut params = FishPlantParams::default();
-    params.body.time_step_s = 1e-3;
+    params.body.time_step_s = body_dt_s;
     params.body.hydrodynamic_added_mass = tank_params.added_mass_stabilisation;
     params.body.hydrodynamic_added_mass_factor = tank_params.added_mass_factor;
     // the water the diffuse interface drags along a sheet: the 4-point kernel's width
@@ -111,7 +113,8 @@ fn main() -> Result<(), Box<dyn Error>> {
         let rod = plant.body().rod();
         let twist = rod.integrated_curvature(0.0, length)?[2];
         let tip = rod.tip_displacement_m();
-        let pitch = plant.held_wrench_in_mount_frame().torque_n_m[1];
+        // the mast's load from the body, before the F/T sensor's range and filter
+        let pitch = rod.mast_load().moment_n_m[1];
         rows.push([t + dt, tip[1], twist, -force[0], force[1], pitch]);
         if (k + 1) % print_every.max(1) == 0 {
             println!(
@@ -128,27 +131,30 @@ fn main() -> Result<(), Box<dyn Error>> {
     }
     let period = 1.0 / rhythm.flap_frequency_hz;
     let last: Vec<&[f64; 6]> = rows.iter().filter(|r| r[0] > seconds - period).collect();
+    // half the peak-to-peak, the mean and the RMS about the mean of column `j`
     let stat = |j: usize| {
         let (lo, hi) = last
             .iter()
             .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), r| {
                 (a.min(r[j]), b.max(r[j]))
             });
-        let mean = last.iter().map(|r| r[j]).sum::<f64>() / last.len() as f64;
-        (0.5 * (hi - lo), mean)
+        let n = last.len() as f64;
+        let mean = last.iter().map(|r| r[j]).sum::<f64>() / n;
+        let rms = (last.iter().map(|r| (r[j] - mean).powi(2)).sum::<f64>() / n).sqrt();
+        (0.5 * (hi - lo), mean, rms)
     };
-    let (tip_amp, _) = stat(1);
-    let (twist_amp, twist_mean) = stat(2);
-    let (_, thrust) = stat(3);
-    let (lateral_amp, _) = stat(4);
-    let (pitch_amp, pitch_mean) = stat(5);
+    let (tip_amp, _, _) = stat(1);
+    let (twist_amp, twist_mean, twist_rms) = stat(2);
+    let (_, thrust, _) = stat(3);
+    let (_, _, lateral_rms) = stat(4);
+    let (_, pitch_mean, pitch_rms) = stat(5);
     let (slip, balance) = tank.worst_errors();
     println!(
         "over the last period ({:.3} s): tail amplitude {tip_amp:.4} m, twist amplitude \
-         {twist_amp:.5} rad (mean {twist_mean:+.5}), mean thrust {thrust:+.5} N, lateral force \
-         amplitude {lateral_amp:.4} N, pitch torque mean {pitch_mean:+.6} amplitude \
-         {pitch_amp:.6} N m; worst no-slip error {slip:.2e}, momentum balance {balance:.1e}; \
-         wall {:.0} s",
+         {twist_amp:.5} rad (mean {twist_mean:+.5}, rms {twist_rms:.5}), mean thrust \
+         {thrust:+.5} N, lateral force rms {lateral_rms:.4} N, mast pitch moment mean \
+         {pitch_mean:+.6} rms {pitch_rms:.6} N m; worst no-slip error {slip:.2e}, momentum \
+         balance {balance:.1e}; wall {:.0} s",
         period,
         start.elapsed().as_secs_f64()
     );

@@ -6,10 +6,11 @@
 use flowtank_controller::valves::ValveRhythm;
 use flowtank_cosim::apply_flow_loads;
 use flowtank_fsi::coupling::{LbmTank3, Tank3Params, TankBody3};
-use flowtank_fsi::lbm::ChannelFlowParams;
-use flowtank_fsi::lbm::channel_flow::OperatorChoice;
+use flowtank_fsi::lbm::channel_flow::{OperatorChoice, WallChoice};
+use flowtank_fsi::lbm::{ChannelFlowParams, Precision};
 use flowtank_fsi::{FlowError, Water};
 use flowtank_seam::Loads;
+use flowtank_sim::fin_planform::FinPlanform;
 use flowtank_sim::plant::{FishPlant, FishPlantParams};
 
 /// A 0.6 x 0.3 x 0.2 m tank at 6 mm cells (100 x 50 x 33).
@@ -145,4 +146,84 @@ fn the_3d_tank_refuses_bad_settings_by_key() {
         1 << 30,
     );
     assert!(matches!(huge, Err(FlowError::Setup(_))), "{huge:?}");
+}
+
+/// The twist from head to tip and the tail's lateral velocity after `steps` body steps of the
+/// fish with the AR 2 preset fin of asymmetry `eps`, in a tank mirror-symmetric about the
+/// body's horizontal plane (free-slip floor and lid 99 mm away each, no gravity), f64.
+fn twist_after(eps: f64, steps: usize) -> (f64, f64) {
+    let tank_params = Tank3Params {
+        mount_m: Some([0.2, 0.15, 0.099]),
+        ..Tank3Params::default()
+    };
+    let fin = FinPlanform::preset(2.0, eps, 0.006).unwrap();
+    let mut params = FishPlantParams::default();
+    params.body.time_step_s = 1e-3;
+    params.body.gravity_m_s2 = 0.0;
+    params.body.hydrodynamic_added_mass = true;
+    params.body.hydrodynamic_added_mass_factor = tank_params.added_mass_factor;
+    params.body.hydrodynamic_pitch_entrainment_m = 4.0 * 0.006;
+    params.body.fin_length_m = fin.length_m();
+    params.body.fin_planform = Some(fin);
+    let mut plant = FishPlant::new(&params).unwrap();
+    let body = plant.body();
+    let channel = ChannelFlowParams {
+        depth_m: Some(0.198),
+        floor: WallChoice::FreeSlip,
+        precision: Precision::F64,
+        ..tank()
+    };
+    let mut flow = LbmTank3::new(
+        &channel,
+        tank_params,
+        TankBody3 {
+            sections: body.element_sections().unwrap(),
+            rotary_added_inertia_kg_m: body.rotary_added_inertia_kg_m(),
+        },
+        0.0,
+        Water::default(),
+        1e-3,
+        1 << 30,
+    )
+    .unwrap();
+    let rhythm = ValveRhythm::paper();
+    let mut loads = Loads::zeros(plant.body().rod().element_count());
+    for k in 0..steps {
+        let t = k as f64 * 1e-3;
+        plant
+            .step_pneumatics(1e-3, 1.0, rhythm.pattern_at(t))
+            .unwrap();
+        apply_flow_loads(&mut plant, &mut flow, t, &mut loads).unwrap();
+        plant.step_body().unwrap();
+    }
+    let rod = plant.body().rod();
+    let twist = rod.integrated_curvature(0.0, rod.length_m()).unwrap()[2];
+    let tip_velocity = rod.state().velocities_m_s.last().unwrap()[1];
+    (twist, tip_velocity)
+}
+
+#[test]
+fn a_lopsided_fin_twists_the_body_and_its_mirror_image_twists_it_back() {
+    let steps = 250;
+    let (lower, v_lower) = twist_after(-0.5, steps);
+    let (upper, v_upper) = twist_after(0.5, steps);
+    let (even, _) = twist_after(0.0, steps);
+    println!("twist after {steps} ms: eps -0.5 {lower:+.6e}, +0.5 {upper:+.6e}, 0 {even:+.3e} rad");
+    // the tail swings the same way in all three (the bending is in the horizontal plane)
+    assert!(v_lower * v_upper > 0.0);
+    // the water pushes back on the lobes against the tail's motion: with the larger lobe below
+    // the axis (eps < 0) that force, below the axis, rolls the body against the tail's
+    // velocity (r x F with r = -a z, F = -f v): the twist has the opposite sign of v
+    assert!(
+        lower * v_lower < 0.0,
+        "twist {lower} with tail velocity {v_lower}"
+    );
+    // the mirror image about the horizontal plane: the same twist with the opposite sign, and
+    // none for the symmetric fin, to the round-off of sums taken in another order (f64, a
+    // few hundred lattice steps)
+    assert!(
+        (lower + upper).abs() < 1e-9 * lower.abs(),
+        "{lower} vs {upper}"
+    );
+    assert!(even.abs() < 1e-9 * lower.abs(), "symmetric fin: {even}");
 }

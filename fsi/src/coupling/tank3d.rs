@@ -46,6 +46,14 @@ pub struct Tank3Params {
     /// The modelled added mass as a multiple of the strip value (the body's
     /// `hydrodynamic_added_mass_factor` must be the same).
     pub added_mass_factor: f64,
+    /// The share `chi` of the body's carried rotary inertia the flow gives back
+    /// ([`TankBody3::rotary_added_inertia_kg_m`], `chi I_a (alpha . d) d`). 1 cancels it for
+    /// the long roll and pitch modes, whose water the body carries, but leaves the short ones
+    /// (an element's wavelength, whose water escapes round the edges) with only the sheet's own
+    /// inertia against a lagged correction: the 2,0 preset fin diverged at 0.19 s with 1. 0
+    /// leaves the long modes twice as heavy. 1/2 gives both an amplification of about 1/2 per
+    /// body step (docs/ibm3d.md §5).
+    pub rotary_correction: f64,
     /// The surface's forcing.
     pub forcing: Immersed3Params,
 }
@@ -57,6 +65,7 @@ impl Default for Tank3Params {
             check_every_steps: 500,
             added_mass_stabilisation: true,
             added_mass_factor: 1.0,
+            rotary_correction: 0.5,
             forcing: Immersed3Params::default(),
         }
     }
@@ -138,7 +147,7 @@ pub struct LbmTank3 {
 /// The rotations' half of the stabilisation: the body carries added moments of inertia per
 /// length about each element's directors (`FishBody::rotary_added_inertia_kg_m`: the sheets'
 /// roll, and the water the diffuse interface drags along a sheet in pitch), and the flow hands
-/// it the lattice's couple plus `L sum_j I_j (alpha . d_j) d_j`, `alpha` the element's angular
+/// it the lattice's couple plus `chi L sum_j I_j (alpha . d_j) d_j`, `alpha` the element's angular
 /// acceleration over the previous body step. A thin fin is a hundredth as heavy in roll as the
 /// water it turns: without this its explicit coupling diverges.
 #[derive(Debug, Clone, Default)]
@@ -147,7 +156,13 @@ struct RotaryCorrection {
 }
 
 impl RotaryCorrection {
-    fn apply(&mut self, body: &BodyView<'_>, inertia_kg_m: &[[f64; 3]], couples: &mut [[f64; 3]]) {
+    fn apply(
+        &mut self,
+        body: &BodyView<'_>,
+        share: f64,
+        inertia_kg_m: &[[f64; 3]],
+        couples: &mut [[f64; 3]],
+    ) {
         let Some(frames) = body.frames else {
             return;
         };
@@ -166,7 +181,7 @@ impl RotaryCorrection {
                 for (d, inertia) in f.directors.iter().zip(inertia_kg_m[k]) {
                     let about = (0..3).map(|i| alpha[i] * d[i]).sum::<f64>();
                     for i in 0..3 {
-                        couples[k][i] += inertia * len * about * d[i];
+                        couples[k][i] += share * inertia * len * about * d[i];
                     }
                 }
             }
@@ -243,6 +258,14 @@ impl LbmTank3 {
         }
         if tank.check_every_steps == 0 {
             return Err(bad("flow.immersed.check_every_steps", 0.0, ">= 1"));
+        }
+        let chi = tank.rotary_correction;
+        if !(chi.is_finite() && (0.0..=1.0).contains(&chi)) {
+            return Err(bad(
+                "flow.immersed.rotary_correction",
+                chi,
+                "in [0, 1] (1/2 is the default)",
+            ));
         }
         let TankBody3 {
             sections,
@@ -473,8 +496,12 @@ impl FlowModel for LbmTank3 {
                 &|i| k * strip_added_mass_kg_m(rho, heights[i]),
                 &mut loads.force_n,
             );
-            self.rotary
-                .apply(body, &self.rotary_inertia_kg_m, &mut loads.couple_n_m);
+            self.rotary.apply(
+                body,
+                self.tank.rotary_correction,
+                &self.rotary_inertia_kg_m,
+                &mut loads.couple_n_m,
+            );
         }
         Ok(())
     }
