@@ -211,13 +211,17 @@ fn refused(text: &str, name: &str) -> String {
 
 #[test]
 fn three_dimensional_keys_are_refused_where_they_do_not_belong_by_key_and_place() {
-    // the fish (no obstacle) in the 3D tank
+    // the fish (no obstacle) in a 3D tank too small for it: its 0.23 m body does not fit
     let fish = SCENARIO
         .replace("[flow.lbm.obstacle]\nshape = \"sphere\"\ncenter_m = [0.05, 0.03, 0.02]\ndiameter_m = 0.015\n", "")
         .replace("planes_z_m = [0.02]\nplanes_y_m = [0.03]\n", "")
-        .replace("volume_rate_hz = 0.2\n", "");
+        .replace("volume_rate_hz = 0.2\n", "")
+        + "[[controllers]]\nname = \"PID\"\npreset = \"paper-pid\"\n";
     let e = refused(&fish, "fish");
-    assert!(e.contains("`flow.lbm.depth_m`") && e.contains(":8:"), "{e}");
+    assert!(
+        e.contains("`flow.immersed.mount_m`") && e.contains("inside the tank"),
+        "{e}"
+    );
     // the GPU
     let e = refused(
         &SCENARIO.replace("backend = \"cpu\"", "backend = \"gpu\""),

@@ -211,6 +211,11 @@ impl Campaign {
                 )
                 .map_err(|e| setup(&e))?,
             ),
+            FlowModelKind::Lbm if self.scenario.is_fish_3d() => Box::new(
+                self.scenario
+                    .tank3(spec.flow_speed_m_s())
+                    .map_err(|e| setup(&e))?,
+            ),
             FlowModelKind::Lbm => Box::new(
                 self.scenario
                     .tank(spec.flow_speed_m_s())

@@ -79,14 +79,8 @@ impl LoadedScenario {
             (true, true, true) => Study::Channel3,
             _ => Study::Trials,
         };
-        if lbm && study == Study::Trials && s.flow.lbm.depth_m.is_some() {
-            return Err(self.error_at(
-                "flow.lbm.depth_m",
-                "the fish in the 3D tank is not available yet: with a depth the lattice runs \
-                 the channel-flow study, which needs a fixed [flow.lbm.obstacle]; remove \
-                 depth_m to put the fish in the 2D mid-plane",
-            ));
-        }
+        // the fish's trials in the 3D tank: `flow.lbm.depth_m` without an obstacle
+        let fish_3d = lbm && study == Study::Trials && s.flow.lbm.depth_m.is_some();
         if s.sweep.is_some() {
             return Err(self.error_at(
                 "sweep",
@@ -101,7 +95,7 @@ impl LoadedScenario {
             Study::Channel | Study::Channel3 => Vec::new(),
         };
         super::tank3d::check_3d_outputs(&self, study)?;
-        let lattice = if study == Study::Channel3 {
+        let lattice = if study == Study::Channel3 || fish_3d {
             Some(super::tank3d::lattice_backend_3d(&self, backend)?)
         } else if lbm {
             check_lattice_size(&self, host_available_bytes())?;
@@ -162,6 +156,12 @@ impl CheckedScenario {
         };
         if s.flow.model == FlowModelKind::Lbm {
             body.hydrodynamic_added_mass_factor = s.flow.immersed.added_mass_factor;
+        }
+        if self.is_fish_3d() {
+            // the water the 3D tank's diffuse sheets drag along in pitch: the 4-point kernel's
+            // width (fsi::coupling::tank3d)
+            let lbm = &s.flow.lbm;
+            body.hydrodynamic_pitch_entrainment_m = 4.0 * lbm.width_m / lbm.cells_across as f64;
         }
         body.water_density_kg_m3 = s.flow.water.density_kg_m3;
         let mut bend = s.sensor.bend;
@@ -315,6 +315,11 @@ impl CheckedScenario {
             FlowModelKind::Rom => {
                 ReducedOrderFlow::new(self.rom_params(), s.flow.water, 0.0, 0)
                     .map_err(|e| self.flow_error(e))?;
+            }
+            FlowModelKind::Lbm if self.is_fish_3d() => {
+                for &v in &s.flow.speeds_cm_s {
+                    self.tank3(speed_m_s(v)).map_err(|e| self.flow_error(e))?;
+                }
             }
             FlowModelKind::Lbm => {
                 for &v in &s.flow.speeds_cm_s {

@@ -1,11 +1,17 @@
-//! The checks of the 3D tank's channel-flow study ([`Study::Channel3`]: `flow.lbm.depth_m`
-//! with a `[flow.lbm.obstacle]`): its backend (the CPU), its snapshot planes and rates, and
-//! every speed's tank built once, each refusal placed at its scenario key.
+//! The 3D tank from a scenario: the checks of its channel-flow study ([`Study::Channel3`]:
+//! `flow.lbm.depth_m` with a `[flow.lbm.obstacle]`): its backend (the CPU), its snapshot
+//! planes and rates, and every speed's tank built once, each refusal placed at its scenario
+//! key; and the fish's trials in it (`flow.lbm.depth_m` without an obstacle,
+//! [`CheckedScenario::tank3`]).
 
+use flowtank_fsi::FlowError;
+use flowtank_fsi::coupling::{Immersed3Params, LbmTank3, Tank3Params, TankBody3};
 use flowtank_fsi::lbm::{BackendChoice, Placement};
 use flowtank_fsi::lbm3d::{ChannelFlow3, DEFAULT_MEMORY_LIMIT_BYTES, Lbm3Error};
+use flowtank_sim::fish::FishBody;
 
 use super::checked::{CheckedScenario, LatticeBackend, Study, host_available_bytes, lbm_key};
+use super::plant::FlowModelKind;
 use super::plant::speed_m_s;
 use super::{LoadedScenario, ScenarioError};
 
@@ -96,6 +102,91 @@ fn lbm3_key(e: &Lbm3Error) -> String {
 }
 
 impl CheckedScenario {
+    /// Whether the trials run the fish in the 3D tank (`flow.model = "lbm"` with
+    /// `flow.lbm.depth_m` and no obstacle).
+    #[must_use]
+    pub fn is_fish_3d(&self) -> bool {
+        let s = self.scenario();
+        self.study == Study::Trials
+            && s.flow.model == FlowModelKind::Lbm
+            && s.flow.lbm.depth_m.is_some()
+    }
+
+    /// The fish's 3D tank at `flow_speed_m_s` (`flow.lbm.depth_m` without an obstacle): the
+    /// body's sections and carried rotary inertia from `[body]`, `[flow.immersed]`'s keys where
+    /// they mean the same (the head clamp's `mount_m` across the tank, at mid-depth; the
+    /// kernel, iterations and marker spacing; the 3D forcing is Wang, Fan & Luo's
+    /// multi-direct scheme whatever `forcing.scheme` says), its lattices within the host's
+    /// available memory.
+    ///
+    /// # Errors
+    /// The tank's or the body's refusal.
+    pub fn tank3(&self, flow_speed_m_s: f64) -> Result<LbmTank3, FlowError> {
+        let s = self.scenario();
+        let body = FishBody::new(self.plant_params(0, 0, 0).body)
+            .map_err(|e| FlowError::BadBody(e.to_string()))?;
+        let sections = body
+            .element_sections()
+            .map_err(|e| FlowError::BadBody(e.to_string()))?;
+        let immersed = s.flow.immersed;
+        let lbm = &s.flow.lbm;
+        let depth_m = lbm.depth_m.unwrap_or(f64::NAN);
+        // the straight body at rest must lie in the water: from the head clamp along the flow,
+        // its sheets and hulls above and below it
+        let (low, high) = sections.iter().fold((0.0_f64, 0.0_f64), |(lo, hi), c| {
+            let hull = c.hull.map_or(0.0, |h| h[1]);
+            c.sheets
+                .iter()
+                .fold((lo.min(-hull), hi.max(hull)), |(a, b), z| {
+                    (a.min(z[0]), b.max(z[1]))
+                })
+        });
+        let [x, y] = immersed
+            .mount_m
+            .unwrap_or([0.3_f64.min(0.5 * lbm.length_m), 0.5 * lbm.width_m]);
+        let z = 0.5 * depth_m;
+        let fits = x + body.rod().length_m() < lbm.length_m
+            && y > 0.0
+            && y < lbm.width_m
+            && z + low > 0.0
+            && z + high < depth_m;
+        if !fits {
+            return Err(FlowError::InvalidParameter {
+                name: "flow.immersed.mount_m",
+                value: x,
+                expected: "a head clamp that keeps the straight body inside the tank: its \
+                           length behind the clamp within flow.lbm.length_m, its sections' \
+                           height about mid-depth within flow.lbm.depth_m",
+            });
+        }
+        let tank = Tank3Params {
+            mount_m: immersed.mount_m.map(|[x, y]| [x, y, 0.5 * depth_m]),
+            check_every_steps: immersed.check_every_steps,
+            added_mass_stabilisation: immersed.added_mass_stabilisation,
+            added_mass_factor: immersed.added_mass_factor,
+            forcing: Immersed3Params {
+                kernel: immersed.forcing.kernel,
+                iterations: immersed.forcing.iterations,
+                marker_spacing_cells: immersed.forcing.marker_spacing_cells,
+                ..Immersed3Params::default()
+            },
+            ..Tank3Params::default()
+        };
+        let limit = host_available_bytes().unwrap_or(DEFAULT_MEMORY_LIMIT_BYTES);
+        LbmTank3::new(
+            lbm,
+            tank,
+            TankBody3 {
+                sections,
+                rotary_added_inertia_kg_m: body.rotary_added_inertia_kg_m(),
+            },
+            flow_speed_m_s,
+            s.flow.water,
+            s.body.time_step_s,
+            limit,
+        )
+    }
+
     /// The 3D tank at `flow_speed_m_s`, its lattices within the host's available memory.
     ///
     /// # Errors

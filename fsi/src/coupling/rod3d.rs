@@ -147,8 +147,9 @@ pub struct Coupling3Report {
     pub lattice_steps: u64,
     /// Markers forced (those in an obstacle's cells are left out).
     pub markers: usize,
-    /// Largest no-slip error over the interval's steps, relative to the body's fastest
-    /// marker (or to the lattice velocity scale 1e-3 for a body at rest) [-].
+    /// Largest no-slip error over the interval's steps, relative to the larger of the body's
+    /// fastest marker and the flow's speed ([`ImmersedRod3::set_reference_speed`], at least
+    /// the lattice velocity 1e-3) [-].
     pub no_slip_error: f64,
     /// The markers' total force against the force the lattice and its obstacles received,
     /// relative to the larger, worst step [-] (spreading conserves the total; a kernel cut
@@ -229,6 +230,8 @@ pub struct ImmersedRod3 {
     params: Immersed3Params,
     frame: LatticeFrame3,
     loads: Loads,
+    /// The flow's speed the no-slip error is measured against (lattice units).
+    reference_speed: f64,
 }
 
 impl ImmersedRod3 {
@@ -300,7 +303,19 @@ impl ImmersedRod3 {
             params,
             frame,
             loads,
+            reference_speed: 1e-3,
         })
+    }
+
+    /// The flow's speed [m/s] the no-slip error is relative to, when the body is slower (a
+    /// fish held in a stream: its head barely moves while the water passes it at `U`).
+    pub fn set_reference_speed(&mut self, speed_m_s: f64) {
+        let lattice = speed_m_s * self.frame.dt_s / self.frame.dx_m;
+        self.reference_speed = if lattice.is_finite() {
+            lattice.max(1e-3)
+        } else {
+            1e-3
+        };
     }
 
     /// The mean loads of the last interval (force per node, couple per element, world) [N],
@@ -527,7 +542,7 @@ impl ImmersedRod3 {
                 .iter()
                 .map(|v| norm(*v))
                 .fold(0.0_f64, f64::max)
-                .max(1e-3);
+                .max(self.reference_speed);
             let body_step = ImmersedSurface {
                 surface,
                 kernel: self.params.kernel.into(),

@@ -474,8 +474,9 @@ impl FlowModel for LbmTank3 {
                     self.sections.len()
                 )));
             }
-            let rod = ImmersedRod3::new(self.sections.clone(), self.tank.forcing, self.frame())
+            let mut rod = ImmersedRod3::new(self.sections.clone(), self.tank.forcing, self.frame())
                 .map_err(|e| Self::coupling_error(body.time_s, e.into()))?;
+            rod.set_reference_speed(self.flow_speed_m_s);
             self.rod = Some(rod);
         }
         self.advance_rod(body)?;
@@ -529,8 +530,9 @@ impl FlowModel for LbmTank3 {
         self.rotary = RotaryCorrection::default();
     }
 
-    /// The horizontal plane through the head clamp (velocity, pressure, vorticity, Q): the
-    /// whole volume is the `.vti` snapshots' job.
+    /// The horizontal plane through the head clamp (velocity, pressure, the vorticity vector
+    /// with its vertical component as `vorticity_1_s`, Q): the whole volume is the `.vti`
+    /// snapshots' job.
     fn flow_field(&mut self) -> Result<Option<FieldFrame>, FlowError> {
         let time_s = self.flow.time_s();
         let Some(z) = self.flow.layer_of(self.mount_m[2]) else {
@@ -556,7 +558,16 @@ impl FlowModel for LbmTank3 {
             channels: PLANE_FIELDS
                 .iter()
                 .zip(plane)
-                .map(|(&name, values)| FieldChannel { name, values })
+                .map(|(&name, values)| FieldChannel {
+                    // the plane's normal vorticity under the 2D tank's name, which the wake
+                    // analysis reads
+                    name: if name == "vorticity_z_1_s" {
+                        "vorticity_1_s"
+                    } else {
+                        name
+                    },
+                    values,
+                })
                 .collect(),
         }))
     }
