@@ -35,16 +35,16 @@ fn plant(tank_params: &Tank3Params, dx_m: f64) -> FishPlant {
     FishPlant::new(&params).unwrap()
 }
 
-#[test]
-fn the_flapping_fish_in_the_3d_tank_gets_back_the_impulse_the_water_gave_up() {
-    let tank_params = Tank3Params {
-        mount_m: Some([0.2, 0.15, 0.1]),
-        ..Tank3Params::default()
-    };
-    let mut plant = plant(&tank_params, 0.006);
+/// The 3D tank of `channel` for `plant`'s body (its sections and carried rotary inertia), still
+/// water, 1 ms body steps.
+fn tank_for(
+    plant: &FishPlant,
+    channel: &ChannelFlowParams,
+    tank_params: Tank3Params,
+) -> Result<LbmTank3, FlowError> {
     let body = plant.body();
-    let mut flow = LbmTank3::new(
-        &tank(),
+    LbmTank3::new(
+        channel,
         tank_params,
         TankBody3 {
             sections: body.element_sections().unwrap(),
@@ -55,7 +55,16 @@ fn the_flapping_fish_in_the_3d_tank_gets_back_the_impulse_the_water_gave_up() {
         1e-3,
         1 << 30,
     )
-    .unwrap();
+}
+
+#[test]
+fn the_flapping_fish_in_the_3d_tank_gets_back_the_impulse_the_water_gave_up() {
+    let tank_params = Tank3Params {
+        mount_m: Some([0.2, 0.15, 0.1]),
+        ..Tank3Params::default()
+    };
+    let mut plant = plant(&tank_params, 0.006);
+    let mut flow = tank_for(&plant, &tank(), tank_params).unwrap();
     assert_eq!(flow.channel_flow().dims(), [100, 50, 33]);
     let rhythm = ValveRhythm::paper();
     let mut loads = Loads::zeros(plant.body().rod().element_count());
@@ -130,20 +139,13 @@ fn the_3d_tank_refuses_bad_settings_by_key() {
         "flow.immersed.added_mass_factor"
     );
     // a tank too large for its memory limit is refused before anything is allocated
-    let huge = LbmTank3::new(
+    let huge = tank_for(
+        &p,
         &ChannelFlowParams {
             cells_across: 2000,
             ..tank()
         },
         tank_params,
-        TankBody3 {
-            sections,
-            rotary_added_inertia_kg_m: rotary,
-        },
-        0.0,
-        Water::default(),
-        1e-3,
-        1 << 30,
     );
     assert!(matches!(huge, Err(FlowError::Setup(_))), "{huge:?}");
 }
@@ -166,26 +168,13 @@ fn twist_after(eps: f64, steps: usize) -> (f64, f64) {
     params.body.fin_length_m = fin.length_m();
     params.body.fin_planform = Some(fin);
     let mut plant = FishPlant::new(&params).unwrap();
-    let body = plant.body();
     let channel = ChannelFlowParams {
         depth_m: Some(0.198),
         floor: WallChoice::FreeSlip,
         precision: Precision::F64,
         ..tank()
     };
-    let mut flow = LbmTank3::new(
-        &channel,
-        tank_params,
-        TankBody3 {
-            sections: body.element_sections().unwrap(),
-            rotary_added_inertia_kg_m: body.rotary_added_inertia_kg_m(),
-        },
-        0.0,
-        Water::default(),
-        1e-3,
-        1 << 30,
-    )
-    .unwrap();
+    let mut flow = tank_for(&plant, &channel, tank_params).unwrap();
     let rhythm = ValveRhythm::paper();
     let mut loads = Loads::zeros(plant.body().rod().element_count());
     for k in 0..steps {

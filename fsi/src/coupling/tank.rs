@@ -29,6 +29,7 @@ use super::rod::{
 use crate::flow::{BodyView, FieldFrame, FlowError, FlowModel, Loads, check_body};
 use crate::fluid::Water;
 use crate::ibm::IbmError;
+use crate::lbm::units::PhysicalChannel;
 use crate::lbm::{ChannelFlow, ChannelFlowParams, FlowSnapshot, LatticeUnits, LbmError, Placement};
 use crate::profile::{self, Part};
 
@@ -79,6 +80,86 @@ pub fn sub_cycle(body_dt_s: f64, max_lattice_dt_s: f64) -> (u64, f64) {
         .ceil()
         .max(MIN_LATTICE_STEPS_PER_BODY_STEP as f64) as u64;
     (n, body_dt_s / n as f64)
+}
+
+/// Refuses a body step the explicit coupling cannot take (at most [`MAX_BODY_STEP_S`]).
+///
+/// # Errors
+/// [`FlowError::InvalidParameter`] naming `body.time_step_s`.
+pub(super) fn check_body_step(body_dt_s: f64) -> Result<(), FlowError> {
+    if body_dt_s.is_finite() && body_dt_s > 0.0 && body_dt_s <= MAX_BODY_STEP_S * (1.0 + 1e-9) {
+        Ok(())
+    } else {
+        Err(FlowError::InvalidParameter {
+            name: "body.time_step_s",
+            value: body_dt_s,
+            expected: "> 0 and at most 1e-3 s with the lattice-Boltzmann flow (the explicit \
+                       coupling of the light body diverges at longer steps)",
+        })
+    }
+}
+
+/// Refuses an added-mass factor outside (0, 10] and a divergence check every 0 steps
+/// (`default` says the tank's default factor).
+///
+/// # Errors
+/// [`FlowError::InvalidParameter`] naming the key.
+pub(super) fn check_stabilisation(
+    added_mass_factor: f64,
+    check_every_steps: u64,
+    default: &'static str,
+) -> Result<(), FlowError> {
+    let k = added_mass_factor;
+    if !(k.is_finite() && k > 0.0 && k <= 10.0) {
+        return Err(FlowError::InvalidParameter {
+            name: "flow.immersed.added_mass_factor",
+            value: k,
+            expected: default,
+        });
+    }
+    if check_every_steps == 0 {
+        return Err(FlowError::InvalidParameter {
+            name: "flow.immersed.check_every_steps",
+            value: 0.0,
+            expected: ">= 1",
+        });
+    }
+    Ok(())
+}
+
+/// The physical channel of a coupled tank at `flow_speed_m_s` with its lattice step tied to
+/// the body step `body_dt_s` ([`sub_cycle`]: the lattice velocity lowered so that `dt_L =
+/// dt_b / n`), and `n`: the one decision of the lattice units, shared by the 2D and the 3D tank.
+///
+/// # Errors
+/// [`FlowError::InvalidParameter`] naming `cells_across` or `velocity_scale_m_s`.
+pub(super) fn coupled_channel(
+    channel: &ChannelFlowParams,
+    flow_speed_m_s: f64,
+    water: Water,
+    body_dt_s: f64,
+) -> Result<(u64, PhysicalChannel), FlowError> {
+    let cells = channel.cells_across as f64;
+    if !(cells >= 1.0 && channel.width_m > 0.0) {
+        return Err(FlowError::InvalidParameter {
+            name: "flow.lbm.cells_across",
+            value: cells,
+            expected: ">= 1 (with width_m > 0)",
+        });
+    }
+    let mut physical = channel.physical_channel(flow_speed_m_s, water);
+    let dx = channel.width_m / cells;
+    let scale = physical.velocity_m_s;
+    if !(scale > 0.0 && channel.lattice_velocity > 0.0) {
+        return Err(FlowError::InvalidParameter {
+            name: "flow.lbm.velocity_scale_m_s",
+            value: channel.velocity_scale_m_s,
+            expected: "> 0 (with lattice_velocity > 0)",
+        });
+    }
+    let (n, dt) = sub_cycle(body_dt_s, channel.lattice_velocity * dx / scale);
+    physical.lattice_velocity = scale * dt / dx;
+    Ok((n, physical))
 }
 
 /// Direct forcing leaves a period-2 oscillation in the lattice's force: Guo's scheme brings
@@ -176,16 +257,7 @@ impl LbmTank {
                 value,
                 expected,
             };
-        if !(body_dt_s.is_finite()
-            && body_dt_s > 0.0
-            && body_dt_s <= MAX_BODY_STEP_S * (1.0 + 1e-9))
-        {
-            return Err(bad(
-                "body.time_step_s",
-                body_dt_s,
-                "> 0 and at most 1e-3 s with the lattice-Boltzmann flow (the explicit coupling of the light body diverges at longer steps)",
-            ));
-        }
+        check_body_step(body_dt_s)?;
         tank.forcing.validate().map_err(|e| match e {
             IbmError::InvalidParameter {
                 name,
@@ -194,40 +266,13 @@ impl LbmTank {
             } => bad(name, value, expected),
             other => FlowError::BadBody(other.to_string()),
         })?;
-        let k = tank.added_mass_factor;
-        if !(k.is_finite() && k > 0.0 && k <= 10.0) {
-            return Err(bad(
-                "flow.immersed.added_mass_factor",
-                k,
-                "in (0, 10] (2 is the default)",
-            ));
-        }
-        if tank.check_every_steps == 0 {
-            return Err(bad("flow.immersed.check_every_steps", 0.0, ">= 1"));
-        }
-        let cells = channel.cells_across as f64;
-        if !(cells >= 1.0 && channel.width_m > 0.0) {
-            return Err(bad(
-                "flow.lbm.cells_across",
-                cells,
-                ">= 1 (with width_m > 0)",
-            ));
-        }
-        let mut physical = channel.physical_channel(flow_speed_m_s, water);
-        let dx = channel.width_m / cells;
-        let scale = physical.velocity_m_s;
-        if !(scale > 0.0 && channel.lattice_velocity > 0.0) {
-            return Err(bad(
-                "flow.lbm.velocity_scale_m_s",
-                channel.velocity_scale_m_s,
-                "> 0 (with lattice_velocity > 0)",
-            ));
-        }
-        let (lattice_steps_per_body_step, dt) =
-            sub_cycle(body_dt_s, channel.lattice_velocity * dx / scale);
-        // the lattice velocity that makes dt_L = dt (never above the one asked for): the one
-        // decision of the lattice units, handed down to the channel
-        physical.lattice_velocity = scale * dt / dx;
+        check_stabilisation(
+            tank.added_mass_factor,
+            tank.check_every_steps,
+            "in (0, 10] (2 is the default)",
+        )?;
+        let (lattice_steps_per_body_step, physical) =
+            coupled_channel(channel, flow_speed_m_s, water, body_dt_s)?;
         let mount_m = tank
             .mount_m
             .unwrap_or([0.3_f64.min(0.5 * channel.length_m), 0.5 * channel.width_m]);

@@ -20,7 +20,7 @@ use serde::{Deserialize, Serialize};
 use super::immersed3::CouplingError3;
 use super::rod::{AddedMassCorrection, strip_added_mass_kg_m};
 use super::rod3d::{Coupling3Report, ElementSection, Immersed3Params, ImmersedRod3, LatticeFrame3};
-use super::tank::{MAX_BODY_STEP_S, sub_cycle};
+use super::tank::{check_body_step, check_stabilisation, coupled_channel};
 use crate::flow::{
     BodyView, FieldChannel, FieldFrame, FieldGrid, FlowError, FlowModel, Loads, check_body,
 };
@@ -82,24 +82,18 @@ fn lattice_error(time_s: f64, e: Lbm3Error) -> FlowError {
             value,
             expected,
         },
+        Lbm3Error::Units(LbmError::InvalidParameter {
+            name,
+            value,
+            expected,
+        }) => FlowError::InvalidParameter {
+            name,
+            value,
+            expected,
+        },
         Lbm3Error::Diverged { .. } => FlowError::Diverged {
             time_s,
             cause: e.to_string(),
-        },
-        other => FlowError::Setup(other.to_string()),
-    }
-}
-
-fn units_error(e: LbmError) -> FlowError {
-    match e {
-        LbmError::InvalidParameter {
-            name,
-            value,
-            expected,
-        } => FlowError::InvalidParameter {
-            name,
-            value,
-            expected,
         },
         other => FlowError::Setup(other.to_string()),
     }
@@ -229,17 +223,7 @@ impl LbmTank3 {
                 value,
                 expected,
             };
-        if !(body_dt_s.is_finite()
-            && body_dt_s > 0.0
-            && body_dt_s <= MAX_BODY_STEP_S * (1.0 + 1e-9))
-        {
-            return Err(bad(
-                "body.time_step_s",
-                body_dt_s,
-                "> 0 and at most 1e-3 s with the lattice-Boltzmann flow (the explicit coupling \
-                 of the light body diverges at longer steps)",
-            ));
-        }
+        check_body_step(body_dt_s)?;
         tank.forcing.validate().map_err(|e| match e {
             IbmError::InvalidParameter {
                 name,
@@ -248,17 +232,11 @@ impl LbmTank3 {
             } => bad(name, value, expected),
             other => FlowError::Setup(other.to_string()),
         })?;
-        let k = tank.added_mass_factor;
-        if !(k.is_finite() && k > 0.0 && k <= 10.0) {
-            return Err(bad(
-                "flow.immersed.added_mass_factor",
-                k,
-                "in (0, 10] (1 is the default in 3D)",
-            ));
-        }
-        if tank.check_every_steps == 0 {
-            return Err(bad("flow.immersed.check_every_steps", 0.0, ">= 1"));
-        }
+        check_stabilisation(
+            tank.added_mass_factor,
+            tank.check_every_steps,
+            "in (0, 10] (1 is the default in 3D)",
+        )?;
         let chi = tank.rotary_correction;
         if !(chi.is_finite() && (0.0..=1.0).contains(&chi)) {
             return Err(bad(
@@ -294,26 +272,11 @@ impl LbmTank3 {
         if !(depth_m.is_finite() && depth_m > 0.0) {
             return Err(bad("depth_m", depth_m, "set and > 0 for the 3D tank"));
         }
-        let cells = channel.cells_across as f64;
-        if !(cells >= 1.0 && channel.width_m > 0.0) {
-            return Err(bad("cells_across", cells, ">= 1 (with width_m > 0)"));
-        }
-        let mut physical = channel.physical_channel(flow_speed_m_s, water);
-        let dx = channel.width_m / cells;
-        let scale = physical.velocity_m_s;
-        if !(scale > 0.0 && channel.lattice_velocity > 0.0) {
-            return Err(bad(
-                "velocity_scale_m_s",
-                channel.velocity_scale_m_s,
-                "> 0 (with lattice_velocity > 0)",
-            ));
-        }
-        let (lattice_steps_per_body_step, dt) =
-            sub_cycle(body_dt_s, channel.lattice_velocity * dx / scale);
-        physical.lattice_velocity = scale * dt / dx;
+        let (lattice_steps_per_body_step, physical) =
+            coupled_channel(channel, flow_speed_m_s, water, body_dt_s)?;
         let units = physical
             .lattice_units(channel.operator_kind())
-            .map_err(units_error)?;
+            .map_err(|e| lattice_error(0.0, Lbm3Error::Units(e)))?;
         let mount_m = tank.mount_m.unwrap_or([
             0.3_f64.min(0.5 * channel.length_m),
             0.5 * channel.width_m,
