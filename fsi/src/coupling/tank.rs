@@ -195,14 +195,82 @@ pub struct LbmTank {
     mount_m: [f64; 2],
     flow: ChannelFlow,
     rod: Option<ImmersedRod>,
-    /// The loads of the last coupled interval, held over the body step.
+    held: HeldLoads,
+    report: Option<CouplingReport>,
+    pending: Option<FlowError>,
+}
+
+/// What a coupled tank keeps from one body step to the next, the 2D and the 3D tank alike:
+/// the loads of the last interval, held over the body step; the lattice steps since the last
+/// divergence check; the worst no-slip and momentum-balance errors since the reset; the strip
+/// added-mass stabilisation's memory.
+#[derive(Debug, Clone, Default)]
+pub(super) struct HeldLoads {
     held: Loads,
     since_check: u64,
-    report: Option<CouplingReport>,
     worst_no_slip: f64,
     worst_balance: f64,
-    pending: Option<FlowError>,
     added_mass: AddedMassCorrection,
+}
+
+impl HeldLoads {
+    /// Keeps an interval's `loads` of `steps` lattice steps and its errors; true when the
+    /// lattice is due its divergence check (every `check_every_steps`).
+    pub(super) fn keep(
+        &mut self,
+        loads: &Loads,
+        no_slip_error: f64,
+        momentum_balance_error: f64,
+        steps: u64,
+        check_every_steps: u64,
+    ) -> bool {
+        self.worst_no_slip = self.worst_no_slip.max(no_slip_error);
+        self.worst_balance = self.worst_balance.max(momentum_balance_error);
+        self.held.copy_from(loads);
+        self.since_check += steps;
+        let due = self.since_check >= check_every_steps;
+        if due {
+            self.since_check = 0;
+        }
+        due
+    }
+
+    /// Hands the held loads to the body (`loads`, of the body's size) with, where
+    /// `stabilisation` gives the added-mass factor, the strip added-mass term
+    /// [`AddedMassCorrection`] at `density_kg_m3` on the body's heights.
+    ///
+    /// # Errors
+    /// [`FlowError::BadBody`] for a body of another size than the coupling was built for.
+    pub(super) fn hand_over(
+        &mut self,
+        body: &BodyView<'_>,
+        loads: &mut Loads,
+        stabilisation: Option<f64>,
+        density_kg_m3: f64,
+    ) -> Result<(), FlowError> {
+        if self.held.nodes() != loads.nodes() {
+            return Err(FlowError::BadBody(format!(
+                "{} nodes now, {} when the coupling was built",
+                loads.nodes(),
+                self.held.nodes()
+            )));
+        }
+        loads.copy_from(&self.held);
+        if let Some(k) = stabilisation {
+            let heights = body.heights_m;
+            self.added_mass.apply(
+                body,
+                &|i| k * strip_added_mass_kg_m(density_kg_m3, heights[i]),
+                &mut loads.force_n,
+            );
+        }
+        Ok(())
+    }
+
+    /// The worst no-slip (relative) and momentum-balance errors since the reset.
+    pub(super) const fn worst_errors(&self) -> (f64, f64) {
+        (self.worst_no_slip, self.worst_balance)
+    }
 }
 
 impl std::fmt::Debug for LbmTank {
@@ -309,13 +377,9 @@ impl LbmTank {
             mount_m,
             flow,
             rod: None,
-            held: Loads::default(),
-            since_check: 0,
+            held: HeldLoads::default(),
             report: None,
-            worst_no_slip: 0.0,
-            worst_balance: 0.0,
             pending: None,
-            added_mass: AddedMassCorrection::default(),
         })
     }
 
@@ -346,7 +410,7 @@ impl LbmTank {
     /// The largest no-slip error (relative) and momentum-balance error since the last reset.
     #[must_use]
     pub const fn worst_errors(&self) -> (f64, f64) {
-        (self.worst_no_slip, self.worst_balance)
+        self.held.worst_errors()
     }
 
     /// The head clamp's position in the channel [m].
@@ -429,39 +493,27 @@ impl FlowModel for LbmTank {
                 Ok(r) => r,
                 Err(e) => return Err(self.coupling_error(body.time_s, e)),
             };
-            self.worst_no_slip = self.worst_no_slip.max(report.no_slip_error);
-            self.worst_balance = self.worst_balance.max(report.momentum_balance_error);
             self.report = Some(report);
-            if let Some(rod) = self.rod.as_ref() {
-                self.held.copy_from(rod.loads());
-            }
-            self.since_check += steps;
-            if self.since_check >= self.tank.check_every_steps {
-                self.since_check = 0;
+            let due = self.held.keep(
+                rod.loads(),
+                report.no_slip_error,
+                report.momentum_balance_error,
+                steps,
+                self.tank.check_every_steps,
+            );
+            if due {
                 let _t = profile::span(Part::FiniteCheck);
                 self.flow
                     .check_finite()
                     .map_err(|e| lattice_error(body.time_s, e))?;
             }
         }
-        if self.held.nodes() != loads.nodes() {
-            return Err(FlowError::BadBody(format!(
-                "{} nodes now, {} when the coupling was built",
-                loads.nodes(),
-                self.held.nodes()
-            )));
-        }
-        loads.copy_from(&self.held);
-        if self.tank.added_mass_stabilisation {
-            let rho = self.water.density_kg_m3;
-            let heights = body.heights_m;
-            let k = self.tank.added_mass_factor;
-            self.added_mass.apply(
-                body,
-                &|i| k * strip_added_mass_kg_m(rho, heights[i]),
-                &mut loads.force_n,
-            );
-        }
+        let stabilisation = self
+            .tank
+            .added_mass_stabilisation
+            .then_some(self.tank.added_mass_factor);
+        self.held
+            .hand_over(body, loads, stabilisation, self.water.density_kg_m3)?;
         Ok(())
     }
 
@@ -472,12 +524,8 @@ impl FlowModel for LbmTank {
             self.rebuild();
         }
         self.rod = None;
-        self.held = Loads::default();
-        self.since_check = 0;
+        self.held = HeldLoads::default();
         self.report = None;
-        self.worst_no_slip = 0.0;
-        self.worst_balance = 0.0;
-        self.added_mass = AddedMassCorrection::default();
     }
 
     fn flow_field(&mut self) -> Result<Option<FieldFrame>, FlowError> {

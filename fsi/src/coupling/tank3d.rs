@@ -18,9 +18,8 @@
 use serde::{Deserialize, Serialize};
 
 use super::immersed3::CouplingError3;
-use super::rod::{AddedMassCorrection, strip_added_mass_kg_m};
 use super::rod3d::{Coupling3Report, ElementSection, Immersed3Params, ImmersedRod3, LatticeFrame3};
-use super::tank::{check_body_step, check_stabilisation, coupled_channel};
+use super::tank::{HeldLoads, check_body_step, check_stabilisation, coupled_channel};
 use crate::flow::{
     BodyView, FieldChannel, FieldFrame, FieldGrid, FlowError, FlowModel, Loads, check_body,
 };
@@ -128,13 +127,9 @@ pub struct LbmTank3 {
     mount_m: [f64; 3],
     flow: ChannelFlow3,
     rod: Option<ImmersedRod3>,
-    held: Loads,
-    since_check: u64,
+    held: HeldLoads,
     report: Option<Coupling3Report>,
-    worst_no_slip: f64,
-    worst_balance: f64,
     pending: Option<FlowError>,
-    added_mass: AddedMassCorrection,
     rotary: RotaryCorrection,
 }
 
@@ -316,13 +311,9 @@ impl LbmTank3 {
             mount_m,
             flow,
             rod: None,
-            held: Loads::default(),
-            since_check: 0,
+            held: HeldLoads::default(),
             report: None,
-            worst_no_slip: 0.0,
-            worst_balance: 0.0,
             pending: None,
-            added_mass: AddedMassCorrection::default(),
             rotary: RotaryCorrection::default(),
         })
     }
@@ -348,7 +339,7 @@ impl LbmTank3 {
     /// The largest no-slip error (relative) and momentum-balance error since the last reset.
     #[must_use]
     pub const fn worst_errors(&self) -> (f64, f64) {
-        (self.worst_no_slip, self.worst_balance)
+        self.held.worst_errors()
     }
 
     /// The head clamp's position in the tank [m].
@@ -399,13 +390,15 @@ impl LbmTank3 {
             LatticeMut3::F64(l) => rod.advance(l, body, steps),
         };
         let report = result.map_err(|e| Self::coupling_error(body.time_s, e))?;
-        self.worst_no_slip = self.worst_no_slip.max(report.no_slip_error);
-        self.worst_balance = self.worst_balance.max(report.momentum_balance_error);
         self.report = Some(report);
-        self.held.copy_from(rod.loads());
-        self.since_check += steps;
-        if self.since_check >= self.tank.check_every_steps {
-            self.since_check = 0;
+        let due = self.held.keep(
+            rod.loads(),
+            report.no_slip_error,
+            report.momentum_balance_error,
+            steps,
+            self.tank.check_every_steps,
+        );
+        if due {
             let _t = profile::span(Part::FiniteCheck);
             self.flow
                 .check_finite()
@@ -443,23 +436,13 @@ impl FlowModel for LbmTank3 {
             self.rod = Some(rod);
         }
         self.advance_rod(body)?;
-        if self.held.nodes() != loads.nodes() {
-            return Err(FlowError::BadBody(format!(
-                "{} nodes now, {} when the coupling was built",
-                loads.nodes(),
-                self.held.nodes()
-            )));
-        }
-        loads.copy_from(&self.held);
+        let stabilisation = self
+            .tank
+            .added_mass_stabilisation
+            .then_some(self.tank.added_mass_factor);
+        self.held
+            .hand_over(body, loads, stabilisation, self.water.density_kg_m3)?;
         if self.tank.added_mass_stabilisation {
-            let rho = self.water.density_kg_m3;
-            let heights = body.heights_m;
-            let k = self.tank.added_mass_factor;
-            self.added_mass.apply(
-                body,
-                &|i| k * strip_added_mass_kg_m(rho, heights[i]),
-                &mut loads.force_n,
-            );
             self.rotary.apply(
                 body,
                 self.tank.rotary_correction,
@@ -484,12 +467,8 @@ impl FlowModel for LbmTank3 {
             }
         }
         self.rod = None;
-        self.held = Loads::default();
-        self.since_check = 0;
+        self.held = HeldLoads::default();
         self.report = None;
-        self.worst_no_slip = 0.0;
-        self.worst_balance = 0.0;
-        self.added_mass = AddedMassCorrection::default();
         self.rotary = RotaryCorrection::default();
     }
 
