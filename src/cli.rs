@@ -596,7 +596,9 @@ pub struct BenchArgs {
     /// `trial` (realtime factor of one closed-loop trial in the reduced-order flow), `lbm`
     /// (MLUPS and roofline fraction of the lattice-Boltzmann kernel), `lbm3d` (the same for
     /// the D3Q19 CPU kernel on 128³ cells), `fsi` (realtime
-    /// factor of one coupled trial: the fish in the lattice tank of paper-flow-sweep-lbm.toml)
+    /// factor of one coupled trial: the fish in the lattice tank of paper-flow-sweep-lbm.toml),
+    /// `fsi3d` (the same with the fish's surface in the 3D tank of fish-lbm3d-quick.toml, beside
+    /// the bare D3Q19 kernel on its grid),
     /// `dmd` (seconds of the DMD of a 600 x 300 stack of `--steps` frames, default 200) or
     /// `sweep` (the local sweep runner's speed-up over one worker on `--steps` reduced-order
     /// units, default 8).

@@ -428,3 +428,29 @@ fn fsi_bench_profile_counts_each_part_once_per_step_and_the_parts_do_not_overlap
         .unwrap();
     assert!(busy > 0.0 && busy.is_finite(), "{busy}");
 }
+
+/// `bench fsi3d`: one coupled trial of the fish in the 3D tank for `--steps` ms, reported in the
+/// fields of `bench fsi` with the tank's three dimensions and the bare D3Q19 kernel beside it.
+#[test]
+fn fsi3d_bench_reports_the_coupled_trial_beside_the_bare_kernel() {
+    let out = flowtank(&["bench", "fsi3d", "--steps", "20", "--json"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v = json(&out);
+    assert_eq!(v["bench"], "fsi3d");
+    assert_eq!(v["flow_model"], "lbm3d");
+    // 0.6 x 0.4 x 0.2 m at 0.4 / 67 m cells
+    assert_eq!(v["lattice"]["nx"], 101);
+    assert_eq!(v["lattice"]["ny"], 67);
+    assert_eq!(v["lattice"]["nz"], 34);
+    assert_eq!(v["lattice_steps_per_body_step"], 2);
+    // 20 ms from the trial's start, and the tick the observer stops after
+    let simulated = v["simulated_s"].as_f64().unwrap();
+    assert!((0.020..=0.0225).contains(&simulated), "{simulated}");
+    for key in ["coupled_mlups", "bare_kernel_mlups", "realtime_factor"] {
+        assert!(v[key].as_f64().unwrap() > 0.0, "{key}: {v}");
+    }
+}

@@ -6,6 +6,7 @@
 
 use flowtank_fsi::coupling::rod3d::{ElementSection, Immersed3Params, ImmersedRod3, LatticeFrame3};
 use flowtank_fsi::flow::{BodyView, ElementFrame};
+use flowtank_fsi::ibm::IbmError;
 use flowtank_fsi::lbm3d::{AxisBoundary, Lbm3, Operator3, Walls3};
 
 const PERIODIC: Walls3 = Walls3 {
@@ -366,6 +367,30 @@ fn bad_settings_and_bodies_are_refused_by_name() {
     )
     .unwrap_err();
     assert!(err.to_string().contains("flow.dx_m"), "{err}");
+    // cells so small that the surface would need billions of markers: refused before any is
+    // placed
+    let fine = ImmersedRod3::new(
+        section(),
+        Immersed3Params::default(),
+        LatticeFrame3 {
+            dx_m: 1e-7,
+            ..FRAME
+        },
+    )
+    .unwrap();
+    let positions = vec![[0.0, 0.0, 0.0], [0.04, 0.0, 0.0]];
+    let still = vec![[0.0; 3]; 2];
+    let tall = vec![0.04; 2];
+    let err = fine
+        .surface(&BodyView {
+            time_s: 0.0,
+            positions_m: &positions,
+            velocities_m_s: &still,
+            heights_m: &tall,
+            frames: None,
+        })
+        .unwrap_err();
+    assert!(matches!(err, IbmError::TooManyMarkers { .. }), "{err}");
     // a body view of the wrong size, and one with a non-finite node
     let rod = ImmersedRod3::new(section(), Immersed3Params::default(), FRAME).unwrap();
     let b = body();

@@ -12,6 +12,7 @@ use std::hint::black_box;
 use std::process::ExitCode;
 use std::time::Instant;
 
+mod fsi3d;
 mod lbm3d;
 mod sweep;
 
@@ -24,11 +25,12 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<ExitCode> {
         "lbm" => lbm(args),
         "lbm3d" => lbm3d::run(args),
         "fsi" => fsi(args),
+        "fsi3d" => fsi3d::run(args),
         "dmd" => dmd_bench(args),
         "sweep" => sweep::run(args),
         other => {
             bail!(
-                "unknown benchmark `{other}`; benchmarks: controller, body, trial, lbm, lbm3d, fsi, dmd, sweep"
+                "unknown benchmark `{other}`; benchmarks: controller, body, trial, lbm, lbm3d, fsi, fsi3d, dmd, sweep"
             )
         }
     }
@@ -231,6 +233,21 @@ fn trial(args: &BenchArgs) -> anyhow::Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
+/// Stops a benchmark trial at `until_s` of simulated time (`bench fsi`, `bench fsi3d`).
+struct Span {
+    until_s: f64,
+    reached_s: f64,
+}
+
+impl flowtank_cosim::Observer for Span {
+    fn tick(&mut self, tick: &flowtank_cosim::Tick<'_>) {
+        self.reached_s = tick.time_s;
+    }
+    fn cancelled(&self) -> bool {
+        self.reached_s + 1e-9 >= self.until_s
+    }
+}
+
 /// The full lattice-Boltzmann campaign, embedded for `bench fsi`.
 const LBM_SCENARIO: &str = include_str!("../../scenarios/paper-flow-sweep-lbm.toml");
 /// Its quick variant (`bench fsi --quick`).
@@ -243,19 +260,6 @@ const LBM_QUICK_SCENARIO: &str = include_str!("../../scenarios/paper-flow-sweep-
 fn fsi(args: &BenchArgs) -> anyhow::Result<ExitCode> {
     use flowtank::campaign::Campaign;
     use flowtank::scenario::LoadedScenario;
-    use flowtank_cosim::{Observer, Tick};
-    struct Span {
-        until_s: f64,
-        reached_s: f64,
-    }
-    impl Observer for Span {
-        fn tick(&mut self, tick: &Tick<'_>) {
-            self.reached_s = tick.time_s;
-        }
-        fn cancelled(&self) -> bool {
-            self.reached_s + 1e-9 >= self.until_s
-        }
-    }
     let (origin, text) = if args.quick {
         (
             "<embedded paper-flow-sweep-lbm-quick.toml>",

@@ -36,6 +36,7 @@ pub use crate::flow::ElementSection;
 use crate::flow::{BodyView, Loads, Vec3};
 use crate::ibm::IbmError;
 use crate::ibm3d::Surface;
+use crate::ibm3d::surface::MAX_SURFACE_MARKERS;
 use crate::ibm3d::swept::ellipse_ring;
 use crate::lbm::storage::Real;
 use crate::lbm3d::Lbm3;
@@ -221,6 +222,22 @@ fn midline_frame(
     let d1 = cross(d2, d3);
     let rate: Vec3 = core::array::from_fn(|i| (v1[i] - v0[i]) / len);
     Ok(([d1, d2, d3], cross(d3, rate)))
+}
+
+/// `ceil(ratio)`, at least 1, as a count no larger than [`MAX_SURFACE_MARKERS`] (`length` and
+/// `spacing` name it in the error).
+fn bounded_count(ratio: f64, length: f64, spacing: f64) -> Result<usize, IbmError> {
+    let n = ratio.ceil().max(1.0);
+    if n.is_finite() && n <= MAX_SURFACE_MARKERS as f64 {
+        Ok(n as usize)
+    } else {
+        Err(IbmError::TooManyMarkers {
+            length,
+            spacing,
+            count: n,
+            max: MAX_SURFACE_MARKERS,
+        })
+    }
 }
 
 /// A rod immersed in the 3D tank.
@@ -423,7 +440,7 @@ impl ImmersedRod3 {
                     a = 0.5 * (lo + hi);
                     b = a;
                 }
-                let n = ((b - a) / spacing_m).ceil().max(1.0) as usize;
+                let n = bounded_count((b - a) / spacing_m, b - a, spacing_m)?;
                 let dz = (b - a) / n as f64;
                 let patch = if b > a { dz } else { span };
                 points.extend((0..n).map(|j| ([0.0, a + (j as f64 + 0.5) * dz], patch)));
@@ -431,7 +448,20 @@ impl ImmersedRod3 {
             if let Some([hw, hh]) = section.hull {
                 points.extend(ellipse_ring(hw, hh, spacing_m)?);
             }
-            let rows = (chord / spacing_m).ceil().max(1.0) as usize;
+            let rows = bounded_count(chord / spacing_m, chord, spacing_m)?;
+            // the element's markers, counted before any is placed
+            let total = rows
+                .checked_mul(points.len())
+                .and_then(|m| m.checked_add(p.positions_m.len()))
+                .filter(|&m| m <= MAX_SURFACE_MARKERS);
+            if total.is_none() {
+                return Err(IbmError::TooManyMarkers {
+                    length: chord,
+                    spacing: spacing_m,
+                    count: rows as f64 * points.len() as f64,
+                    max: MAX_SURFACE_MARKERS,
+                });
+            }
             for r in 0..rows {
                 let t = (r as f64 + 0.5) / rows as f64;
                 let base = lerp(x0, x1, t);
