@@ -248,6 +248,60 @@ impl flowtank_cosim::Observer for Span {
     }
 }
 
+/// The campaign's PID-LRLES trial at its top speed: the one `bench fsi` and `bench fsi3d` time.
+///
+/// # Errors
+/// A scenario without a PID-LRLES trial.
+fn top_speed_trial(
+    campaign: &flowtank::campaign::Campaign,
+) -> anyhow::Result<&flowtank::campaign::TrialSpec> {
+    campaign
+        .trials
+        .iter()
+        .filter(|t| t.controller_name == "PID-LRLES")
+        .max_by(|a, b| a.flow_speed_cm_s.total_cmp(&b.flow_speed_cm_s))
+        .context("the scenario has a PID-LRLES trial")
+}
+
+/// What timing a benchmark trial gave.
+struct TrialTiming {
+    /// Simulated time reached, the last tick included [s].
+    reached_s: f64,
+    /// Wall time [s].
+    wall_s: f64,
+    /// The process's CPU time over the trial [s], where the platform gives it.
+    cpu_seconds: Option<f64>,
+}
+
+/// Runs `spec` of `campaign` for `until_s` of simulated time (from the trial's start, warm-up
+/// included) and times it.
+///
+/// # Errors
+/// The trial's failure.
+fn timed_trial(
+    campaign: &flowtank::campaign::Campaign,
+    spec: &flowtank::campaign::TrialSpec,
+    until_s: f64,
+) -> anyhow::Result<TrialTiming> {
+    let mut span = Span {
+        until_s,
+        reached_s: 0.0,
+    };
+    let cpu_before = process_cpu_seconds();
+    let start = Instant::now();
+    let result = campaign.run_trial(spec, &mut span);
+    let wall_s = start.elapsed().as_secs_f64();
+    let cpu_seconds = process_cpu_seconds().zip(cpu_before).map(|(a, b)| a - b);
+    if let Some(f) = &result.failure {
+        bail!("the benchmark trial failed: {f}");
+    }
+    Ok(TrialTiming {
+        reached_s: span.reached_s + 1.0 / campaign.scenario.scenario().control.rate_hz,
+        wall_s,
+        cpu_seconds,
+    })
+}
+
 /// The full lattice-Boltzmann campaign, embedded for `bench fsi`.
 const LBM_SCENARIO: &str = include_str!("../../scenarios/paper-flow-sweep-lbm.toml");
 /// Its quick variant (`bench fsi --quick`).
@@ -270,12 +324,7 @@ fn fsi(args: &BenchArgs) -> anyhow::Result<ExitCode> {
     };
     let loaded = LoadedScenario::from_text(origin.into(), text.into())?;
     let campaign = Campaign::with_backend(loaded, Some(args.backend))?;
-    let spec = campaign
-        .trials
-        .iter()
-        .filter(|t| t.controller_name == "PID-LRLES")
-        .max_by(|a, b| a.flow_speed_cm_s.total_cmp(&b.flow_speed_cm_s))
-        .context("the scenario has a PID-LRLES trial")?;
+    let spec = top_speed_trial(&campaign)?;
     let simulated_s = args.steps.unwrap_or(2000).max(10) as f64 / 1000.0;
     let s = campaign.scenario.scenario();
     let probe = campaign
@@ -285,23 +334,17 @@ fn fsi(args: &BenchArgs) -> anyhow::Result<ExitCode> {
     let units = *probe.units();
     let per_body_step = probe.lattice_steps_per_body_step();
     drop(probe);
-    let mut span = Span {
-        until_s: simulated_s,
-        reached_s: 0.0,
-    };
     if args.profile {
         flowtank_fsi::profile::enable(Some(process_cpu_time));
     }
-    let cpu_before = process_cpu_seconds();
-    let start = Instant::now();
-    let result = campaign.run_trial(spec, &mut span);
-    let wall = start.elapsed().as_secs_f64();
-    let cpu_seconds = process_cpu_seconds().zip(cpu_before).map(|(a, b)| a - b);
+    let timing = timed_trial(&campaign, spec, simulated_s);
     flowtank_fsi::profile::disable();
+    let TrialTiming {
+        reached_s: reached,
+        wall_s: wall,
+        cpu_seconds,
+    } = timing?;
     let totals = args.profile.then(flowtank_fsi::profile::totals);
-    if let Some(f) = &result.failure {
-        bail!("the benchmark trial failed: {f}");
-    }
     let threads = rayon::current_num_threads();
     // the bare kernel on the same grid, operator and threads, in the same call (CPU only: the
     // GPU's kernel is `bench lbm --backend gpu`)
@@ -319,7 +362,6 @@ fn fsi(args: &BenchArgs) -> anyhow::Result<ExitCode> {
     } else {
         None
     };
-    let reached = span.reached_s + 1.0 / s.control.rate_hz;
     let realtime = reached / wall;
     let cells = (units.nx * units.ny) as f64;
     let lattice_steps = reached / units.dt_s;

@@ -4,15 +4,13 @@
 //! operator and threads in the same call. A lent device runs the same command once the 3D tank
 //! has its open ends and local forces on the GPU (issue 19).
 
-use super::{Span, load_average, print_json, process_cpu_seconds};
+use super::{TrialTiming, load_average, print_json, timed_trial, top_speed_trial};
 use crate::cli::BenchArgs;
-use anyhow::{Context, bail};
 use flowtank_fsi::FlowModel;
 use flowtank_fsi::lbm::storage::Precision;
 use flowtank_fsi::lbm3d::bench::bench_lbm3;
 use flowtank_fsi::lbm3d::{DEFAULT_MEMORY_LIMIT_BYTES, Streaming};
 use std::process::ExitCode;
-use std::time::Instant;
 
 /// The fish in the 3D tank, embedded for `bench fsi3d`.
 const FISH_3D_SCENARIO: &str = include_str!("../../../scenarios/fish-lbm3d-quick.toml");
@@ -26,12 +24,7 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<ExitCode> {
         FISH_3D_SCENARIO.into(),
     )?;
     let campaign = Campaign::with_backend(loaded, Some(args.backend))?;
-    let spec = campaign
-        .trials
-        .iter()
-        .filter(|t| t.controller_name == "PID-LRLES")
-        .max_by(|a, b| a.flow_speed_cm_s.total_cmp(&b.flow_speed_cm_s))
-        .context("the scenario has a PID-LRLES trial")?;
+    let spec = top_speed_trial(&campaign)?;
     let simulated_s = args.steps.unwrap_or(500).max(10) as f64 / 1000.0;
     let s = campaign.scenario.scenario();
     let mut probe = campaign
@@ -44,18 +37,11 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<ExitCode> {
     let per_body_step = probe.lattice_steps_per_body_step();
     let name = probe.name();
     drop(probe);
-    let mut span = Span {
-        until_s: simulated_s,
-        reached_s: 0.0,
-    };
-    let cpu_before = process_cpu_seconds();
-    let start = Instant::now();
-    let result = campaign.run_trial(spec, &mut span);
-    let wall = start.elapsed().as_secs_f64();
-    let cpu_seconds = process_cpu_seconds().zip(cpu_before).map(|(a, b)| a - b);
-    if let Some(f) = &result.failure {
-        bail!("the benchmark trial failed: {f}");
-    }
+    let TrialTiming {
+        reached_s: reached,
+        wall_s: wall,
+        cpu_seconds,
+    } = timed_trial(&campaign, spec, simulated_s)?;
     let threads = rayon::current_num_threads();
     let bare = bench_lbm3(
         dims,
@@ -66,7 +52,6 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<ExitCode> {
         50,
         DEFAULT_MEMORY_LIMIT_BYTES,
     )?;
-    let reached = span.reached_s + 1.0 / s.control.rate_hz;
     let realtime = reached / wall;
     let cells = dims.iter().map(|&n| n as f64).product::<f64>();
     let coupled_mlups = cells * (reached / units.dt_s) / wall / 1e6;
