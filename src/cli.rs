@@ -548,7 +548,7 @@ pub struct RunArgs {
 
 #[derive(Debug, Args)]
 pub struct ValidateArgs {
-    /// Suite to run (default: all). Suites: controller, body, lbm, lbm3d, fsi.
+    /// Suite to run (default: all). Suites: controller, body, lbm, lbm3d, fsi, fsi3d.
     #[arg(long, conflicts_with = "study")]
     pub suite: Option<String>,
     /// Run the quick subset (what CI runs); with `--study`, the study's quick grid.

@@ -102,7 +102,11 @@ fn a_short_campaign_writes_its_report_and_repeats_bit_for_bit() {
         "yaw_torque_mean_n_m",
         "yaw_torque_amplitude_n_m",
         "force_torque_saturated_share",
+        "torsion_mean_rad",
+        "torsion_amplitude_rad",
         "strouhal_note",
+        "wake_harmonic_frequencies_hz",
+        "wake_harmonic_amplitudes_1_s",
     ] {
         assert!(
             header.contains(&column),
@@ -183,6 +187,14 @@ fn check_swimming_metrics(summary: &serde_json::Value) {
         }
         // the tail's sideways beat loads the mast about z
         assert!(t["yaw_torque_amplitude_n_m"].as_f64().unwrap() > 0.0, "{t}");
+        // the body's torsion is reported beside the mast's torques (gravity sags the body out
+        // of its bending plane, so even the planar flow twists it a little: the mirror test
+        // of cosim/tests/lbm_tank3d.rs checks the twist's physics)
+        for key in ["torsion_mean_rad", "torsion_amplitude_rad"] {
+            let v = t[key].as_f64().unwrap();
+            assert!(v.is_finite() && v.abs() < 1.0, "{key} = {v}: {t}");
+        }
+        assert!(t["torsion_amplitude_rad"].as_f64().unwrap() >= 0.0, "{t}");
         let speed_cm_s = t["spec"]["flow_speed_cm_s"].as_f64().unwrap();
         if speed_cm_s > 0.0 {
             let st = t["strouhal"].as_f64().unwrap();

@@ -299,20 +299,19 @@ fn an_unknown_key_or_a_bad_value_is_refused_by_its_line_before_anything_is_plann
         assert!(err.contains(says), "{sweep}: {err}");
         assert!(!dir.exists(), "nothing is planned");
     }
-    // `flowtank run` does not run the base scenario of a sweep as if it had no axes
-    let file = scenario(&root, 2.0, TWO_BY_TWO);
+    // `flowtank run` of a sweep refuses a bad value the same way, planning nothing
+    let file = scenario(&root, 2.0, "\"reference.amplitude_rad\" = [0.1, -5.0]\n");
+    let run_dir = root.join("run");
     let out = flowtank(&[
         "run",
         file.to_str().unwrap(),
         "--out",
-        root.join("run").to_str().unwrap(),
+        run_dir.to_str().unwrap(),
     ]);
     assert!(!out.status.success());
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(
-        err.contains("`sweep`") && err.contains("flowtank sweep plan"),
-        "{err}"
-    );
+    assert!(err.contains("reference.amplitude_rad = -5.0"), "{err}");
+    assert!(!run_dir.exists(), "nothing is planned");
 }
 
 #[test]
@@ -361,4 +360,56 @@ fn bench_sweep_reports_a_speed_up_and_the_same_numbers_from_one_worker_and_from_
     let busy = v["cpu_utilisation_all_workers"].as_f64().unwrap();
     // CPU time over wall time times cores cannot exceed 1 (a little for clock granularity)
     assert!(busy > 0.0 && busy <= 1.05, "{v}");
+}
+
+#[test]
+fn run_of_a_sweep_scenario_plans_runs_and_gathers_it_in_its_folder_and_a_rerun_completes_it() {
+    let root = scratch("run");
+    let file = scenario(&root, 2.0, TWO_BY_TWO);
+    let dir = root.join("out");
+    let d = dir.to_str().unwrap();
+    let out = flowtank(&["run", file.to_str().unwrap(), "--out", d, "--json"]);
+    assert!(out.status.success(), "{out:?}");
+    let report = json(&out);
+    assert_eq!(report["sweep"]["units"], 4);
+    assert_eq!(report["sweep"]["finished"], 4);
+    for name in ["plan.json", "trials.csv", "summary.json", "report.md"] {
+        assert!(dir.join(name).is_file(), "{name} missing");
+    }
+    // what it gathered is what `sweep gather` gathers from the same folder
+    assert!(
+        flowtank(&[
+            "sweep",
+            "gather",
+            d,
+            "--out",
+            root.join("g").to_str().unwrap()
+        ])
+        .status
+        .success()
+    );
+    let trials = std::fs::read(dir.join("trials.csv")).unwrap();
+    assert_eq!(trials, std::fs::read(root.join("g/trials.csv")).unwrap());
+    // a unit lost (a killed run) is run again by the same command, the rest kept
+    let kept = std::fs::read(dir.join("units/00002/trials.csv")).unwrap();
+    std::fs::remove_dir_all(dir.join("units/00001")).unwrap();
+    let again = flowtank(&["run", file.to_str().unwrap(), "--out", d, "--json"]);
+    assert!(again.status.success(), "{again:?}");
+    assert_eq!(json(&again)["sweep"]["finished"], 4);
+    assert_eq!(
+        std::fs::read(dir.join("units/00002/trials.csv")).unwrap(),
+        kept
+    );
+    assert_eq!(std::fs::read(dir.join("trials.csv")).unwrap(), trials);
+    // --resume on the folder completes it too
+    let resumed = flowtank(&["run", "--resume", d, "--json"]);
+    assert!(resumed.status.success(), "{resumed:?}");
+    // another scenario into the same folder is refused, not mixed in
+    let other = scenario(&root, 3.0, TWO_BY_TWO);
+    let refused = flowtank(&["run", other.to_str().unwrap(), "--out", d]);
+    assert!(!refused.status.success());
+    assert!(
+        String::from_utf8_lossy(&refused.stderr).contains("another sweep"),
+        "{refused:?}"
+    );
 }

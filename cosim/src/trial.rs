@@ -31,6 +31,11 @@ pub struct ClosedLoopRecord {
     /// mount frame's axes with its origin at the clamp, so this is the mount-frame `y` less the
     /// clamp's (the carriage's sway, when enabled, is not in it).
     pub tail_lateral_m: Vec<f64>,
+    /// The body's torsion angle from the head clamp to the tail [rad]: the integral of the
+    /// rod's twist curvature along its length, positive for a right-handed turn about the
+    /// body's axis (downstream). The paper names body torsion as a confound of the mast's
+    /// pitch torque; this separates the two (issue 20).
+    pub body_twist_rad: Vec<f64>,
     /// The F/T sensor's held reading rotated from the sensor frame into the mount frame
     /// (`x` downstream, `y` lateral, `z` up): the force the fish and cuff exert on the mast [N]
     /// and its torque about the sensor origin [N m].
@@ -180,6 +185,11 @@ impl Trial {
                     record
                         .tail_lateral_m
                         .push(self.plant.body().rod().tip_position_m()[1]);
+                    let rod = self.plant.body().rod();
+                    record.body_twist_rad.push(
+                        rod.integrated_curvature(0.0, rod.length_m())
+                            .map_or(f64::NAN, |k| k[2]),
+                    );
                     let mast = self.plant.held_wrench_in_mount_frame();
                     record.mast_force_mount_n.push(mast.force_n);
                     record.mast_torque_mount_n_m.push(mast.torque_n_m);

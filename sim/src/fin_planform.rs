@@ -16,9 +16,11 @@
 
 use crate::SimError;
 
-/// A two-lobed caudal fin planform.
+/// A two-lobed caudal fin planform. A scenario writes it as `[body.fin_planform]`, either with
+/// its six lengths or as a preset of the family (`aspect_ratio`, `asymmetry`, optionally
+/// `area_m2`): [`FinPlanformKeys`].
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(try_from = "FinPlanformKeys")]
 pub struct FinPlanform {
     /// Chord at the body's axis (m).
     pub root_chord_m: f64,
@@ -39,8 +41,99 @@ pub const PRESET_TAPER: f64 = 0.3;
 /// The preset family's leading-edge sweep (degrees).
 pub const PRESET_SWEEP_DEG: f64 = 30.0;
 
-/// The presets' aspect ratios, from a paddle to a lunate fin.
-pub const PRESET_ASPECT_RATIOS: [f64; 3] = [1.0, 2.0, 4.0];
+/// The presets' aspect ratios, from a paddle to a lunate fin. AR 1 at the default fish's fin
+/// area would need a 0.119 m root chord, longer than the fish's 0.10 m fin: 1.5 is the
+/// lowest whose root chord (0.097 m) fits it.
+pub const PRESET_ASPECT_RATIOS: [f64; 3] = [1.5, 2.0, 4.0];
+
+/// The default fish's fin area (0.10 m x 0.06 m), a preset's area unless `area_m2` is given.
+pub const DEFAULT_FIN_AREA_M2: f64 = 0.006;
+
+/// `[body.fin_planform]` as a scenario writes it: the six lengths of [`FinPlanform`], or a
+/// preset (`aspect_ratio` and `asymmetry`, `area_m2` default [`DEFAULT_FIN_AREA_M2`]), not
+/// both.
+#[derive(Debug, Clone, Default, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FinPlanformKeys {
+    pub aspect_ratio: Option<f64>,
+    pub asymmetry: Option<f64>,
+    pub area_m2: Option<f64>,
+    pub root_chord_m: Option<f64>,
+    pub upper_lobe_m: Option<f64>,
+    pub lower_lobe_m: Option<f64>,
+    pub upper_tip_chord_m: Option<f64>,
+    pub lower_tip_chord_m: Option<f64>,
+    pub sweep_deg: Option<f64>,
+}
+
+impl TryFrom<FinPlanformKeys> for FinPlanform {
+    type Error = String;
+
+    fn try_from(k: FinPlanformKeys) -> Result<Self, String> {
+        let lengths = [
+            ("root_chord_m", k.root_chord_m),
+            ("upper_lobe_m", k.upper_lobe_m),
+            ("lower_lobe_m", k.lower_lobe_m),
+            ("upper_tip_chord_m", k.upper_tip_chord_m),
+            ("lower_tip_chord_m", k.lower_tip_chord_m),
+            ("sweep_deg", k.sweep_deg),
+        ];
+        let written: Vec<&str> = lengths
+            .iter()
+            .filter(|(_, v)| v.is_some())
+            .map(|(n, _)| *n)
+            .collect();
+        let fin = match (k.aspect_ratio, k.asymmetry) {
+            (Some(ar), Some(eps)) => {
+                if let Some(first) = written.first() {
+                    return Err(format!(
+                        "body.fin_planform: a preset (aspect_ratio, asymmetry) takes no `{first}` \
+                         (give the six lengths instead, or the preset alone)"
+                    ));
+                }
+                Self::preset(ar, eps, k.area_m2.unwrap_or(DEFAULT_FIN_AREA_M2))
+            }
+            (None, None) => {
+                if k.area_m2.is_some() {
+                    return Err(
+                        "body.fin_planform.area_m2 sizes a preset: give aspect_ratio \
+                                and asymmetry with it (the six lengths fix the area)"
+                            .into(),
+                    );
+                }
+                let missing: Vec<&str> = lengths
+                    .iter()
+                    .filter(|(_, v)| v.is_none())
+                    .map(|(n, _)| *n)
+                    .collect();
+                if !missing.is_empty() {
+                    return Err(format!(
+                        "body.fin_planform: missing {} (a planform is its six lengths, or a \
+                         preset: aspect_ratio and asymmetry)",
+                        missing.join(", ")
+                    ));
+                }
+                let v = |x: Option<f64>| x.unwrap_or(f64::NAN);
+                let fin = Self {
+                    root_chord_m: v(k.root_chord_m),
+                    upper_lobe_m: v(k.upper_lobe_m),
+                    lower_lobe_m: v(k.lower_lobe_m),
+                    upper_tip_chord_m: v(k.upper_tip_chord_m),
+                    lower_tip_chord_m: v(k.lower_tip_chord_m),
+                    sweep_deg: v(k.sweep_deg),
+                };
+                fin.validate().map(|()| fin)
+            }
+            (Some(_), None) => {
+                return Err("body.fin_planform.aspect_ratio needs asymmetry beside it".into());
+            }
+            (None, Some(_)) => {
+                return Err("body.fin_planform.asymmetry needs aspect_ratio beside it".into());
+            }
+        };
+        fin.map_err(|e| e.to_string())
+    }
+}
 /// The presets' asymmetries, from homocercal to strongly hypocercal.
 pub const PRESET_ASYMMETRIES: [f64; 3] = [0.0, -0.25, -0.5];
 
@@ -52,17 +145,25 @@ impl FinPlanform {
     /// whatever makes the area: `c_r = 2 A / ((1 + taper) s)`.
     ///
     /// # Errors
-    /// [`SimError::InvalidParameter`] naming `fin.aspect_ratio`, `fin.asymmetry` or
-    /// `fin.area_m2` outside their ranges, or as [`FinPlanform::validate`].
+    /// [`SimError::InvalidParameter`] naming `body.fin_planform.aspect_ratio`, `.asymmetry` or
+    /// `.area_m2` outside their ranges, or as [`FinPlanform::validate`].
     pub fn preset(aspect_ratio: f64, asymmetry: f64, area_m2: f64) -> Result<Self, SimError> {
         for (name, v, ok) in [
             (
-                "fin.aspect_ratio",
+                "body.fin_planform.aspect_ratio",
                 aspect_ratio,
                 aspect_ratio > 0.0 && aspect_ratio <= 20.0,
             ),
-            ("fin.asymmetry", asymmetry, asymmetry.abs() < 1.0),
-            ("fin.area_m2", area_m2, area_m2 > 0.0 && area_m2 < 1.0),
+            (
+                "body.fin_planform.asymmetry",
+                asymmetry,
+                asymmetry.abs() < 1.0,
+            ),
+            (
+                "body.fin_planform.area_m2",
+                area_m2,
+                area_m2 > 0.0 && area_m2 < 1.0,
+            ),
         ] {
             if !(v.is_finite() && ok) {
                 return Err(SimError::invalid(
@@ -95,32 +196,32 @@ impl FinPlanform {
         let chord = |v: f64| (0.0..10.0).contains(&v);
         for (name, v, ok) in [
             (
-                "fin.root_chord_m",
+                "body.fin_planform.root_chord_m",
                 self.root_chord_m,
                 length(self.root_chord_m),
             ),
             (
-                "fin.upper_lobe_m",
+                "body.fin_planform.upper_lobe_m",
                 self.upper_lobe_m,
                 length(self.upper_lobe_m),
             ),
             (
-                "fin.lower_lobe_m",
+                "body.fin_planform.lower_lobe_m",
                 self.lower_lobe_m,
                 length(self.lower_lobe_m),
             ),
             (
-                "fin.upper_tip_chord_m",
+                "body.fin_planform.upper_tip_chord_m",
                 self.upper_tip_chord_m,
                 chord(self.upper_tip_chord_m),
             ),
             (
-                "fin.lower_tip_chord_m",
+                "body.fin_planform.lower_tip_chord_m",
                 self.lower_tip_chord_m,
                 chord(self.lower_tip_chord_m),
             ),
             (
-                "fin.sweep_deg",
+                "body.fin_planform.sweep_deg",
                 self.sweep_deg,
                 (0.0..=75.0).contains(&self.sweep_deg),
             ),
@@ -272,20 +373,29 @@ mod tests {
         let name = |e: SimError| -> String { name(e) };
         let mut bad = good;
         bad.lower_lobe_m = 0.0;
-        assert_eq!(name(bad.validate().unwrap_err()), "fin.lower_lobe_m");
+        assert_eq!(
+            name(bad.validate().unwrap_err()),
+            "body.fin_planform.lower_lobe_m"
+        );
         let mut bad = good;
         bad.sweep_deg = 80.0;
-        assert_eq!(name(bad.validate().unwrap_err()), "fin.sweep_deg");
+        assert_eq!(
+            name(bad.validate().unwrap_err()),
+            "body.fin_planform.sweep_deg"
+        );
         let mut bad = good;
         bad.upper_tip_chord_m = f64::NAN;
-        assert_eq!(name(bad.validate().unwrap_err()), "fin.upper_tip_chord_m");
+        assert_eq!(
+            name(bad.validate().unwrap_err()),
+            "body.fin_planform.upper_tip_chord_m"
+        );
         assert_eq!(
             name(FinPlanform::preset(2.0, 1.0, 0.006).unwrap_err()),
-            "fin.asymmetry"
+            "body.fin_planform.asymmetry"
         );
         assert_eq!(
             name(FinPlanform::preset(0.0, 0.0, 0.006).unwrap_err()),
-            "fin.aspect_ratio"
+            "body.fin_planform.aspect_ratio"
         );
     }
 
@@ -318,5 +428,52 @@ mod tests {
         assert!(f.extent_at(f.length_m() + 1e-3).is_empty());
         // on the root chord both lobes meet the axis: one sheet
         assert_eq!(f.extent_at(0.5 * f.root_chord_m).len(), 1);
+    }
+
+    #[test]
+    fn every_preset_fits_the_default_fishs_fin() {
+        // the fish's fin is 0.10 m long behind the tail cuff (`FishBodyParams::fin_length_m`)
+        for ar in PRESET_ASPECT_RATIOS {
+            for eps in PRESET_ASYMMETRIES {
+                let f = FinPlanform::preset(ar, eps, DEFAULT_FIN_AREA_M2).expect("a preset");
+                assert!(
+                    f.length_m() <= 0.10,
+                    "AR {ar} eps {eps}: {} m",
+                    f.length_m()
+                );
+            }
+        }
+        // AR 1 would not: its root chord alone is 2 A / (1.3 sqrt(A))
+        let one = FinPlanform::preset(1.0, 0.0, DEFAULT_FIN_AREA_M2).expect("a preset");
+        assert!(one.length_m() > 0.10);
+    }
+
+    #[test]
+    fn a_scenario_writes_a_planform_as_a_preset_or_its_six_lengths() {
+        let preset: FinPlanform =
+            toml::from_str("aspect_ratio = 2.0\nasymmetry = -0.25\n").expect("a preset");
+        assert_eq!(
+            preset,
+            FinPlanform::preset(2.0, -0.25, DEFAULT_FIN_AREA_M2).unwrap()
+        );
+        let sized: FinPlanform =
+            toml::from_str("aspect_ratio = 2.0\nasymmetry = 0.0\narea_m2 = 0.004\n").unwrap();
+        assert!((sized.area_m2() - 0.004).abs() < 1e-15);
+        // what is written back reads back the same
+        let text = toml::to_string(&preset).expect("serialises");
+        let back: FinPlanform = toml::from_str(&text).expect("reads back");
+        assert_eq!(back, preset);
+        let refused = |text: &str| toml::from_str::<FinPlanform>(text).unwrap_err().to_string();
+        assert!(refused("aspect_ratio = 2.0\n").contains("asymmetry"));
+        assert!(
+            refused("aspect_ratio = 2.0\nasymmetry = 0.0\nsweep_deg = 10.0\n")
+                .contains("sweep_deg")
+        );
+        assert!(refused("root_chord_m = 0.05\n").contains("upper_lobe_m"));
+        assert!(
+            refused("aspect_ratio = 2.0\nasymmetry = 1.5\n")
+                .contains("body.fin_planform.asymmetry")
+        );
+        assert!(refused("span_m = 0.1\n").contains("span_m"));
     }
 }

@@ -35,6 +35,8 @@ pub struct SwimSignals<'a> {
     pub mast_torque_n_m: &'a [[f64; 3]],
     /// Whether the F/T reading had an axis clipped to its range.
     pub force_torque_saturated: &'a [bool],
+    /// The body's torsion angle, head clamp to tail [rad]; empty where not recorded.
+    pub body_twist_rad: &'a [f64],
 }
 
 /// The per-trial swimming metrics; `None` where the window does not allow the value.
@@ -67,6 +69,11 @@ pub struct SwimMetrics {
     /// clipped to the sensor's range: above 0, the amplitudes (and possibly the means) are
     /// the clipped signal's.
     pub force_torque_saturated_share: Option<f64>,
+    /// Mean torsion angle of the body, head clamp to tail, over the whole cycles [rad]: what
+    /// an asymmetric fin twists the body by (positive: right-handed about the downstream axis).
+    pub torsion_mean_rad: Option<f64>,
+    /// Torsion amplitude: sqrt(2) times its RMS about the mean [rad].
+    pub torsion_amplitude_rad: Option<f64>,
 }
 
 impl SwimMetrics {
@@ -98,6 +105,11 @@ pub fn swim_metrics(
         signals.mast_force_n.len(),
         signals.mast_torque_n_m.len(),
         signals.force_torque_saturated.len(),
+        if signals.body_twist_rad.is_empty() {
+            n
+        } else {
+            signals.body_twist_rad.len()
+        },
     ] {
         if len != n {
             return Err(AnalysisError::LengthMismatch {
@@ -190,6 +202,18 @@ pub fn swim_metrics(
         clipped.iter().filter(|c| **c).count() as f64 / clipped.len().max(1) as f64;
     let (pitch_mean, pitch_amplitude) = mean_and_amplitude(&t, &ty, span);
     let (yaw_mean, yaw_amplitude) = mean_and_amplitude(&t, &tz, span);
+    let twist: Vec<f64> = if signals.body_twist_rad.is_empty() {
+        Vec::new()
+    } else {
+        inside.iter().map(|&i| signals.body_twist_rad[i]).collect()
+    };
+    let (torsion_mean, torsion_amplitude) =
+        if !twist.is_empty() && twist.iter().all(|v| v.is_finite()) {
+            let (m, a) = mean_and_amplitude(&t, &twist, span);
+            (Some(m), Some(a))
+        } else {
+            (None, None)
+        };
     Ok(SwimMetrics {
         flapping_periods: periods,
         flapping_frequency_hz: Some(frequency),
@@ -202,6 +226,8 @@ pub fn swim_metrics(
         yaw_torque_mean_n_m: Some(yaw_mean),
         yaw_torque_amplitude_n_m: Some(yaw_amplitude),
         force_torque_saturated_share: Some(saturated_share),
+        torsion_mean_rad: torsion_mean,
+        torsion_amplitude_rad: torsion_amplitude,
     })
 }
 
@@ -275,6 +301,7 @@ mod tests {
         force: Vec<[f64; 3]>,
         torque: Vec<[f64; 3]>,
         saturated: Vec<bool>,
+        twist: Vec<f64>,
     }
 
     impl Synthetic {
@@ -302,6 +329,11 @@ mod tests {
                     })
                     .collect(),
                 saturated: t.iter().map(|t| (20.0..22.0).contains(t)).collect(),
+                // the body twisting -0.03 rad on average, 0.07 rad about it, at f
+                twist: t
+                    .iter()
+                    .map(|t| -0.03 + 0.07 * (w * t + 0.3).sin())
+                    .collect(),
                 t,
             }
         }
@@ -313,6 +345,7 @@ mod tests {
                 mast_force_n: &self.force,
                 mast_torque_n_m: &self.torque,
                 force_torque_saturated: &self.saturated,
+                body_twist_rad: &self.twist,
             }
         }
     }
@@ -342,6 +375,16 @@ mod tests {
         assert!(rel(m.pitch_torque_amplitude_n_m, 2e-3) < 1e-4, "{m:?}");
         assert!(rel(m.yaw_torque_mean_n_m, -2e-3) < 1e-4, "{m:?}");
         assert!(rel(m.yaw_torque_amplitude_n_m, 4e-3) < 1e-4, "{m:?}");
+        assert!(rel(m.torsion_mean_rad, -0.03) < 1e-4, "{m:?}");
+        assert!(rel(m.torsion_amplitude_rad, 0.07) < 1e-4, "{m:?}");
+        // a trial that did not record the twist has no torsion, and the rest stands
+        let untwisted = SwimSignals {
+            body_twist_rad: &[],
+            ..s.signals()
+        };
+        let n = swim_metrics(&untwisted, [10.0, 30.0], u).unwrap();
+        assert_eq!((n.torsion_mean_rad, n.torsion_amplitude_rad), (None, None));
+        assert_eq!(n.strouhal, m.strouhal);
         // clipped over [20, 22) s: 2 s of the 23 whole cycles' 18.7 s
         let share = m.force_torque_saturated_share.unwrap();
         let expected = 2.0 / (23.0 / f);

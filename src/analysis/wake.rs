@@ -14,6 +14,12 @@
 //!   cross-stream extent A_wake = 2 sqrt(sum w (y - y_w)^2 / sum w), twice the w-weighted
 //!   standard deviation of y (a steady wall boundary layer has no fluctuation and no weight).
 //!   St_wake = f_wake A_wake / U.
+//! - Harmonics: at each of the flapping frequency's first [`HARMONICS_KEPT`] multiples
+//!   k f_flap, the DMD mode nearest it within the window's resolution (1 / window), its
+//!   frequency and its amplitude as the RMS over the cropped plane of the vorticity's
+//!   oscillation at that frequency (twice the mode's `amplitude_rms`: a real oscillation
+//!   splits into a conjugate pair), the quantity the paper's programme expects to redistribute
+//!   across fin shapes (its section "Shape-driven Strouhal-number modulation").
 
 use serde::{Deserialize, Serialize};
 
@@ -27,6 +33,9 @@ pub const PROBE_RATE_HZ: f64 = 10.0;
 pub const CROP_BODY_LENGTHS: f64 = 1.5;
 /// The amplitude's station: this many body lengths behind the tail.
 pub const STATION_BODY_LENGTHS: f64 = 1.0;
+/// Multiples k f_flap (k = 1, 2, 3) whose DMD modes are reported: the third at 1.2 Hz
+/// flapping (3.6 Hz) is below the probe's Nyquist frequency.
+pub const HARMONICS_KEPT: usize = 3;
 /// Fewer frames than this give no DMD (a pair of modes needs a few periods' worth).
 pub const MIN_FRAMES: usize = 10;
 /// Frequencies reported, strongest first.
@@ -47,6 +56,12 @@ pub struct WakeMetrics {
     pub wake_width_m: Option<f64>,
     /// f_wake A_wake / U (U > 0).
     pub wake_strouhal: Option<f64>,
+    /// At k f_flap (k = 1..[`HARMONICS_KEPT`]): the frequency of the DMD mode within the
+    /// window's resolution of it [Hz] (None: no mode there).
+    pub wake_harmonic_frequencies_hz: Option<Vec<Option<f64>>>,
+    /// Its amplitude: the RMS over the cropped plane of the vorticity's oscillation at that
+    /// frequency [1/s] (None: no mode there).
+    pub wake_harmonic_amplitudes_1_s: Option<Vec<Option<f64>>>,
     pub wake_note: Option<String>,
 }
 
@@ -182,9 +197,10 @@ impl WakeProbe {
         })
     }
 
-    /// The metrics at free stream `flow_speed_m_s`.
+    /// The metrics at free stream `flow_speed_m_s`, the DMD modes at the harmonics of
+    /// `flapping_frequency_hz` (none without it).
     #[must_use]
-    pub fn metrics(&self, flow_speed_m_s: f64) -> WakeMetrics {
+    pub fn metrics(&self, flow_speed_m_s: f64, flapping_frequency_hz: Option<f64>) -> WakeMetrics {
         let missing = |why: String| WakeMetrics {
             wake_frames: Some(self.frames.len()),
             wake_note: Some(why),
@@ -207,8 +223,12 @@ impl WakeProbe {
             .map(|w| w * crop.spacing_m);
         let frames: Vec<&[f32]> = self.frames.iter().map(Vec::as_slice).collect();
         let bin_hz = 1.0 / (self.frames.len() as f64 * dt_s);
+        let mut harmonics = None;
         let frequencies = match dmd(&frames, dt_s, &DmdOptions::default()) {
             Ok(d) => {
+                if let Some(f_flap) = flapping_frequency_hz.filter(|f| f.is_finite() && *f > 0.0) {
+                    harmonics = Some(harmonic_modes(&d.modes, f_flap, bin_hz));
+                }
                 // by the energy over the window: |b| alone weighs the first frame only
                 let mut modes: Vec<_> = d
                     .modes
@@ -233,9 +253,39 @@ impl WakeProbe {
                 (Some(f), Some(a)) if flow_speed_m_s > 0.0 => Some(f * a / flow_speed_m_s),
                 _ => None,
             },
+            wake_harmonic_frequencies_hz: harmonics
+                .as_ref()
+                .map(|h| h.iter().map(|m| m.map(|m| m.0)).collect()),
+            wake_harmonic_amplitudes_1_s: harmonics
+                .map(|h| h.iter().map(|m| m.map(|m| m.1)).collect()),
             wake_note: frequencies.err(),
         }
     }
+}
+
+/// For k = 1..[`HARMONICS_KEPT`], the positive-frequency mode nearest `k f_flap` within
+/// `resolution_hz`: (its frequency, twice its `amplitude_rms`).
+fn harmonic_modes(
+    modes: &[super::dmd::DmdMode],
+    f_flap_hz: f64,
+    resolution_hz: f64,
+) -> Vec<Option<(f64, f64)>> {
+    (1..=HARMONICS_KEPT)
+        .map(|k| {
+            let target = k as f64 * f_flap_hz;
+            modes
+                .iter()
+                .filter(|m| {
+                    m.frequency_hz > 0.0 && (m.frequency_hz - target).abs() <= resolution_hz
+                })
+                .min_by(|a, b| {
+                    (a.frequency_hz - target)
+                        .abs()
+                        .total_cmp(&(b.frequency_hz - target).abs())
+                })
+                .map(|m| (m.frequency_hz, 2.0 * m.amplitude_rms))
+        })
+        .collect()
 }
 
 /// A_wake in cells: twice the standard deviation of the row index weighted by the time-RMS
@@ -325,7 +375,7 @@ mod tests {
     #[test]
     fn a_vortex_street_gives_its_frequency_and_width() {
         let p = run_probe(1.2, 0.05, [1.0, 11.0]);
-        let m = p.metrics(0.2);
+        let m = p.metrics(0.2, Some(1.2));
         // frames every 0.1 s from 1 s to 11 s, the last one where round-off puts it
         assert!(matches!(m.wake_frames, Some(100 | 101)), "{m:?}");
         // a pure travelling wave: DMD's frequency to round-off (the sampling times are exact
@@ -343,7 +393,30 @@ mod tests {
         assert_eq!(m.wake_station_x_m, Some(0.4));
         let st = m.wake_strouhal.unwrap_or(f64::NAN);
         assert!((st - f * a / 0.2).abs() < 1e-12);
-        assert!(p.metrics(0.0).wake_strouhal.is_none());
+        assert!(p.metrics(0.0, None).wake_strouhal.is_none());
+        // the street at f_flap: its mode, and its amplitude the RMS over the plane of the
+        // per-cell amplitude exp(-(y / sigma)^2); nothing at 2 and 3 f_flap
+        let at = m.wake_harmonic_frequencies_hz.clone().unwrap_or_default();
+        assert_eq!(at.len(), HARMONICS_KEPT);
+        assert!((at[0].unwrap_or(f64::NAN) - 1.2).abs() < 1e-6, "{m:?}");
+        assert_eq!((at[1], at[2]), (None, None), "{m:?}");
+        let (ny, dx, sigma) = (81, 0.01, 0.05);
+        let mean_sq = (0..ny)
+            .map(|j| {
+                let y = (j as f64 + 0.5) * dx - 0.405;
+                (-(y / sigma).powi(2)).exp().powi(2)
+            })
+            .sum::<f64>()
+            / ny as f64;
+        let amplitude = m.wake_harmonic_amplitudes_1_s.unwrap_or_default()[0].unwrap_or(f64::NAN);
+        // the frames are f32: 1e-6 of the field's unit amplitude
+        assert!(
+            (amplitude - mean_sq.sqrt()).abs() < 1e-5 * mean_sq.sqrt(),
+            "{amplitude} against {}",
+            mean_sq.sqrt()
+        );
+        // without a flapping frequency, no harmonics
+        assert_eq!(p.metrics(0.2, None).wake_harmonic_amplitudes_1_s, None);
     }
 
     #[test]
@@ -356,7 +429,7 @@ mod tests {
     #[test]
     fn too_few_frames_or_a_field_without_vorticity_give_a_note() {
         let p = run_probe(1.2, 0.05, [1.0, 1.5]);
-        let m = p.metrics(0.2);
+        let m = p.metrics(0.2, Some(1.2));
         assert!(m.wake_dominant_hz.is_none());
         assert!(m.wake_note.unwrap_or_default().contains("at least"));
         let mut q = WakeProbe::new([0.0, 1.0]);
@@ -365,7 +438,7 @@ mod tests {
         frame.channels[0].name = "ux_m_s";
         q.frame(&frame);
         assert!(
-            q.metrics(0.1)
+            q.metrics(0.1, Some(1.0))
                 .wake_note
                 .unwrap_or_default()
                 .contains("vorticity")

@@ -240,7 +240,12 @@ impl Campaign {
         let mut result =
             TrialResult::from_outcome(spec.clone(), outcome, &self.trial_analysis(spec));
         if result.status == "completed" {
-            result.wake = wake.probe.metrics(spec.flow_speed_m_s());
+            // the harmonics of the tail's measured beat, else of the valve rhythm
+            let f_flap = result
+                .swim
+                .flapping_frequency_hz
+                .unwrap_or(self.trial_analysis(spec).flapping_frequency_hz);
+            result.wake = wake.probe.metrics(spec.flow_speed_m_s(), Some(f_flap));
         }
         result
     }

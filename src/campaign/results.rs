@@ -105,6 +105,7 @@ impl TrialResult {
                             mast_force_n: &o.record.mast_force_mount_n,
                             mast_torque_n_m: &o.record.mast_torque_mount_n_m,
                             force_torque_saturated: &o.record.force_torque_saturated,
+                            body_twist_rad: &o.record.body_twist_rad,
                         },
                         window_s,
                         spec.flow_speed_m_s(),

@@ -18,4 +18,5 @@ pub use figures::{
     controller_color, dmd_figure, error_statistics_figure, error_statistics_figure_size,
     format_flow_speed_cm_s, strouhal_figure, tracking_figure, tracking_figure_size,
 };
+pub use figures::{PROGRAMME_MAP_SIZE_PX, ProgrammeMap, programme_map_figure};
 pub use kde::{Kde, KdeError, silverman_bandwidth};

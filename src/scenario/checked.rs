@@ -225,6 +225,7 @@ impl CheckedScenario {
     /// The trials' checks: protocol, recording rates, and every block built once.
     fn check_trials(&self) -> Result<(), ScenarioError> {
         let s = self.scenario();
+        self.check_fin_planform()?;
         let p = &s.protocol;
         if p.trials_per_condition == 0 {
             return Err(self.error_at("protocol.trials_per_condition", "must be at least 1"));

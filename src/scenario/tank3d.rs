@@ -112,6 +112,38 @@ impl CheckedScenario {
             && s.flow.lbm.depth_m.is_some()
     }
 
+    /// A fin planform acts only where the flow resolves the body's surface (the 3D tank) and
+    /// must fit the fin's length along the body.
+    pub(super) fn check_fin_planform(&self) -> Result<(), ScenarioError> {
+        let s = self.scenario();
+        let Some(fin) = &s.body.fin_planform else {
+            return Ok(());
+        };
+        if !self.is_fish_3d() {
+            return Err(self.error_at(
+                "body.fin_planform",
+                "a fin planform acts only in the 3D tank (flow.model = \"lbm\" with \
+                 flow.lbm.depth_m): the reduced-order flow and the 2D tank see the fin as \
+                 body.fin_height_m",
+            ));
+        }
+        if fin.length_m() > s.body.fin_length_m * (1.0 + 1e-9) {
+            return Err(self.error_at(
+                "body.fin_planform",
+                format!(
+                    "the planform (AR {:.3}, eps {:+.3}) reaches {:.4} m behind its root \
+                     chord's leading edge, beyond the fin's body.fin_length_m = {} m: lengthen \
+                     the fin or choose a higher aspect ratio",
+                    fin.aspect_ratio(),
+                    fin.asymmetry(),
+                    fin.length_m(),
+                    s.body.fin_length_m
+                ),
+            ));
+        }
+        Ok(())
+    }
+
     /// The fish's 3D tank at `flow_speed_m_s` (`flow.lbm.depth_m` without an obstacle): the
     /// body's sections and carried rotary inertia from `[body]`, `[flow.immersed]`'s keys where
     /// they mean the same (the head clamp's `mount_m` across the tank, at mid-depth; the

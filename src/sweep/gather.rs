@@ -1,11 +1,15 @@
 //! The units' results merged into one report: `trials.csv` (every unit's rows, after the unit
 //! and its axis values), `summary.json` (per unit and per axis), `report.md` (a table per axis
 //! and one over the first two) and figures (`figures/`): RMSE over each axis, and over the
-//! first axis with a line per value of the second.
+//! first axis with a line per value of the second; for a sweep over the caudal fin's
+//! aspect ratio and asymmetry, the Strouhal programme's table, maps and orderings
+//! ([`programme`]).
 //!
 //! Everything comes from the units' own outputs (their trials.csv and journals), in unit
 //! order, and nothing from where or when they ran (no host, no wall time): the same plan
 //! gathers to the same bytes whether its units ran here or on a cluster.
+
+mod programme;
 
 use super::units::{SweepDir, UnitState};
 use crate::campaign::TrialResult;
@@ -272,6 +276,14 @@ impl Gathered {
     }
 
     fn report_md(&self) -> String {
+        let mut s = self.axes_report_md();
+        if let Some(programme) = programme::Programme::of(self) {
+            s.push_str(&programme.markdown());
+        }
+        s
+    }
+
+    fn axes_report_md(&self) -> String {
         let mut s = String::new();
         let _ = writeln!(s, "# Sweep: {}\n", self.scenario_name);
         let trials: usize = self.units.iter().map(|u| u.trials.len()).sum();
@@ -431,6 +443,19 @@ impl Gathered {
             let path = out.join(name);
             super::units::write_atomically(&path, text.as_bytes())?;
             written.push(path);
+        }
+        if let Some(programme) = programme::Programme::of(self) {
+            for (name, text) in [
+                ("programme.csv", programme.csv()),
+                ("programme.md", programme.markdown()),
+            ] {
+                let path = out.join(name);
+                super::units::write_atomically(&path, text.as_bytes())?;
+                written.push(path);
+            }
+            if self.figures {
+                written.extend(programme.figures(out)?);
+            }
         }
         if self.figures {
             written.extend(self.figures(out)?);

@@ -24,6 +24,17 @@ pub const ROM_REALTIME_FACTOR: f64 = 20.9;
 /// (`flowtank bench fsi --backend cpu`: 120-158 coupled MLUPS on 2 threads there, 2026-12-24).
 pub const LATTICE_CELL_UPDATES_PER_S: f64 = 1.2e8;
 
+/// Cell updates per second of the fish's coupled trial in the 3D tank on the CPU path
+/// (`flowtank bench fsi3d`: 32-34 coupled MLUPS on 2 threads there, 2026-12-25).
+pub const LATTICE_CELL_UPDATES_PER_S_3D: f64 = 3.3e7;
+
+/// Whether a unit runs the fish in the 3D tank (`flow.lbm.depth_m` without an obstacle).
+fn fish_3d(s: &Scenario) -> bool {
+    s.flow.model == crate::scenario::FlowModelKind::Lbm
+        && s.flow.lbm.depth_m.is_some()
+        && s.flow.lbm.obstacle.is_none()
+}
+
 /// One axis in the manifest: its keys and their values (as JSON) at each index.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct PlanAxis {
@@ -157,7 +168,23 @@ fn simulated_s(s: &Scenario) -> f64 {
 /// The lattice's cells of `s` (its tank's section at `cells_across`).
 fn lattice_cells(s: &Scenario) -> f64 {
     let lbm = &s.flow.lbm;
-    (lbm.length_m * lbm.cells_across as f64 / lbm.width_m).round() * lbm.cells_across as f64
+    let plane =
+        (lbm.length_m * lbm.cells_across as f64 / lbm.width_m).round() * lbm.cells_across as f64;
+    match lbm.depth_m {
+        Some(depth) => plane * (depth * lbm.cells_across as f64 / lbm.width_m).round(),
+        None => plane,
+    }
+}
+
+/// Lattice steps per simulated second of the fish in the 3D tank: the lattice's step from
+/// its Mach scaling (`u_lattice = U dt / dx` at `velocity_scale_m_s`), rounded down to a whole
+/// number of steps per body step as the coupling sub-cycles.
+fn lattice_steps_per_s_3d(s: &Scenario) -> f64 {
+    let lbm = &s.flow.lbm;
+    let dx = lbm.width_m / lbm.cells_across as f64;
+    let dt = lbm.lattice_velocity * dx / lbm.velocity_scale_m_s;
+    let body_dt = s.body.time_step_s;
+    (body_dt / dt).ceil().max(1.0) / body_dt
 }
 
 impl Plan {
@@ -212,6 +239,9 @@ impl Plan {
                         ),
                     )
                 })?;
+                if lattice_steps_per_s.is_none() && checked.is_fish_3d() {
+                    lattice_steps_per_s = Some(lattice_steps_per_s_3d(checked.scenario()));
+                }
                 if lattice_steps_per_s.is_none()
                     && checked.lattice.is_some()
                     && let Some(speed) = checked.scenario().flow.speeds_cm_s.first()
@@ -228,6 +258,10 @@ impl Plan {
             let trials = trial_count(&unit.scenario);
             let seconds = simulated_s(&unit.scenario) * trials as f64;
             let estimated_s = match lattice_steps_per_s {
+                Some(_) if fish_3d(&unit.scenario) => {
+                    seconds * lattice_steps_per_s_3d(&unit.scenario) * lattice_cells(&unit.scenario)
+                        / LATTICE_CELL_UPDATES_PER_S_3D
+                }
                 Some(rate) if unit.scenario.flow.model == crate::scenario::FlowModelKind::Lbm => {
                     seconds * rate * lattice_cells(&unit.scenario) / LATTICE_CELL_UPDATES_PER_S
                 }
@@ -270,6 +304,11 @@ impl Plan {
             trials: units.iter().map(|u| u.trials).sum(),
             estimated_total_s: units.iter().map(|u| u.estimated_s).sum(),
             estimate_basis: match lattice_steps_per_s {
+                Some(_) if fish_3d(&loaded.scenario) => format!(
+                    "3D lattice trials at {:.0} M cell updates/s (the CPU path's coupled rate \
+                     on a 2-core machine, `flowtank bench fsi3d`)",
+                    LATTICE_CELL_UPDATES_PER_S_3D / 1e6
+                ),
                 Some(_) => format!(
                     "lattice trials at {:.0} M cell updates/s (the CPU path's coupled rate on a \
                      2-core machine, `flowtank bench fsi`); a GPU is faster",

@@ -7,6 +7,7 @@ pub mod case;
 pub mod controller;
 pub mod convergence;
 pub mod fsi;
+pub mod fsi3d;
 pub mod lbm;
 pub mod lbm3d;
 
@@ -54,6 +55,11 @@ pub const SUITES: &[Suite] = &[
         name: "fsi",
         description: "Immersed-boundary coupling: oscillating cylinder against Morison/Stokes-Wang, Turek-Hron FSI2/FSI3, reduced-order model cross-check",
         run: fsi::cases,
+    },
+    Suite {
+        name: "fsi3d",
+        description: "The fish in the 3D tank: the body's torsion under a couple at the fin against the rod's static solution (the published 3D cases are not in it yet)",
+        run: fsi3d::cases,
     },
 ];
 

@@ -3,12 +3,14 @@
 //! - [`campaign`]: the paper's protocol (trials of the fish under each controller at each flow
 //!   speed), with progress bars, Ctrl-C handling, recordings and the report;
 //! - [`channel`]: a lattice-Boltzmann channel with a fixed obstacle and no body (forces and
-//!   snapshots per speed).
+//!   snapshots per speed);
+//! - [`sweep`]: a scenario with `[sweep]` axes, planned, run and gathered in its folder.
 
 mod campaign;
 mod channel;
 mod channel3d;
 mod speeds;
+mod sweep;
 
 use super::plumbing::output_dir;
 use crate::cli::RunArgs;
@@ -21,6 +23,11 @@ use std::process::ExitCode;
 /// Runs a scenario (the embedded paper campaign without one), or completes an interrupted
 /// run (`--resume DIR`).
 pub fn run(args: &RunArgs) -> anyhow::Result<ExitCode> {
+    if let Some(folder) = &args.resume
+        && folder.join("plan.json").is_file()
+    {
+        return sweep::run(args, None, Some(folder));
+    }
     let journal = args.resume.as_deref().map(Journal::in_folder);
     let loaded = match (&journal, &args.scenario) {
         (Some(j), _) => {
@@ -33,6 +40,9 @@ pub fn run(args: &RunArgs) -> anyhow::Result<ExitCode> {
         (None, Some(path)) => LoadedScenario::from_file(path)?,
         (None, None) => LoadedScenario::paper_campaign()?,
     };
+    if loaded.scenario.sweep.is_some() {
+        return sweep::run(args, Some(loaded), None);
+    }
     let checked = loaded.check(args.backend)?;
     let name = checked
         .scenario()

@@ -116,6 +116,22 @@ pub fn run(args: &SweepRunArgs) -> anyhow::Result<ExitCode> {
     if let Some(index) = args.unit {
         return run_unit(&dir, index, args);
     }
+    let (cancelled, summary) = run_units(&dir, args)?;
+    if args.json {
+        print_json(&summary.json(&dir))?;
+    } else {
+        println!("{}", summary.line());
+        for (index, error) in summary.failed.iter().take(10) {
+            println!("  unit {index} failed: {error}");
+        }
+    }
+    Ok(summary.exit_code(cancelled))
+}
+
+/// Runs the units of `args.units` (all without) that are not finished, in worker processes,
+/// a progress bar unless `args.json`; returns whether Ctrl-C cancelled the run and the units'
+/// states after it.
+pub(crate) fn run_units(dir: &SweepDir, args: &SweepRunArgs) -> anyhow::Result<(bool, Summary)> {
     let _ = dir.remove_stale_partials();
     let count = dir.plan.units.len();
     let range = match &args.units {
@@ -151,7 +167,7 @@ pub fn run(args: &SweepRunArgs) -> anyhow::Result<ExitCode> {
             command
                 .arg("sweep")
                 .arg("run")
-                .arg(&args.dir)
+                .arg(&dir.dir)
                 .arg("--unit")
                 .arg(index.to_string())
                 .arg("--threads")
@@ -182,23 +198,7 @@ pub fn run(args: &SweepRunArgs) -> anyhow::Result<ExitCode> {
         }
     }
     bar.finish_and_clear();
-    let cancelled = cancel.load(Ordering::Relaxed);
-    let summary = summarise(&dir);
-    if args.json {
-        print_json(&summary.json(&dir))?;
-    } else {
-        println!("{}", summary.line());
-        for (index, error) in summary.failed.iter().take(10) {
-            println!("  unit {index} failed: {error}");
-        }
-    }
-    Ok(if cancelled {
-        ExitCode::from(130)
-    } else if summary.failed.is_empty() && summary.missing.is_empty() {
-        ExitCode::SUCCESS
-    } else {
-        ExitCode::from(1)
-    })
+    Ok((cancel.load(Ordering::Relaxed), summarise(dir)))
 }
 
 pub(crate) fn backend_word(b: flowtank_fsi::lbm::BackendChoice) -> &'static str {
@@ -271,10 +271,10 @@ fn run_unit(dir: &SweepDir, index: usize, args: &SweepRunArgs) -> anyhow::Result
 }
 
 /// The units by state.
-struct Summary {
-    finished: usize,
-    failed: Vec<(usize, String)>,
-    missing: Vec<usize>,
+pub(crate) struct Summary {
+    pub finished: usize,
+    pub failed: Vec<(usize, String)>,
+    pub missing: Vec<usize>,
 }
 
 fn summarise(dir: &SweepDir) -> Summary {
@@ -315,7 +315,18 @@ fn ranges(indices: &[usize]) -> String {
 }
 
 impl Summary {
-    fn line(&self) -> String {
+    /// 130 after Ctrl-C, 0 when every unit finished, 1 otherwise.
+    pub(crate) fn exit_code(&self, cancelled: bool) -> ExitCode {
+        if cancelled {
+            ExitCode::from(130)
+        } else if self.failed.is_empty() && self.missing.is_empty() {
+            ExitCode::SUCCESS
+        } else {
+            ExitCode::from(1)
+        }
+    }
+
+    pub(crate) fn line(&self) -> String {
         format!(
             "{} units: {} finished, {} failed, {} missing",
             self.finished + self.failed.len() + self.missing.len(),
@@ -325,7 +336,7 @@ impl Summary {
         )
     }
 
-    fn json(&self, dir: &SweepDir) -> serde_json::Value {
+    pub(crate) fn json(&self, dir: &SweepDir) -> serde_json::Value {
         serde_json::json!({
             "dir": dir.dir.display().to_string(),
             "units": dir.plan.units.len(),

@@ -61,6 +61,18 @@ pub enum InputError {
         /// The length of `time_s`.
         expected: usize,
     },
+    /// A grid whose rows or columns do not match its axes.
+    #[error("{item}: {field} has {len} entries, its axis {expected}")]
+    ShapeMismatch {
+        /// The figure's data.
+        item: String,
+        /// The rows, or a row.
+        field: &'static str,
+        /// Its length.
+        len: usize,
+        /// The axis's length.
+        expected: usize,
+    },
     /// NaN or infinity.
     #[error("{item}: {field} is not finite ({value})")]
     NotFinite {

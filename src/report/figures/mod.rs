@@ -28,6 +28,7 @@ mod dmd;
 mod error;
 mod error_statistics;
 mod order;
+mod programme_map;
 mod strouhal;
 mod style;
 mod sweep;
@@ -48,6 +49,7 @@ pub use error::{FigureError, InputError};
 pub use error_statistics::{
     ERROR_FIGURE_HEIGHT_PX, error_statistics_figure, error_statistics_figure_size,
 };
+pub use programme_map::{PROGRAMME_MAP_SIZE_PX, ProgrammeMap, programme_map_figure};
 pub use strouhal::{
     EFFICIENT_STROUHAL_BAND, STROUHAL_FIGURE_SIZE_PX, StrouhalPoint, strouhal_figure,
 };
