@@ -78,6 +78,68 @@ fn a_fin_planform_is_refused_where_it_cannot_act_or_does_not_fit_by_key_and_plac
     assert!(e.contains("body.fin_planform.asymmetry"), "{e}");
 }
 
+#[test]
+fn the_3d_tanks_immersed_keys_reach_the_tank_and_are_refused_elsewhere_by_key() {
+    let immersed = |text: &str, key: &str| {
+        let at = text.find("[flow.immersed]").unwrap();
+        let end = at + text[at..].find('\n').unwrap() + 1;
+        format!("{}{key}\n{}", &text[..end], &text[end..])
+    };
+    // each key reaches the 3D tank: a clamp 5 cm above the floor puts the 82 mm lower lobe
+    // under it, the stabilisation's share and the inset are range-checked by the tank
+    for (key, name) in [
+        ("mount_height_m = 0.05", "flow.immersed.mount_height_m"),
+        ("rotary_correction = 1.5", "flow.immersed.rotary_correction"),
+        ("edge_inset_cells = -1.0", "flow.immersed.edge_inset_cells"),
+        ("mast_diameter_m = -0.02", "flow.immersed.mast_diameter_m"),
+    ] {
+        let text = immersed(
+            &one_fin().replace("asymmetry = 0.0 ", "asymmetry = -0.5 "),
+            key,
+        );
+        let e = refused(&text, "immersed3d");
+        assert!(e.contains(&format!("`{name}`")), "{key}: {e}");
+    }
+    // where the clamp is high enough the same key passes every check of a run (a sweep's
+    // plan builds each point's tank without running it)
+    let dir = folder("fits");
+    let file = dir.join("heights.toml");
+    std::fs::write(
+        &file,
+        format!(
+            "{}[sweep]\n\"flow.immersed.mount_height_m\" = [0.09, 0.11]\n",
+            one_fin()
+        ),
+    )
+    .unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_flowtank"))
+        .args(["sweep", "plan", file.to_str().unwrap(), "--out"])
+        .arg(dir.join("plan"))
+        .arg("--json")
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let plan: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(plan["units"], 2);
+    // in the 2D tank they are refused by key and line
+    let lbm2d = include_str!("../scenarios/paper-flow-sweep-lbm-quick.toml");
+    let text = immersed(lbm2d, "rotary_correction = 0.3");
+    let e = refused(&text, "immersed2d");
+    let line = text
+        .lines()
+        .position(|l| l == "rotary_correction = 0.3")
+        .unwrap()
+        + 1;
+    assert!(
+        e.contains("`flow.immersed.rotary_correction`") && e.contains(&format!(":{line}:")),
+        "{e}"
+    );
+}
+
 /// A CSV as rows of named fields.
 fn table(text: &str) -> Vec<std::collections::BTreeMap<String, String>> {
     let mut lines = text.lines();

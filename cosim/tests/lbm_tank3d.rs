@@ -216,3 +216,80 @@ fn a_lopsided_fin_twists_the_body_and_its_mirror_image_twists_it_back() {
     );
     assert!(even.abs() < 1e-9 * lower.abs(), "symmetric fin: {even}");
 }
+
+#[test]
+fn the_mast_stands_upstream_of_the_clamp_above_its_height_and_takes_the_streams_drag() {
+    let tank_params = Tank3Params {
+        mount_m: Some([0.2, 0.15, 0.1]),
+        mast_diameter_m: Some(0.02),
+        ..Tank3Params::default()
+    };
+    let mut plant = plant(&tank_params, 0.006);
+    let body = plant.body();
+    let mut flow = LbmTank3::new(
+        &tank(),
+        tank_params,
+        TankBody3 {
+            sections: body.element_sections().unwrap(),
+            rotary_added_inertia_kg_m: body.rotary_added_inertia_kg_m(),
+        },
+        0.2,
+        Water::default(),
+        1e-3,
+        1 << 30,
+    )
+    .unwrap();
+    let rhythm = ValveRhythm::paper();
+    let mut loads = Loads::zeros(plant.body().rod().element_count());
+    let mut drag = Vec::new();
+    for k in 0..120 {
+        let t = k as f64 * 1e-3;
+        plant
+            .step_pneumatics(1e-3, 1.0, rhythm.pattern_at(t))
+            .unwrap();
+        apply_flow_loads(&mut plant, &mut flow, t, &mut loads).unwrap();
+        plant.step_body().unwrap();
+        let report = flow.last_report().unwrap();
+        assert!(report.momentum_balance_error < 1e-10, "step {k}");
+        drag.push(match flow.channel_flow().lattice_mut() {
+            flowtank_fsi::lbm3d::LatticeMut3::F32(l) => l.obstacle_forces()[0][0],
+            flowtank_fsi::lbm3d::LatticeMut3::F64(l) => l.obstacle_forces()[0][0],
+        });
+    }
+    // the mast's axis 1 cm + 2 cells upstream of the clamp at x = 0.2 m: cell 30 at 6 mm
+    // (x = 0.183 m) holds the mast above the clamp's height (z = 0.1 m, layer 16) and the
+    // stream below it
+    let volume = flow.channel_flow().volume();
+    let [nx, ny, _] = volume.dims;
+    let ux = |i: usize, j: usize, k: usize| volume.velocity_m_s[0][(k * ny + j) * nx + i];
+    assert_eq!(ux(30, 25, 20), 0.0, "inside the mast");
+    assert_eq!(ux(30, 25, 30), 0.0, "inside the mast, under the surface");
+    assert!(ux(30, 25, 12) > 0.1, "below the mast: {}", ux(30, 25, 12));
+    assert!(ux(30, 10, 20) > 0.1, "beside the mast: {}", ux(30, 10, 20));
+    // the stream pushes the mast downstream once the impulsive start's pressure waves (the
+    // first 60 ms: the lattice starts in uniform flow around a mast at rest) have passed
+    let late = drag[60..].iter().sum::<f64>() / 60.0;
+    assert!(late > 0.0, "mast force along the stream {late}");
+    // a mast that does not fit upstream of the clamp is refused by key
+    let bad = Tank3Params {
+        mount_m: Some([0.02, 0.15, 0.1]),
+        mast_diameter_m: Some(0.02),
+        ..Tank3Params::default()
+    };
+    let body = plant.body();
+    let e = LbmTank3::new(
+        &tank(),
+        bad,
+        TankBody3 {
+            sections: body.element_sections().unwrap(),
+            rotary_added_inertia_kg_m: body.rotary_added_inertia_kg_m(),
+        },
+        0.2,
+        Water::default(),
+        1e-3,
+        1 << 30,
+    )
+    .err()
+    .unwrap();
+    assert!(e.to_string().contains("mast_diameter_m"), "{e}");
+}

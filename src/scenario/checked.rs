@@ -226,6 +226,7 @@ impl CheckedScenario {
     fn check_trials(&self) -> Result<(), ScenarioError> {
         let s = self.scenario();
         self.check_fin_planform()?;
+        self.check_3d_immersed_keys()?;
         let p = &s.protocol;
         if p.trials_per_condition == 0 {
             return Err(self.error_at("protocol.trials_per_condition", "must be at least 1"));

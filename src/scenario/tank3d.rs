@@ -112,6 +112,41 @@ impl CheckedScenario {
             && s.flow.lbm.depth_m.is_some()
     }
 
+    /// `[flow.immersed]`'s 3D keys (`mount_height_m`, `rotary_correction`,
+    /// `edge_inset_cells`) act only in the 3D tank's fish trials: elsewhere in a lattice a
+    /// value other than the default is refused by key.
+    pub(super) fn check_3d_immersed_keys(&self) -> Result<(), ScenarioError> {
+        let s = self.scenario();
+        if s.flow.model != FlowModelKind::Lbm || self.is_fish_3d() {
+            return Ok(());
+        }
+        let (i, d) = (
+            &s.flow.immersed,
+            flowtank_fsi::coupling::TankParams::default(),
+        );
+        for (key, set) in [
+            ("flow.immersed.mount_height_m", i.mount_height_m.is_some()),
+            ("flow.immersed.mast_diameter_m", i.mast_diameter_m.is_some()),
+            (
+                "flow.immersed.rotary_correction",
+                i.rotary_correction != d.rotary_correction,
+            ),
+            (
+                "flow.immersed.edge_inset_cells",
+                i.edge_inset_cells != d.edge_inset_cells,
+            ),
+        ] {
+            if set {
+                return Err(self.error_at(
+                    key,
+                    "acts only on the fish in the 3D tank (flow.lbm.depth_m without an \
+                     obstacle): the 2D tank's body is its midline",
+                ));
+            }
+        }
+        Ok(())
+    }
+
     /// A fin planform acts only where the flow resolves the body's surface (the 3D tank) and
     /// must fit the fin's length along the body.
     pub(super) fn check_fin_planform(&self) -> Result<(), ScenarioError> {
@@ -176,7 +211,16 @@ impl CheckedScenario {
         let [x, y] = immersed
             .mount_m
             .unwrap_or([0.3_f64.min(0.5 * lbm.length_m), 0.5 * lbm.width_m]);
-        let z = 0.5 * depth_m;
+        let z = immersed.mount_height_m.unwrap_or(0.5 * depth_m);
+        if immersed.mount_height_m.is_some() && !(z + low > 0.0 && z + high < depth_m) {
+            return Err(FlowError::InvalidParameter {
+                name: "flow.immersed.mount_height_m",
+                value: z,
+                expected: "a head clamp high enough above the floor and deep enough below the \
+                           surface for the straight body's sections (the fin's lobes \
+                           included) to lie in the water",
+            });
+        }
         let fits = x + body.rod().length_m() < lbm.length_m
             && y > 0.0
             && y < lbm.width_m
@@ -192,7 +236,7 @@ impl CheckedScenario {
             });
         }
         let tank = Tank3Params {
-            mount_m: immersed.mount_m.map(|[x, y]| [x, y, 0.5 * depth_m]),
+            mount_m: Some([x, y, z]),
             check_every_steps: immersed.check_every_steps,
             added_mass_stabilisation: immersed.added_mass_stabilisation,
             added_mass_factor: immersed.added_mass_factor,
@@ -200,9 +244,11 @@ impl CheckedScenario {
                 kernel: immersed.forcing.kernel,
                 iterations: immersed.forcing.iterations,
                 marker_spacing_cells: immersed.forcing.marker_spacing_cells,
+                edge_inset_cells: immersed.edge_inset_cells,
                 ..Immersed3Params::default()
             },
-            ..Tank3Params::default()
+            rotary_correction: immersed.rotary_correction,
+            mast_diameter_m: immersed.mast_diameter_m,
         };
         let limit = host_available_bytes().unwrap_or(DEFAULT_MEMORY_LIMIT_BYTES);
         LbmTank3::new(

@@ -57,6 +57,18 @@ pub struct TankParams {
     pub added_mass_factor: f64,
     /// Forcing: kernel, iterations, scheme, marker spacing.
     pub forcing: ImmersedParams,
+    /// The 3D tank only: the head clamp's height above the floor [m] (default: mid-depth).
+    pub mount_height_m: Option<f64>,
+    /// The 3D tank only: the share of the body's carried rotary inertia the flow gives back
+    /// ([`super::tank3d::Tank3Params::rotary_correction`], default 1/2).
+    pub rotary_correction: f64,
+    /// The 3D tank only: how far a sheet's free top and bottom edges are drawn in [cells]
+    /// ([`super::rod3d::DEFAULT_EDGE_INSET_CELLS`], calibrated on a plate's added mass).
+    pub edge_inset_cells: f64,
+    /// The 3D tank only: the mast that holds the head clamp, a vertical cylinder of this
+    /// diameter [m] from the clamp up through the surface just upstream of it
+    /// ([`super::tank3d::Tank3Params::mast_diameter_m`]); None: no mast.
+    pub mast_diameter_m: Option<f64>,
 }
 
 impl Default for TankParams {
@@ -67,6 +79,10 @@ impl Default for TankParams {
             added_mass_stabilisation: true,
             added_mass_factor: 2.0,
             forcing: ImmersedParams::default(),
+            mount_height_m: None,
+            rotary_correction: 0.5,
+            edge_inset_cells: super::rod3d::DEFAULT_EDGE_INSET_CELLS,
+            mast_diameter_m: None,
         }
     }
 }

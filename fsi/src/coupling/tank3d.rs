@@ -25,8 +25,9 @@ use crate::flow::{
 };
 use crate::fluid::Water;
 use crate::ibm::IbmError;
+use crate::lbm::domain::WallRule;
 use crate::lbm::{ChannelFlowParams, LatticeUnits, LbmError};
-use crate::lbm3d::{ChannelFlow3, LatticeMut3, Lbm3Error, PLANE_FIELDS, Plane3};
+use crate::lbm3d::{ChannelFlow3, LatticeMut3, Lbm3Error, PLANE_FIELDS, Plane3, Shape3};
 use crate::profile::{self, Part};
 
 /// The body in the 3D tank: placement, checks, stabilisation, forcing.
@@ -53,9 +54,18 @@ pub struct Tank3Params {
     /// leaves the long modes twice as heavy. 1/2 gives both an amplification of about 1/2 per
     /// body step (docs/ibm3d.md §5).
     pub rotary_correction: f64,
+    /// The mast that holds the head clamp: a vertical cylinder of this diameter [m] from the
+    /// clamp's height up through the surface, its downstream face [`MAST_GAP_CELLS`] cells
+    /// upstream of the clamp (the immersed surface's kernel keeps clear of the solid cells).
+    /// None: no mast (the fish alone in the stream).
+    pub mast_diameter_m: Option<f64>,
     /// The surface's forcing.
     pub forcing: Immersed3Params,
 }
+
+/// The gap between the mast's downstream face and the head clamp [cells]: the 4-point
+/// kernel's half-width, so that no marker forces a solid cell.
+pub const MAST_GAP_CELLS: f64 = 2.0;
 
 impl Default for Tank3Params {
     fn default() -> Self {
@@ -65,9 +75,25 @@ impl Default for Tank3Params {
             added_mass_stabilisation: true,
             added_mass_factor: 1.0,
             rotary_correction: 0.5,
+            mast_diameter_m: None,
             forcing: Immersed3Params::default(),
         }
     }
+}
+
+/// The channel with the mast's solid cells and links set (Bouzidi's interpolated bounce-back).
+fn with_mast(
+    flow: Result<ChannelFlow3, Lbm3Error>,
+    mast: Option<Shape3>,
+) -> Result<ChannelFlow3, Lbm3Error> {
+    let mut flow = flow?;
+    if let Some(shape) = mast {
+        match flow.lattice_mut() {
+            LatticeMut3::F32(l) => l.set_obstacles(&[shape], WallRule::Bouzidi)?,
+            LatticeMut3::F64(l) => l.set_obstacles(&[shape], WallRule::Bouzidi)?,
+        }
+    }
+    Ok(flow)
 }
 
 fn lattice_error(time_s: f64, e: Lbm3Error) -> FlowError {
@@ -131,6 +157,8 @@ pub struct LbmTank3 {
     report: Option<Coupling3Report>,
     pending: Option<FlowError>,
     rotary: RotaryCorrection,
+    /// The mast's shape in cell coordinates, set again on every reset.
+    mast: Option<Shape3>,
 }
 
 /// The rotations' half of the stabilisation: the body carries added moments of inertia per
@@ -295,9 +323,32 @@ impl LbmTank3 {
                 ));
             }
         }
-        let flow =
-            ChannelFlow3::with_units(channel, units, flow_speed_m_s, water, memory_limit_bytes)
-                .map_err(|e| lattice_error(0.0, e))?;
+        let dx = channel.width_m / channel.cells_across as f64;
+        let mast = match tank.mast_diameter_m {
+            None => None,
+            Some(d) => {
+                let r = 0.5 * d;
+                let x = mount_m[0] - r - MAST_GAP_CELLS * dx;
+                if !(d.is_finite() && d > 0.0 && x - r > 0.0 && mount_m[1] - r > 0.0) {
+                    return Err(bad(
+                        "flow.immersed.mast_diameter_m",
+                        d,
+                        "> 0, the mast inside the tank upstream of the head clamp",
+                    ));
+                }
+                // cell coordinates: cell centres at integers, x_cell = x / dx - 1/2
+                Some(Shape3::MastZ {
+                    centre: [x / dx - 0.5, mount_m[1] / dx - 0.5],
+                    radius: r / dx,
+                    bottom: mount_m[2] / dx - 0.5,
+                })
+            }
+        };
+        let flow = with_mast(
+            ChannelFlow3::with_units(channel, units, flow_speed_m_s, water, memory_limit_bytes),
+            mast,
+        )
+        .map_err(|e| lattice_error(0.0, e))?;
         Ok(Self {
             channel: channel.clone(),
             units,
@@ -315,6 +366,7 @@ impl LbmTank3 {
             report: None,
             pending: None,
             rotary: RotaryCorrection::default(),
+            mast,
         })
     }
 
@@ -455,12 +507,15 @@ impl FlowModel for LbmTank3 {
 
     fn reset(&mut self) {
         if self.flow.steps() > 0 {
-            match ChannelFlow3::with_units(
-                &self.channel,
-                self.units,
-                self.flow_speed_m_s,
-                self.water,
-                self.memory_limit_bytes,
+            match with_mast(
+                ChannelFlow3::with_units(
+                    &self.channel,
+                    self.units,
+                    self.flow_speed_m_s,
+                    self.water,
+                    self.memory_limit_bytes,
+                ),
+                self.mast,
             ) {
                 Ok(flow) => self.flow = flow,
                 Err(e) => self.pending = Some(lattice_error(0.0, e)),

@@ -39,6 +39,16 @@ pub enum Shape3 {
         /// Radius (cells).
         radius: f64,
     },
+    /// A circular cylinder with its axis along z from `bottom` up through the top of the
+    /// lattice: the mast that holds the fish, from above the surface down to the head clamp.
+    MastZ {
+        /// Axis position `[x, y]`.
+        centre: [f64; 2],
+        /// Radius (cells).
+        radius: f64,
+        /// The lower end's height (cells, z).
+        bottom: f64,
+    },
     /// An axis-aligned box.
     Cuboid {
         /// The low corner.
@@ -59,6 +69,14 @@ impl Shape3 {
             }
             Self::CylinderZ { centre, radius } => {
                 (p[0] - centre[0]).powi(2) + (p[1] - centre[1]).powi(2) < radius * radius
+            }
+            Self::MastZ {
+                centre,
+                radius,
+                bottom,
+            } => {
+                p[2] > bottom
+                    && (p[0] - centre[0]).powi(2) + (p[1] - centre[1]).powi(2) < radius * radius
             }
             Self::Cuboid { min, max } => (0..3).all(|a| p[a] > min[a] && p[a] < max[a]),
         }
@@ -87,6 +105,29 @@ impl Shape3 {
                 let c = o[0] * o[0] + o[1] * o[1] - radius * radius;
                 root(a, b, c)
             }
+            Self::MastZ {
+                centre,
+                radius,
+                bottom,
+            } => {
+                // the intersection of the infinite cylinder and the half-space above `bottom`,
+                // both convex: the later of the two entries (0 where `from` is already in one)
+                let o = [from[0] - centre[0], from[1] - centre[1]];
+                let a = d[0] * d[0] + d[1] * d[1];
+                let b = 2.0 * (o[0] * d[0] + o[1] * d[1]);
+                let c = o[0] * o[0] + o[1] * o[1] - radius * radius;
+                let side = if c > 0.0 && a > 0.0 {
+                    root(a, b, c)
+                } else {
+                    0.0
+                };
+                let cap = if from[2] > bottom || d[2] == 0.0 {
+                    0.0
+                } else {
+                    (bottom - from[2]) / d[2]
+                };
+                side.max(cap)
+            }
             Self::Cuboid { min, max } => {
                 // the latest entry over the three slabs
                 (0..3)
@@ -108,6 +149,16 @@ impl Shape3 {
             }
             Self::CylinderZ { centre, radius } => {
                 centre.iter().all(|v| v.is_finite()) && radius.is_finite() && radius > 0.0
+            }
+            Self::MastZ {
+                centre,
+                radius,
+                bottom,
+            } => {
+                centre.iter().all(|v| v.is_finite())
+                    && radius.is_finite()
+                    && radius > 0.0
+                    && bottom.is_finite()
             }
             Self::Cuboid { min, max } => (0..3).all(|k| min[k].is_finite() && max[k] > min[k]),
         };
@@ -341,4 +392,41 @@ pub(super) fn link_population(
     }
     let m = out + f;
     (f, core::array::from_fn(|a| -f64::from(C[i][a]) * m))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Shape3;
+
+    const MAST: Shape3 = Shape3::MastZ {
+        centre: [10.0, 10.0],
+        radius: 3.0,
+        bottom: 5.25,
+    };
+
+    #[test]
+    fn a_mast_is_a_cylinder_above_its_bottom_and_links_enter_it_at_its_side_or_its_end() {
+        assert!(MAST.contains([10.0, 10.0, 6.0]));
+        assert!(!MAST.contains([10.0, 10.0, 5.0]));
+        assert!(!MAST.contains([13.5, 10.0, 8.0]));
+        // up through the end: the plane's distance
+        let t = MAST.entry([10.0, 10.0, 5.0], [0.0, 0.0, 1.0]);
+        assert!((t - 0.25).abs() < 1e-15, "{t}");
+        // across the side above the end: the cylinder's root, as for the unbounded cylinder
+        let side = MAST.entry([13.5, 10.0, 8.0], [-1.0, 0.0, 0.0]);
+        let cylinder = Shape3::CylinderZ {
+            centre: [10.0, 10.0],
+            radius: 3.0,
+        }
+        .entry([13.5, 10.0, 8.0], [-1.0, 0.0, 0.0]);
+        assert!(
+            (side - 0.5).abs() < 1e-15 && side == cylinder,
+            "{side} {cylinder}"
+        );
+        // diagonally from below and outside: the later of the two crossings
+        let t = MAST.entry([13.5, 10.0, 5.0], [-1.0, 0.0, 1.0]);
+        assert!((t - 0.5).abs() < 1e-15, "{t}");
+        let t = MAST.entry([12.5, 10.0, 4.5], [-1.0, 0.0, 1.0]);
+        assert!((t - 0.75).abs() < 1e-15, "{t}");
+    }
 }
