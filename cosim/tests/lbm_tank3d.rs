@@ -42,6 +42,16 @@ fn tank_for(
     channel: &ChannelFlowParams,
     tank_params: Tank3Params,
 ) -> Result<LbmTank3, FlowError> {
+    tank_in_stream(plant, channel, tank_params, 0.0)
+}
+
+/// The same in a stream of `speed_m_s`.
+fn tank_in_stream(
+    plant: &FishPlant,
+    channel: &ChannelFlowParams,
+    tank_params: Tank3Params,
+    speed_m_s: f64,
+) -> Result<LbmTank3, FlowError> {
     let body = plant.body();
     LbmTank3::new(
         channel,
@@ -50,7 +60,7 @@ fn tank_for(
             sections: body.element_sections().unwrap(),
             rotary_added_inertia_kg_m: body.rotary_added_inertia_kg_m(),
         },
-        0.0,
+        speed_m_s,
         Water::default(),
         1e-3,
         1 << 30,
@@ -225,20 +235,7 @@ fn the_mast_stands_upstream_of_the_clamp_above_its_height_and_takes_the_streams_
         ..Tank3Params::default()
     };
     let mut plant = plant(&tank_params, 0.006);
-    let body = plant.body();
-    let mut flow = LbmTank3::new(
-        &tank(),
-        tank_params,
-        TankBody3 {
-            sections: body.element_sections().unwrap(),
-            rotary_added_inertia_kg_m: body.rotary_added_inertia_kg_m(),
-        },
-        0.2,
-        Water::default(),
-        1e-3,
-        1 << 30,
-    )
-    .unwrap();
+    let mut flow = tank_in_stream(&plant, &tank(), tank_params, 0.2).unwrap();
     let rhythm = ValveRhythm::paper();
     let mut loads = Loads::zeros(plant.body().rod().element_count());
     let mut drag = Vec::new();
@@ -276,20 +273,6 @@ fn the_mast_stands_upstream_of_the_clamp_above_its_height_and_takes_the_streams_
         mast_diameter_m: Some(0.02),
         ..Tank3Params::default()
     };
-    let body = plant.body();
-    let e = LbmTank3::new(
-        &tank(),
-        bad,
-        TankBody3 {
-            sections: body.element_sections().unwrap(),
-            rotary_added_inertia_kg_m: body.rotary_added_inertia_kg_m(),
-        },
-        0.2,
-        Water::default(),
-        1e-3,
-        1 << 30,
-    )
-    .err()
-    .unwrap();
+    let e = tank_in_stream(&plant, &tank(), bad, 0.2).err().unwrap();
     assert!(e.to_string().contains("mast_diameter_m"), "{e}");
 }

@@ -16,10 +16,11 @@
 //!   St (the efficient band 0.2-0.4 outlined) and the mean pitch torque as maps over
 //!   (AR, eps).
 //!
-//! AR and eps are the axis values as written: a preset of the family has exactly the aspect
-//! ratio and asymmetry it names (`sim::fin_planform`, tested there).
+//! AR and eps are the axis values as written, from two axes (a grid) or one zipped pair (a
+//! list of fins): a preset of the family has exactly the aspect ratio and asymmetry it names
+//! (`sim::fin_planform`, tested there).
 
-use super::{Gathered, csv_field, mean_std, slug};
+use super::{Gathered, UnitResults, csv_field, mean_std, slug};
 use crate::campaign::TrialResult;
 use crate::report::{FigureError, ProgrammeMap, programme_map_figure};
 use std::fmt::Write as _;
@@ -90,21 +91,45 @@ pub(super) struct Programme {
     points: Vec<Point>,
 }
 
-/// An axis's values as numbers (None when one is not a number).
-fn numbers(values: &[String]) -> Option<Vec<f64>> {
-    values
-        .iter()
-        .map(|v| v.trim().parse::<f64>().ok())
-        .collect()
+/// Unit `u`'s value of `key`, a number, from the axis whose keys include it (zipped keys and
+/// their values are joined by ` + `); None where no axis has it or it is not a number.
+fn value_of(g: &Gathered, u: &UnitResults, key: &str) -> Option<f64> {
+    g.axes.iter().enumerate().find_map(|(a, (keys, _))| {
+        let k = keys.split(" + ").position(|k| k == key)?;
+        u.values.get(a)?.split(" + ").nth(k)?.trim().parse().ok()
+    })
+}
+
+/// `v` appended unless `list` holds it.
+fn push_new(list: &mut Vec<f64>, v: f64) {
+    if !list.contains(&v) {
+        list.push(v);
+    }
 }
 
 impl Programme {
-    /// The programme of a sweep over both fin keys; None for any other sweep.
+    /// The programme of a sweep over both fin keys, as two axes (a grid) or zipped into one
+    /// (a list of fins); None for any other sweep or before any unit has finished. The
+    /// values keep the order the units first give them (the axes' order).
     pub(super) fn of(g: &Gathered) -> Option<Self> {
-        let find = |key: &str| g.axes.iter().position(|(k, _)| k == key);
-        let (a, e) = (find(ASPECT_RATIO_KEY)?, find(ASYMMETRY_KEY)?);
-        let aspect_ratios = numbers(&g.axes[a].1)?;
-        let asymmetries = numbers(&g.axes[e].1)?;
+        let fins: Vec<(f64, f64)> = g
+            .units
+            .iter()
+            .map(|u| {
+                Some((
+                    value_of(g, u, ASPECT_RATIO_KEY)?,
+                    value_of(g, u, ASYMMETRY_KEY)?,
+                ))
+            })
+            .collect::<Option<_>>()?;
+        if fins.is_empty() {
+            return None;
+        }
+        let (mut aspect_ratios, mut asymmetries) = (Vec::new(), Vec::new());
+        for &(ar, eps) in &fins {
+            push_new(&mut aspect_ratios, ar);
+            push_new(&mut asymmetries, eps);
+        }
         let controllers = g.controllers();
         let mut speeds_cm_s: Vec<f64> = Vec::new();
         for t in g.units.iter().flat_map(|u| &u.trials) {
@@ -114,12 +139,14 @@ impl Programme {
         }
         speeds_cm_s.sort_by(f64::total_cmp);
         let mut points = Vec::new();
-        for (i, &ar) in aspect_ratios.iter().enumerate() {
-            for (j, &eps) in asymmetries.iter().enumerate() {
+        for &ar in &aspect_ratios {
+            for &eps in &asymmetries {
                 let units: Vec<_> = g
                     .units
                     .iter()
-                    .filter(|u| u.values[a] == g.axes[a].1[i] && u.values[e] == g.axes[e].1[j])
+                    .zip(&fins)
+                    .filter(|(_, f)| **f == (ar, eps))
+                    .map(|(u, _)| u)
                     .collect();
                 for &speed in &speeds_cm_s {
                     for c in &controllers {
@@ -357,5 +384,132 @@ impl Programme {
             }
         }
         Ok(written)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::campaign::TrialSpec;
+    use crate::sweep::gather::UnitResults;
+
+    /// A completed trial at `speed` with St `st` and mean pitch torque `pitch`.
+    fn trial(index: usize, speed: f64, st: f64, pitch: f64) -> TrialResult {
+        let mut t = TrialResult::from_outcome(
+            TrialSpec {
+                index,
+                condition: 0,
+                flow_speed_cm_s: speed,
+                controller: 0,
+                controller_name: "PID-LRLES".into(),
+                repetition: index,
+                start_phase_s: 0.0,
+                sensor_seed: 1,
+                force_torque_seed: 2,
+                pressure_disturbance_seed: 3,
+                turbulence_seed: 4,
+            },
+            Err(flowtank_cosim::TrialError::Setup("a test trial".into())),
+            &crate::campaign::TrialAnalysis {
+                window_s: [0.0, 1.0],
+                reference_frequency_hz: 1.0 / 30.0,
+                flapping_frequency_hz: 1.2,
+            },
+        );
+        t.status = "completed";
+        t.swim.strouhal = Some(st);
+        t.swim.pitch_torque_mean_n_m = Some(pitch);
+        t
+    }
+
+    fn unit(index: usize, values: &[&str], trials: Vec<TrialResult>) -> UnitResults {
+        UnitResults {
+            index,
+            values: values.iter().map(|v| (*v).to_owned()).collect(),
+            csv_header: String::new(),
+            csv_rows: Vec::new(),
+            trials,
+        }
+    }
+
+    fn gathered(axes: Vec<(&str, Vec<&str>)>, units: Vec<UnitResults>) -> Gathered {
+        Gathered {
+            scenario_name: "p".into(),
+            axes: axes
+                .into_iter()
+                .map(|(k, v)| (k.to_owned(), v.into_iter().map(str::to_owned).collect()))
+                .collect(),
+            units,
+            absent: Vec::new(),
+            figures: false,
+        }
+    }
+
+    #[test]
+    fn a_grid_of_fins_averages_each_points_trials_and_orders_the_pitch_torque_by_asymmetry() {
+        let g = gathered(
+            vec![
+                (ASPECT_RATIO_KEY, vec!["2.0", "4.0"]),
+                (ASYMMETRY_KEY, vec!["0.0", "-0.5"]),
+            ],
+            vec![
+                unit(
+                    0,
+                    &["2.0", "0.0"],
+                    vec![trial(0, 32.6, 0.3, -0.1), trial(1, 32.6, 0.5, -0.3)],
+                ),
+                unit(1, &["2.0", "-0.5"], vec![trial(0, 32.6, 0.2, -0.4)]),
+                unit(2, &["4.0", "0.0"], vec![trial(0, 32.6, 0.25, -0.2)]),
+                unit(3, &["4.0", "-0.5"], vec![trial(0, 32.6, 0.35, -0.1)]),
+            ],
+        );
+        let p = Programme::of(&g).unwrap();
+        assert_eq!(
+            (p.aspect_ratios.clone(), p.asymmetries.clone()),
+            (vec![2.0, 4.0], vec![0.0, -0.5])
+        );
+        let st = metric("strouhal");
+        // the mean and the sample deviation of the point's two trials
+        let v = p.point(2.0, 0.0, 32.6, "PID-LRLES").unwrap().values[st].unwrap();
+        assert!(
+            (v.0 - 0.4).abs() < 1e-15 && (v.1 - 0.02f64.sqrt()).abs() < 1e-15,
+            "{v:?}"
+        );
+        let csv = p.csv();
+        assert_eq!(csv.lines().count(), 5, "{csv}");
+        assert!(
+            csv.lines()
+                .nth(1)
+                .unwrap()
+                .starts_with("2,0,32.6,PID-LRLES,2,4.000000e-1,")
+        );
+        let md = p.markdown();
+        assert!(md.contains("- AR 2: eps 0: -2.000e-1 N m, eps -0.5: -4.000e-1 N m; |pitch torque| grows with |eps|"), "{md}");
+        assert!(md.contains("- AR 4: eps 0: -2.000e-1 N m, eps -0.5: -1.000e-1 N m; |pitch torque| does not grow"), "{md}");
+    }
+
+    #[test]
+    fn a_zipped_list_of_fins_is_a_programme_with_the_grids_other_cells_empty() {
+        let zipped = "body.fin_planform.aspect_ratio + body.fin_planform.asymmetry";
+        let g = gathered(
+            vec![(zipped, vec!["2.0 + 0.0", "4.0 + -0.5"])],
+            vec![
+                unit(0, &["2.0 + 0.0"], vec![trial(0, 22.7, 0.3, -0.1)]),
+                unit(1, &["4.0 + -0.5"], vec![trial(0, 22.7, 0.4, -0.2)]),
+            ],
+        );
+        let p = Programme::of(&g).unwrap();
+        assert_eq!(p.points.len(), 2);
+        assert!(p.point(2.0, -0.5, 22.7, "PID-LRLES").is_none());
+        assert_eq!(
+            p.mean(4.0, -0.5, 22.7, "PID-LRLES", metric("strouhal")),
+            Some(0.4)
+        );
+        // a sweep without the fin keys is not a programme
+        let other = gathered(
+            vec![("reference.amplitude_rad", vec!["0.1"])],
+            vec![unit(0, &["0.1"], vec![trial(0, 0.0, 0.3, 0.0)])],
+        );
+        assert!(Programme::of(&other).is_none());
     }
 }
