@@ -162,19 +162,24 @@ fn a_sweep_runs_as_a_slurm_job_array_survives_a_killed_task_and_equals_the_local
     assert_eq!(submitted["tasks"], 8);
     let job = submitted["job_id"].as_str().unwrap().to_owned();
 
-    // kill one running task whose unit has not finished
+    // kill one task that has just started (seen running for the first time, its unit not
+    // finished): a task picked late in its unit could finish before the cancel lands
     let start = Instant::now();
+    let mut seen: Vec<String> = Vec::new();
     let killed = loop {
         assert!(start.elapsed() < Duration::from_secs(120), "no task ran");
         let running = cluster.slurm("squeue", &["-h", "-j", &job, "-t", "RUNNING", "-o", "%i"]);
         let task = running.lines().map(str::trim).find_map(|id| {
             let k: usize = id.rsplit_once('_')?.1.parse().ok()?;
-            (!on_slurm.join("units").join(format!("{k:05}")).exists()).then(|| (id.to_owned(), k))
+            (!seen.iter().any(|s| s == id)
+                && !on_slurm.join("units").join(format!("{k:05}")).exists())
+            .then(|| (id.to_owned(), k))
         });
         if let Some(t) = task {
             break t;
         }
-        std::thread::sleep(Duration::from_millis(100));
+        seen.extend(running.lines().map(|l| l.trim().to_owned()));
+        std::thread::sleep(Duration::from_millis(20));
     };
     cluster.slurm("scancel", &[&killed.0]);
     cluster.wait(&job, Duration::from_secs(300));
