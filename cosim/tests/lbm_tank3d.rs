@@ -275,4 +275,14 @@ fn the_mast_stands_upstream_of_the_clamp_above_its_height_and_takes_the_streams_
     };
     let e = tank_in_stream(&plant, &tank(), bad, 0.2).err().unwrap();
     assert!(e.to_string().contains("mast_diameter_m"), "{e}");
+    // nor one that reaches through the far side wall (the tank is 0.3 m across)
+    let near_wall = Tank3Params {
+        mount_m: Some([0.2, 0.295, 0.1]),
+        mast_diameter_m: Some(0.02),
+        ..Tank3Params::default()
+    };
+    let e = tank_in_stream(&plant, &tank(), near_wall, 0.2)
+        .err()
+        .unwrap();
+    assert!(e.to_string().contains("mast_diameter_m"), "{e}");
 }

@@ -329,11 +329,13 @@ impl LbmTank3 {
             Some(d) => {
                 let r = 0.5 * d;
                 let x = mount_m[0] - r - MAST_GAP_CELLS * dx;
-                if !(d.is_finite() && d > 0.0 && x - r > 0.0 && mount_m[1] - r > 0.0) {
+                let across = mount_m[1] - r > 0.0 && mount_m[1] + r < channel.width_m;
+                if !(d.is_finite() && d > 0.0 && x - r > 0.0 && across) {
                     return Err(bad(
                         "flow.immersed.mast_diameter_m",
                         d,
-                        "> 0, the mast inside the tank upstream of the head clamp",
+                        "> 0, the mast inside the tank (clear of the inlet and both side walls) \
+                         upstream of the head clamp",
                     ));
                 }
                 // cell coordinates: cell centres at integers, x_cell = x / dx - 1/2
